@@ -1,0 +1,189 @@
+"""Music playback over ``pygame.mixer.music`` and the song clock that follows it.
+
+pygame's ``music.get_pos()`` counts the milliseconds of audio handed to the
+device since the last ``play()`` (it does not include ``play(start=...)``'s
+offset, so :meth:`MusicPlayer.raw_position_s` adds it back), interpolated
+between mixer callbacks with SDL's millisecond tick counter; it returns -1
+once the music has ended or stopped. Audio handed to the device is heard about
+one buffer later: that is :attr:`MusicPlayer.output_latency_s`.
+"""
+
+from __future__ import annotations
+
+import os
+import time
+from collections.abc import Callable
+from typing import Any
+
+from game.audio.clock import GET_POS_TRUNCATION_S, AudioClock
+
+DEFAULT_FREQUENCY = 44100
+# 1024 frames (23 ms at 44.1 kHz): small enough to keep latency low (and it is compensated),
+# large enough not to underrun on a busy 2-core machine; the SDL dummy driver also keeps
+# time best at this size (512 runs it ~4% fast).
+DEFAULT_BUFFER_FRAMES = 1024
+
+
+class MusicError(Exception):
+    """A music file that cannot be played; the message names the file and the problem."""
+
+
+class MusicPlayer:
+    """The song's music stream; with no audio device ``available`` is False and every call is a no-op."""
+
+    def __init__(
+        self, music: Any | None, frequency: int, buffer_frames: int, message: str | None = None
+    ) -> None:
+        self._music = music  # the pygame.mixer.music module, or None when silent
+        self.frequency = frequency
+        self.buffer_frames = buffer_frames
+        self.message = message  # why there is no sound, when there is none
+        self._start_s = 0.0
+
+    @classmethod
+    def open(
+        cls, frequency: int = DEFAULT_FREQUENCY, buffer_frames: int = DEFAULT_BUFFER_FRAMES
+    ) -> MusicPlayer:
+        """Initialise the mixer; on failure (no sound device) return a silent player with a clear message."""
+        import pygame  # lazy: importing this module must not need pygame's audio
+
+        try:
+            pygame.mixer.init(frequency=frequency, size=-16, channels=2, buffer=buffer_frames)
+            actual = pygame.mixer.get_init()
+            if not actual:
+                raise pygame.error("mixer did not initialise")
+        except pygame.error as e:
+            driver = os.environ.get("SDL_AUDIODRIVER", "default")
+            message = f"no audio device (SDL audio driver {driver!r}: {e}); the game runs silent"
+            return cls(None, frequency, buffer_frames, message)
+        return cls(pygame.mixer.music, int(actual[0]), buffer_frames)
+
+    @property
+    def available(self) -> bool:
+        """Whether music is actually played."""
+        return self._music is not None
+
+    @property
+    def output_latency_s(self) -> float:
+        """How long audio handed to the device takes to be heard: one buffer (0 when silent)."""
+        return self.buffer_frames / self.frequency if self.available else 0.0
+
+    @property
+    def busy(self) -> bool:
+        """Whether music is playing (False after it ends, when paused on some drivers, and when silent)."""
+        return self.available and bool(self._music.get_busy())
+
+    def load(self, path: str | os.PathLike[str]) -> None:
+        """Load a music file (OGG, MP3, WAV, ...); raises :class:`MusicError` if it cannot be decoded."""
+        if not self.available:
+            return
+        import pygame
+
+        try:
+            self._music.load(os.fspath(path))
+        except (pygame.error, OSError) as e:
+            raise MusicError(f"{path}: cannot load music: {e}") from None
+
+    def play(self, start_s: float = 0.0) -> None:
+        """Play the loaded music from ``start_s`` seconds."""
+        self._start_s = float(start_s)
+        if self.available:
+            self._music.play(loops=0, start=self._start_s)
+
+    def pause(self) -> None:
+        if self.available:
+            self._music.pause()
+
+    def resume(self) -> None:
+        if self.available:
+            self._music.unpause()
+
+    def stop(self) -> None:
+        if self.available:
+            self._music.stop()
+
+    def raw_position_s(self) -> float | None:
+        """Start offset + ``get_pos()``/1000: the position handed to the device; None if not playing."""
+        if not self.available:
+            return None
+        ms = self._music.get_pos()
+        return None if ms < 0 else self._start_s + ms / 1000.0
+
+    def close(self) -> None:
+        """Stop and shut the mixer down; the player is silent afterwards."""
+        if self.available:
+            import pygame
+
+            self._music.stop()
+            pygame.mixer.quit()
+            self._music = None
+
+
+class AudioSongClock:
+    """Song time that follows the music actually heard (or the monotonic clock when silent).
+
+    ``start(t)`` with a negative ``t`` counts a lead-in on the monotonic clock
+    and starts the music when the song time reaches zero, so notes can begin
+    right at the start of the music.
+    """
+
+    def __init__(
+        self,
+        player: MusicPlayer,
+        *,
+        user_offset_ms: float = 0.0,
+        monotonic: Callable[[], float] = time.monotonic,
+        clock: AudioClock | None = None,
+    ) -> None:
+        self.player = player
+        self._mono = monotonic
+        self.clock = clock if clock is not None else AudioClock()
+        # get_pos reads low by its truncation on average: less latency compensates.
+        bias = GET_POS_TRUNCATION_S if player.available else 0.0
+        self.clock.latency_s = player.output_latency_s - bias
+        self.clock.user_offset_ms = user_offset_ms
+        self._waiting = False  # in the lead-in, music not started yet
+        self.clock.pause(self._mono())  # frozen until start()
+
+    @property
+    def user_offset_ms(self) -> float:
+        return self.clock.user_offset_ms
+
+    @user_offset_ms.setter
+    def user_offset_ms(self, value: float) -> None:
+        self.clock.user_offset_ms = value
+
+    def start(self, start_s: float = 0.0) -> None:
+        """Play from song time ``start_s`` (a seek when already playing)."""
+        self.clock.reset(self._mono(), start_s)
+        self._waiting = start_s < 0
+        if not self._waiting:
+            self.player.play(start_s)
+
+    def pause(self) -> None:
+        self.player.pause()
+        self.clock.pause(self._mono())
+
+    def resume(self) -> None:
+        self.player.resume()
+        self.clock.resume(self._mono())
+
+    def stop(self) -> None:
+        """Stop the music; the song time stays where it was."""
+        self.player.stop()
+        self.clock.pause(self._mono())
+        self._waiting = False
+
+    def now(self) -> float:
+        """The current song time in seconds."""
+        mono = self._mono()
+        if self._waiting and not self.clock.paused:
+            pos = self.clock.position(mono)
+            if pos >= 0.0:
+                self._waiting = False
+                self.player.play(pos)
+        elif not self._waiting:
+            raw = self.player.raw_position_s()
+            if raw is not None:
+                self.clock.observe(mono, raw)
+        return self.clock.now(mono)

@@ -1,0 +1,404 @@
+"""Load one StepMania song folder (.ssc/.sm) into a :class:`Song` with its dance-single charts.
+
+Every problem that makes a song unusable raises :class:`SongLoadError` with one line
+``"<simfile>: <problem>"``; softer problems (a missing audio file, dropped note types, odd
+tags) become ``Song.warnings`` / ``Chart.unsupported`` and the caller decides.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+import re
+from collections import Counter
+from collections.abc import Callable
+from decimal import Decimal, InvalidOperation
+from pathlib import Path
+
+import numpy as np
+import simfile
+import soundfile
+from simfile.notes import NoteData, NoteType
+from simfile.notes.group import NoteWithTail, OrphanedNotes, group_notes
+from simfile.ssc import SSCSimfile
+from simfile.timing import BeatValues, TimingData
+from simfile.types import Chart as SimfileChart
+from simfile.types import Simfile
+
+from game.chart.notes import PANELS, NoteKind, NoteTrack
+from game.chart.song import Chart, Song
+from game.chart.timing import TimingMap
+
+__all__ = ["SongLoadError", "load_song", "music_warning", "SIMFILE_SUFFIXES", "AUDIO_SUFFIXES"]
+
+SIMFILE_SUFFIXES = (".ssc", ".sm")  # in order of preference
+AUDIO_SUFFIXES = (".ogg", ".oga", ".mp3", ".wav", ".flac", ".opus")
+# StepMania's order (simfile.ENCODINGS), then latin-1, which decodes any byte string.
+ENCODINGS = ["utf-8", "cp1252", "cp932", "cp949", "latin-1"]
+DIFFICULTIES = ("Beginner", "Easy", "Medium", "Hard", "Challenge", "Edit")
+# Old names StepMania still reads (its OldStyleStringToDifficulty).
+_DIFFICULTY_ALIASES = {
+    "basic": "Easy", "light": "Easy", "another": "Medium", "trick": "Medium", "standard": "Medium",
+    "difficult": "Medium", "ssr": "Hard", "maniac": "Hard", "heavy": "Hard", "smaniac": "Challenge",
+    "expert": "Challenge", "oni": "Challenge",
+}  # fmt: skip
+_KINDS = {NoteType.TAP: NoteKind.TAP, NoteType.MINE: NoteKind.MINE, NoteType.LIFT: NoteKind.LIFT,
+          NoteType.FAKE: NoteKind.FAKE, NoteType.HOLD_HEAD: NoteKind.HOLD, NoteType.ROLL_HEAD: NoteKind.ROLL}
+_ROW_CHARS = frozenset("0" + "".join(t.value for t in NoteType))
+_KEYSOUND = re.compile(r"\[\d+\]")
+# Chart keys that make an .ssc (v0.7+) chart use its own timing (as simfile's timing_source does).
+_CHART_TIMING_KEYS = ("BPMS", "STOPS", "DELAYS", "TIMESIGNATURES", "TICKCOUNTS", "COMBOS", "WARPS",
+                      "SPEEDS", "SCROLLS", "FAKES", "LABELS")
+_MUSIC_MISSING = ("audio file ", "no audio file")  # how music warnings start (see music_warning)
+DEFAULT_SAMPLE_LENGTH = 12.0
+
+
+class SongLoadError(Exception):
+    """A song folder cannot be loaded; the message is ``"<file>: <problem>"``."""
+
+
+def load_song(folder: Path) -> Song:
+    """Load the simfile in ``folder`` (.ssc preferred over .sm) into a :class:`Song`."""
+    folder = Path(folder)
+    path, warnings = _pick_simfile(folder)
+    try:
+        sim, encoding = _open(path)
+        if encoding != "utf-8":
+            warnings.append(f"text decoded as {encoding}")
+        return _build_song(folder, path, sim, warnings)
+    except _Problem as problem:
+        raise SongLoadError(f"{path}: {problem}") from None
+
+
+def music_warning(song: Song) -> str:
+    """Why ``song.music_path`` is None, as the loader recorded it."""
+    return next((w for w in song.warnings if w.startswith(_MUSIC_MISSING)), "no audio file")
+
+
+class _Problem(Exception):
+    """Internal: a problem with the simfile being loaded (wrapped into SongLoadError)."""
+
+
+def _pick_simfile(folder: Path) -> tuple[Path, list[str]]:
+    """The folder's simfile: .ssc over .sm, the first by name if there are several."""
+    try:
+        files = sorted(p for p in folder.iterdir() if p.is_file() and not p.name.startswith("."))
+    except OSError as exc:
+        raise SongLoadError(f"{folder}: cannot list folder ({exc.strerror or exc})") from None
+    for suffix in SIMFILE_SUFFIXES:
+        found = [p for p in files if p.suffix.lower() == suffix]
+        if found:
+            extra = [f"several {suffix} files; using {found[0].name}"] if len(found) > 1 else []
+            return found[0], extra
+    raise SongLoadError(f"{folder}: no .ssc or .sm file")
+
+
+def _open(path: Path) -> tuple[Simfile, str]:
+    """Check the raw bytes for the common kinds of damage, then parse with simfile."""
+    try:
+        raw = path.read_bytes()
+    except OSError as exc:
+        raise _Problem(f"cannot read file ({exc.strerror or exc})") from None
+    if not raw.strip():
+        raise _Problem("empty file")
+    if b"\x00" in raw:
+        raise _Problem("binary data, not a text simfile")
+    if not re.search(rb"(^|[\r\n])\s*#[A-Za-z0-9]+", raw):
+        raise _Problem("no #TAGS found, not a simfile")
+    last_tag = raw[raw.rfind(b"#") :]
+    if last_tag[:6].upper() == b"#NOTES" and not _ends_with_semicolon(last_tag):
+        raise _Problem("truncated note data: the file ends inside #NOTES without ';'")
+    try:
+        return simfile.open_with_detected_encoding(str(path), try_encodings=ENCODINGS, strict=False)
+    except (ValueError, KeyError, IndexError) as exc:  # e.g. "expected at least 6 chart components"
+        raise _Problem(f"cannot parse simfile ({exc})") from None
+
+
+def _ends_with_semicolon(text: bytes) -> bool:
+    """Whether the last non-blank, non-comment line of ``text`` ends with ';'."""
+    for line in reversed(text.splitlines()):
+        line = line.split(b"//", 1)[0].strip()
+        if line:
+            return line.endswith(b";")
+    return False
+
+
+def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> Song:
+    """Charts first (they can reject the song), then metadata and the audio file."""
+    charts: list[Chart] = []
+
+    @functools.cache
+    def song_timing() -> TimingMap:  # built once, and only if some chart uses the song's timing
+        return _timing_map(sim, None, "song")
+
+    steps = [c for c in sim.charts if (c.stepstype or "").strip().lower() == "dance-single"]
+    if not steps:
+        raise _Problem(f"no dance-single charts (found {len(sim.charts)} chart(s) of other types)")
+    for chart in steps:
+        built = _build_chart(sim, chart, song_timing, warnings)
+        if built is not None:
+            charts.append(built)
+    if not charts:
+        raise _Problem("no dance-single chart has any notes")
+    charts.sort(key=lambda c: (DIFFICULTIES.index(c.difficulty), c.meter, c.description))
+
+    music_path = _resolve_music(folder, (sim.music or "").strip(), warnings)
+    length = max((float(c.notes.end_time.max()) for c in charts), default=0.0)
+    if music_path is not None:
+        try:
+            length = max(length, float(soundfile.info(str(music_path)).duration))
+        except (RuntimeError, OSError, ValueError) as exc:
+            warnings.append(f"cannot read the length of {music_path.name} ({exc})")
+    stage = (sim.get("CAM2DANCESTAGE") or "").strip() or None
+    return Song(
+        title=(sim.title or "").strip() or folder.name,
+        artist=(sim.artist or "").strip(),
+        folder=folder,
+        simfile_path=path,
+        music_path=music_path,
+        bpm_range=_bpm_range(sim.displaybpm, charts),
+        length_s=length,
+        sample_start=_number(sim.samplestart, 0.0, "#SAMPLESTART", warnings),
+        sample_length=_number(sim.samplelength, DEFAULT_SAMPLE_LENGTH, "#SAMPLELENGTH", warnings),
+        stage=stage,
+        charts=tuple(charts),
+        warnings=tuple(warnings),
+    )
+
+
+def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], TimingMap],
+                 warnings: list[str]) -> Chart | None:
+    """One dance-single chart, or None (with a warning) when it has no notes."""
+    difficulty = _difficulty(chart.difficulty)
+    description = (chart.description or chart.get("CHARTNAME") or "").strip()
+    label = f"{difficulty} chart" + (f" '{description}'" if description else "")
+    notes_text = chart.notes or ""
+    if not notes_text.strip():
+        warnings.append(f"{label} has no note data; skipped")
+        return None
+    problem = _row_problem(notes_text)
+    if problem:
+        raise _Problem(f"{label}: {problem}")
+
+    owner = _timing_owner(sim, chart)
+    if owner is chart and (chart.get("BPMS") or "").strip():
+        timing = _timing_map(sim, chart, label)
+    else:
+        if owner is chart:
+            warnings.append(f"{label} has its own timing but no #BPMS; using the song's timing")
+            owner = sim
+        timing = song_timing()
+    unsupported = [f"{tag} ignored" for tag in ("SPEEDS", "SCROLLS") if _changes(owner.get(tag))]
+    if (owner.get("ATTACKS") or chart.get("ATTACKS") or "").strip():
+        unsupported.append("ATTACKS ignored")
+    try:
+        track, dropped = _note_track(notes_text, timing, _fake_ranges(owner.get("FAKES")))
+    except (ValueError, IndexError) as exc:  # rows were checked; this is a last guard
+        raise _Problem(f"{label}: cannot read note data ({exc})") from None
+    if len(track) == 0:
+        warnings.append(f"{label} has no notes; skipped")
+        return None
+    unsupported += [f"{what} x{count}" for what, count in sorted(dropped.items())]
+    return Chart(difficulty=difficulty, meter=_meter(chart.meter), description=description,
+                 notes=track, timing=timing, unsupported=tuple(unsupported))
+
+
+def _row_problem(notes: str) -> str | None:
+    """Why the note data is malformed (a cut-off row, a stray character), or None."""
+    for m, measure in enumerate(re.split("[,&]", notes)):
+        for line in measure.splitlines():
+            row = line.strip()
+            if not row:
+                continue
+            if "[" in row:
+                row = _KEYSOUND.sub("", row)
+            if len(row) != PANELS:
+                return (f"truncated note data: row {row!r} in measure {m + 1} has {len(row)} "
+                        f"columns, expected {PANELS}")
+            bad = set(row) - _ROW_CHARS
+            if bad:
+                return f"unknown note {min(bad)!r} in measure {m + 1}"
+    return None
+
+
+def _timing_owner(sim: Simfile, chart: SimfileChart) -> Simfile | SimfileChart:
+    """The chart for .ssc v0.7+ charts with any timing tag (split timing), else the simfile."""
+    if not isinstance(sim, SSCSimfile):
+        return sim
+    try:
+        version = float(sim.version or "0")
+    except ValueError:
+        version = 0.0
+    if version >= 0.7 and any((chart.get(key) or "").strip() for key in _CHART_TIMING_KEYS):
+        return chart
+    return sim
+
+
+def _timing_map(sim: Simfile, chart: SimfileChart | None, label: str) -> TimingMap:
+    """The TimingMap for a chart (or the song), with a clear reason when the timing is bad."""
+    where = "" if chart is None else f"{label}: "
+    try:
+        data = TimingData(sim, chart)
+    except (ValueError, ArithmeticError):
+        raise _Problem(where + _timing_diagnosis(chart if chart is not None else sim)) from None
+    if not data.bpms:
+        raise _Problem(f"{where}no #BPMS")
+    try:
+        return TimingMap.from_timing_data(data)
+    except ValueError as exc:
+        raise _Problem(f"{where}bad timing: {exc}") from None
+
+
+def _timing_diagnosis(owner: Simfile | SimfileChart) -> str:
+    """Name the timing tag that does not parse."""
+    for tag in ("BPMS", "STOPS", "DELAYS", "WARPS"):
+        text = owner.get(tag)
+        try:
+            BeatValues.from_str(text)
+        except (ValueError, ArithmeticError):
+            return f"#{tag} is not a list of beat=number pairs: {text!r}"
+    return f"#OFFSET is not a number: {owner.get('OFFSET')!r}"
+
+
+def _note_track(notes_text: str, timing: TimingMap, fakes: list[tuple[float, float]]
+                ) -> tuple[NoteTrack, Counter[str]]:
+    """Notes -> NoteTrack with one vectorised beat->seconds conversion; counts what was dropped."""
+    beat: list[float] = []
+    end: list[float] = []
+    panel: list[int] = []
+    kind: list[int] = []
+    dropped: Counter[str] = Counter()
+    grouped = group_notes(NoteData(notes_text), join_heads_to_tails=True,
+                          orphaned_head=OrphanedNotes.KEEP_ORPHAN, orphaned_tail=OrphanedNotes.KEEP_ORPHAN)
+    for note in (n for group in grouped for n in group):
+        if note.player != 0:
+            dropped["second-player note"] += 1
+            continue
+        note_kind = _KINDS.get(note.note_type)
+        tail = note.beat
+        if isinstance(note, NoteWithTail):
+            tail = note.tail_beat
+        elif note.note_type in (NoteType.HOLD_HEAD, NoteType.ROLL_HEAD):
+            dropped["hold head without tail (played as tap)"] += 1
+            note_kind = NoteKind.TAP
+        elif note.note_type is NoteType.TAIL:
+            dropped["hold tail without head"] += 1
+            continue
+        if note_kind is None:  # keysounds, attacks
+            dropped[note.note_type.name.lower()] += 1
+            continue
+        beat.append(float(note.beat))
+        end.append(float(tail))
+        panel.append(note.column)
+        kind.append(int(note_kind))
+    n = len(beat)
+    beats = np.array(beat + end, dtype=np.float64)
+    times = np.asarray(timing.seconds_at(beats))
+    kinds = np.array(kind, dtype=np.int8)
+    live = np.asarray(timing.hittable(beats[:n]))
+    for start, length in fakes:
+        live &= ~((beats[:n] >= start) & (beats[:n] < start + length))
+    # StepMania fakes what it cannot judge; a fake mine would draw as an arrow, so drop it.
+    dead_mines = ~live & (kinds == NoteKind.MINE)
+    if dead_mines.any():
+        dropped["mine in a warp or fake segment"] += int(dead_mines.sum())
+    kinds[~live] = NoteKind.FAKE
+    keep = ~dead_mines
+    time, end_time = times[:n][keep], times[n:][keep]
+    beat_a, end_beat = beats[:n][keep], beats[n:][keep]
+    panel_a, kinds = np.array(panel, dtype=np.int8)[keep], kinds[keep]
+    order = np.lexsort((panel_a, beat_a, time))
+    rows = np.unique(beat_a[order], return_inverse=True)[1].astype(np.int32)
+    track = NoteTrack(time[order], beat_a[order], end_time[order], end_beat[order], panel_a[order],
+                      kinds[order], rows)
+    return track, dropped
+
+
+def _fake_ranges(text: str | None) -> list[tuple[float, float]]:
+    """#FAKES as (start beat, length) pairs; unparsable entries are ignored."""
+    try:
+        return [(float(e.beat), float(e.value)) for e in BeatValues.from_str(text) if e.value > 0]
+    except (ValueError, ArithmeticError):
+        return []
+
+
+def _changes(text: str | None) -> bool:
+    """Whether a #SPEEDS/#SCROLLS list changes anything (any factor other than 1)."""
+    for entry in (text or "").split(","):
+        parts = entry.split("=")
+        if len(parts) >= 2:
+            try:
+                if float(parts[1]) != 1.0:
+                    return True
+            except ValueError:
+                return True
+    return False
+
+
+def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
+    """#MUSIC (matched case-insensitively, as on Windows), else the folder's only audio file."""
+    if name:
+        exact = folder / name
+        if exact.is_file():
+            return exact
+        wanted = Path(name).name.lower()
+        for p in sorted(folder.iterdir()):
+            if p.name.lower() == wanted and p.is_file():
+                return p
+    audio = sorted(p for p in folder.iterdir()
+                   if p.suffix.lower() in AUDIO_SUFFIXES and p.is_file() and not p.name.startswith("."))
+    if len(audio) == 1:
+        if name:
+            warnings.append(f"#MUSIC '{name}' not found; using {audio[0].name}")
+        return audio[0]
+    if name:
+        warnings.append(f"audio file '{name}' not found")
+    elif audio:
+        warnings.append(f"no audio file chosen: #MUSIC is empty and there are {len(audio)} candidates")
+    else:
+        warnings.append("no audio file: #MUSIC is empty and the folder has none")
+    return None
+
+
+def _bpm_range(display: str | None, charts: list[Chart]) -> tuple[float, float]:
+    """#DISPLAYBPM when it is one or two numbers, else the min/max positive BPM of the charts."""
+    parts = [p.strip() for p in (display or "").split(":") if p.strip()]
+    try:
+        values = [float(p) for p in parts]
+    except ValueError:
+        values = []
+    if values and len(values) <= 2 and all(math.isfinite(v) and v > 0 for v in values):
+        return min(values), max(values)
+    bpms = [v for c in charts for _, v in c.timing.bpms if v > 0]
+    return (min(bpms), max(bpms)) if bpms else (0.0, 0.0)
+
+
+def _difficulty(text: str | None) -> str:
+    """StepMania's difficulty name; unknown names become Edit."""
+    key = (text or "").strip().lower()
+    for name in DIFFICULTIES:
+        if key == name.lower():
+            return name
+    return _DIFFICULTY_ALIASES.get(key, "Edit")
+
+
+def _meter(text: str | None) -> int:
+    """The chart's meter; 0 when missing or not a number."""
+    try:
+        return max(0, int(Decimal((text or "0").strip())))
+    except (InvalidOperation, ValueError, OverflowError):
+        return 0
+
+
+def _number(text: str | None, default: float, tag: str, warnings: list[str]) -> float:
+    """A non-negative float tag, or ``default`` (with a warning when it is garbage)."""
+    if not (text or "").strip():
+        return default
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value < 0:
+        warnings.append(f"{tag} {text!r} is not a valid number; using {default:g}")
+        return default
+    return value

@@ -1,0 +1,60 @@
+"""GL-free note data: note kinds and a chart's notes as float64 numpy arrays.
+
+Every note is converted to seconds once, when the chart loads; gameplay only
+indexes these arrays and never walks the timing again.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from enum import IntEnum
+
+import numpy as np
+
+PANELS = 4  # dance-single: left, down, up, right
+PANEL_NAMES = ("left", "down", "up", "right")
+
+
+class NoteKind(IntEnum):
+    """What a note asks of the player."""
+
+    TAP = 1
+    HOLD = 2  # press at time, keep down until end_time
+    ROLL = 3  # press at time, re-tap at least every roll window until end_time
+    MINE = 4  # do not have the panel down as it passes
+    LIFT = 5  # release at time (judged like a tap on release)
+    FAKE = 6  # shown, never judged
+
+
+@dataclass(frozen=True)
+class NoteTrack:
+    """A chart's notes, sorted by (time, panel). All arrays share one length.
+
+    ``time``/``end_time`` are song seconds (float64), ``beat``/``end_beat`` the
+    chart's beats; for notes without a tail ``end_* == start``. ``row`` groups
+    notes that share a beat (jumps): same row index, same time.
+    """
+
+    time: np.ndarray
+    beat: np.ndarray
+    end_time: np.ndarray
+    end_beat: np.ndarray
+    panel: np.ndarray  # int8, 0..PANELS-1
+    kind: np.ndarray  # int8, NoteKind values
+    row: np.ndarray  # int32
+
+    def __len__(self) -> int:
+        return int(self.time.shape[0])
+
+    @staticmethod
+    def empty() -> NoteTrack:
+        f = np.zeros(0, dtype=np.float64)
+        return NoteTrack(f, f, f, f, np.zeros(0, np.int8), np.zeros(0, np.int8), np.zeros(0, np.int32))
+
+    def mask(self, *kinds: NoteKind) -> np.ndarray:
+        """Boolean mask of the notes whose kind is one of ``kinds``."""
+        return np.isin(self.kind, [int(k) for k in kinds])
+
+    def judged_count(self) -> int:
+        """Notes that score a tap judgment (taps, holds, rolls and lifts)."""
+        return int(self.mask(NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT).sum())

@@ -1,0 +1,78 @@
+"""Command line: play (default), solo, songs, demo. ``run_game.py`` only calls :func:`main`."""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+ASSETS = Path(__file__).resolve().parent.parent / "assets"
+BUNDLED_SONGS = ASSETS / "songs"
+
+
+def _size(text: str) -> tuple[int, int]:
+    """Parse ``WxH``."""
+    try:
+        w, h = (int(p) for p in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 1280x720, not '{text}'") from None
+    if not (16 <= w <= 16384 and 16 <= h <= 16384):
+        raise argparse.ArgumentTypeError(f"size {text} is out of range")
+    return w, h
+
+
+def _songs_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--songs-dir", action="append", type=Path, default=[],
+                   help="a StepMania Songs/ folder (repeatable); the bundled songs are always included")
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="cam2dance", description="Cam2Dance, an open-source dance game.")
+    sub = parser.add_subparsers(dest="command")
+    for name, text in (("play", "play in a window (default)"), ("solo", "play with the keyboard, no cameras")):
+        p = sub.add_parser(name, help=text)
+        _songs_args(p)
+        p.add_argument("--size", type=_size, default=None, help="window size WxH")
+        p.add_argument("--headless", action="store_true", help="render offscreen (no window)")
+        p.add_argument("--max-frames", type=int, default=None, help="quit after N frames (for checks)")
+    p = sub.add_parser("songs", help="list songs and charts, and broken songs with their reason")
+    _songs_args(p)
+    p = sub.add_parser("demo", help="play one chart by script (autoplay or a replay)")
+    _songs_args(p)
+    p.add_argument("--song", default=None, help="title or folder name (default: the first song)")
+    p.add_argument("--difficulty", default=None, help="Beginner, Easy, Medium, Hard, Challenge, Edit")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--autoplay", action="store_true", help="perfect inputs made from the chart")
+    src.add_argument("--replay", type=Path, help="a replay file (.jsonl) to play back")
+    p.add_argument("--record", type=Path, default=None, help="record the inputs to this replay file")
+    p.add_argument("--headless", action="store_true", help="offscreen, manual clock, as fast as possible")
+    p.add_argument("--fps", type=float, default=60.0, help="frames per second of the manual clock")
+    p.add_argument("--size", type=_size, default=(1280, 720), help="frame size WxH")
+    p.add_argument("--frames-dir", type=Path, default=None, help="write PNG frames here")
+    p.add_argument("--frame-every", type=int, default=1, help="write every K-th frame")
+    p.add_argument("--report", type=Path, default=None, help="write the JSON report here")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Entry point of ``run_game.py`` and the ``cam2dance`` command."""
+    import os
+    import sys
+
+    os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
+        argv.insert(0, "play")
+    args = parser.parse_args(argv)
+    command = args.command
+    if command == "songs":
+        from game.commands import cmd_songs
+
+        return cmd_songs(args)
+    if command == "demo":
+        from game.demo import cmd_demo
+
+        return cmd_demo(args)
+    from game.commands import cmd_play
+
+    return cmd_play(args, solo=command == "solo")

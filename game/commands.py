@@ -1,0 +1,96 @@
+"""The ``songs`` and ``play``/``solo`` commands, and the set-up they share."""
+
+from __future__ import annotations
+
+import argparse
+import os
+from pathlib import Path
+
+from game.cli import BUNDLED_SONGS
+from game.services import Services, UserDirs
+
+
+def songs_dirs(extra: list[Path]) -> list[Path]:
+    """The bundled songs first, then every ``--songs-dir`` given."""
+    return [BUNDLED_SONGS, *extra]
+
+
+def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Services:
+    """Read settings and scan songs; problems become warnings, never tracebacks."""
+    from game.chart.library import scan_songs
+    from game.config import load_settings
+
+    dirs = dirs or UserDirs.default()
+    settings, warnings = load_settings(dirs.settings_file)
+    services = Services(settings=settings, dirs=dirs)
+    for w in warnings:
+        services.warn(w)
+    for d in args.songs_dir:
+        if not d.is_dir():
+            services.warn(f"{d}: songs folder not found")
+    services.songs, services.broken = scan_songs(d for d in songs_dirs(args.songs_dir) if d.is_dir())
+    return services
+
+
+def _length(seconds: float) -> str:
+    return f"{int(seconds) // 60}:{int(seconds) % 60:02d}"
+
+
+def _bpm(lo: float, hi: float) -> str:
+    return f"{lo:g}" if abs(hi - lo) < 1e-6 else f"{lo:g}-{hi:g}"
+
+
+def cmd_songs(args: argparse.Namespace) -> int:
+    """List every song and chart, and every broken song with its reason. Exit 0 even with broken songs."""
+    services = load_services(args)
+    charts = 0
+    for song in services.songs:
+        print(f"{song.folder.parent.name}/{song.name}: \"{song.title}\" by {song.artist or 'unknown'}, "
+              f"BPM {_bpm(*song.bpm_range)}, {_length(song.length_s)}")
+        for chart in song.charts:
+            charts += 1
+            extra = f"  [unsupported: {', '.join(chart.unsupported)}]" if chart.unsupported else ""
+            print(f"    {chart.difficulty:<10} {chart.meter:>2}  {len(chart.notes)} notes{extra}")
+        for warning in song.warnings:
+            print(f"    warning: {warning}")
+    for broken in services.broken:
+        print(f"BROKEN {broken.folder}: {broken.reason}")
+    print(f"{len(services.songs)} songs, {charts} charts, {len(services.broken)} broken")
+    return 0
+
+
+def cmd_play(args: argparse.Namespace, solo: bool) -> int:
+    """Open the game window (or an offscreen one) at the title screen."""
+    from game.app import App, WallClock
+    from game.audio.music import MusicPlayer
+    from game.render.window import GLUnavailableError, Window
+    from game.screens.title import TitleScreen
+
+    headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"
+    services = load_services(args)
+    if not solo:
+        services.warn("No camera tracker yet: playing with the keyboard.")
+    size = args.size or (services.settings.width, services.settings.height)
+    try:
+        window = Window.create(size=size, title="Cam2Dance", headless=headless,
+                               vsync=services.settings.vsync)
+    except GLUnavailableError as exc:
+        print(exc)
+        return 1
+    services.music = MusicPlayer.open()
+    if not services.music.available:
+        services.warn(services.music.message)
+    app = App(window=window, clock=WallClock(), services=services)
+    app.push(TitleScreen())
+    max_frames = args.max_frames
+    if headless and max_frames is None:
+        max_frames = 120
+        print("Offscreen video (no display): showing the title screen for 120 frames, then quitting.")
+    try:
+        app.run(max_frames=max_frames)
+    finally:
+        app.release()
+        services.music.close()
+        window.close()
+    print("screens visited: " + " > ".join(app.log))
+    return 0

@@ -1,0 +1,130 @@
+"""Typed settings with their defaults in one place, saved as TOML (only the differences).
+
+Loaded in ``main()`` (never at import). A broken or unreadable settings file gives
+one clear warning naming the file, and the defaults are used in memory.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import tomli_w
+
+from game.atomic import write_text_atomic
+from game.input.keyboard import BindingError, KeyBindings
+
+JUDGE_PRESETS = ("stepmania", "itg")
+
+
+@dataclass
+class Settings:
+    """Everything a player can change. Defaults here are the only defaults."""
+
+    audio_offset_ms: float = 0.0  # added to the song time: positive = notes are judged later
+    visual_delay_ms: float = 0.0  # shifts only what is drawn, not the judging
+    scroll_speed: float = 2.0  # arrow speed multiplier (x-mod)
+    judge_preset: str = "stepmania"
+    judge_scale: float = 1.0  # timing-window scale (judge difficulty)
+    fail_enabled: bool = True
+    volume: float = 0.8
+    width: int = 1280
+    height: int = 720
+    fullscreen: bool = False
+    vsync: bool = True
+    stage: str = ""  # "" = the song's own stage
+    bindings: dict[str, Any] = field(default_factory=dict)  # {"p1": {"left": "a"}}: overrides only
+
+
+_CHECKS = {
+    "scroll_speed": lambda v: 0.1 <= v <= 20,
+    "judge_scale": lambda v: 0.1 <= v <= 5,
+    "volume": lambda v: 0.0 <= v <= 1.0,
+    "width": lambda v: 160 <= v <= 16384,
+    "height": lambda v: 120 <= v <= 16384,
+    "judge_preset": lambda v: v in JUDGE_PRESETS,
+    "audio_offset_ms": lambda v: abs(v) <= 2000,
+    "visual_delay_ms": lambda v: abs(v) <= 2000,
+}
+
+
+class SettingsError(ValueError):
+    """A settings file that cannot be used; the message names the file."""
+
+
+def _coerce(name: str, value: Any, default: Any) -> Any:
+    """Check one value against the type of its default and its range."""
+    if isinstance(default, bool):
+        if not isinstance(value, bool):
+            raise ValueError(f"'{name}' must be true or false")
+    elif isinstance(default, float):
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise ValueError(f"'{name}' must be a finite number")
+        value = float(value)
+    elif isinstance(default, int):
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ValueError(f"'{name}' must be an integer")
+    elif isinstance(default, str):
+        if not isinstance(value, str):
+            raise ValueError(f"'{name}' must be a string")
+    elif isinstance(default, dict):
+        if not isinstance(value, dict):
+            raise ValueError(f"'{name}' must be a table")
+        try:
+            KeyBindings.from_dict(value)
+        except BindingError as exc:
+            raise ValueError(str(exc)) from None
+        value = dict(value)
+    check = _CHECKS.get(name)
+    if check is not None and not check(value):
+        raise ValueError(f"'{name}' = {value!r} is out of range")
+    return value
+
+
+def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
+    """Build settings from parsed TOML; bad or unknown entries are skipped with a warning each."""
+    defaults = Settings()
+    values: dict[str, Any] = {}
+    warnings: list[str] = []
+    known = {f.name for f in dataclasses.fields(Settings)}
+    for name, value in data.items():
+        if name not in known:
+            warnings.append(f"unknown setting '{name}' ignored")
+            continue
+        try:
+            values[name] = _coerce(name, value, getattr(defaults, name))
+        except ValueError as exc:
+            warnings.append(f"{exc}; using the default")
+    return dataclasses.replace(defaults, **values), warnings
+
+
+def load_settings(path: Path) -> tuple[Settings, list[str]]:
+    """Read settings from ``path``; a missing file means defaults, a broken one a warning and defaults."""
+    if not path.exists():
+        return Settings(), []
+    try:
+        data = tomllib.loads(path.read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        return Settings(), [f"{path}: cannot read settings ({exc}); using defaults"]
+    settings, warnings = settings_from_dict(data)
+    return settings, [f"{path}: {w}" for w in warnings]
+
+
+def key_bindings(settings: Settings) -> KeyBindings:
+    """The key bindings: defaults with the player's overrides (validated when loaded)."""
+    return KeyBindings.from_dict(settings.bindings)
+
+
+def settings_diff(settings: Settings) -> dict[str, Any]:
+    """Only the values that differ from the defaults (what gets written)."""
+    defaults = dataclasses.asdict(Settings())
+    return {k: v for k, v in dataclasses.asdict(settings).items() if defaults[k] != v}
+
+
+def save_settings(settings: Settings, path: Path) -> None:
+    """Write the non-default settings atomically (the old file survives a crash mid-write)."""
+    write_text_atomic(path, tomli_w.dumps(settings_diff(settings)))

@@ -1,0 +1,144 @@
+"""The ``demo`` command: one chart played by script (autoplay or a replay), optionally headless.
+
+Headless demos run offscreen on a manual clock that advances by exact frame steps,
+as fast as the machine allows, and write PNG frames and a JSON report.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+from game.chart.song import Chart, Song
+from game.commands import load_services
+
+
+def pick_chart(song: Song, difficulty: str | None) -> Chart | None:
+    """The chart of that difficulty (case-insensitive), or the song's first chart."""
+    if difficulty is None:
+        return song.charts[0] if song.charts else None
+    for chart in song.charts:
+        if chart.difficulty.lower() == difficulty.lower():
+            return chart
+    return None
+
+
+def _save_frame(app: Any, index: int, frames_dir: Path, every: int) -> None:
+    """Write frame ``index`` as a PNG when it falls on the ``every`` grid."""
+    if index % every:
+        return
+    from PIL import Image
+
+    Image.fromarray(app.window.read_rgb()).save(frames_dir / f"frame_{index:06d}.png")
+
+
+def cmd_demo(args: argparse.Namespace) -> int:
+    """Play one chart by script; print a summary and write the report. Exit 2 on bad input."""
+    from game.chart.library import find_song
+    from game.config import Settings
+    from game.input.autoplay import AutoplaySource
+    from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, ReplaySource, load_replay
+
+    services = load_services(args)
+    services.settings = Settings()  # scripted plays are reproducible: they never use personal settings
+    if not services.songs:
+        print("demo: no playable songs found")
+        return 2
+    song = find_song(services.songs, args.song) if args.song else services.songs[0]
+    if song is None:
+        print(f"demo: no song matches '{args.song}'")
+        return 2
+    chart = pick_chart(song, args.difficulty)
+    if chart is None:
+        names = ", ".join(c.difficulty for c in song.charts)
+        print(f"demo: '{song.title}' has no {args.difficulty} chart (it has: {names})")
+        return 2
+    if args.replay is not None:
+        try:
+            source = ReplaySource(load_replay(args.replay).events)
+        except ReplayError as exc:
+            print(f"demo: {exc}")
+            return 2
+    else:
+        source = AutoplaySource(chart.notes)
+    recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart)) if args.record else None
+    report = run_play(args, services, song, chart, source, recorder)
+    if report is None:
+        return 1
+    if recorder is not None:
+        recorder.save(args.record)
+    if args.report is not None:
+        from game.atomic import write_text_atomic
+
+        write_text_atomic(args.report, json.dumps(report, indent=2) + "\n")
+    j = report["judgments"]
+    print(f"{song.title} [{chart.difficulty} {chart.meter}]: {report['score_percent']:.2f}% {report['grade']}, "
+          f"W1 {j['W1']} W2 {j['W2']} W3 {j['W3']} Miss {j['Miss']}, "
+          f"max |error| {report['timing_error_ms']['max_abs']:.3f} ms, "
+          f"{report['frames']} frames in {report['wall_s']:.1f} s")
+    return 0
+
+
+def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, source: Any,
+             recorder: Any) -> dict[str, Any] | None:
+    """Run the gameplay screen to the end of the chart and return the report."""
+    from game.app import App, WallClock
+    from game.audio.clock import ManualClock
+    from game.render.window import GLUnavailableError, Window
+    from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+
+    try:
+        window = Window.create(size=args.size, title="Cam2Dance demo", headless=args.headless, vsync=False)
+    except GLUnavailableError as exc:
+        print(exc)
+        return None
+    hook = None
+    if args.frames_dir is not None:
+        args.frames_dir.mkdir(parents=True, exist_ok=True)
+        every = max(1, args.frame_every)
+
+        def hook(app: Any, index: int) -> None:
+            _save_frame(app, index, args.frames_dir, every)
+
+    music = None
+    if args.headless:
+        manual = ManualClock(args.fps)
+        app = App(window=window, clock=manual, services=services, step=manual.step, frame_hook=hook)
+        clock: Any = FrameSongClock(manual)
+    else:
+        from game.audio.music import AudioSongClock, MusicPlayer
+
+        music = services.music = MusicPlayer.open()
+        if music.available and song.music_path is not None:
+            music.load(song.music_path)
+        app = App(window=window, clock=WallClock(), services=services, frame_hook=hook)
+        clock = AudioSongClock(music)
+    setup = PlaySetup(song=song, charts=[chart], sources=[source], clock=clock, settings=services.settings,
+                      recorder=recorder)
+    reports: list[dict] = []
+
+    def finished(result: list[dict]) -> None:
+        reports.extend(result)
+        app.quit()
+
+    started = time.perf_counter()
+    app.push(GameplayScreen(setup, finished))
+    try:
+        app.run()
+    finally:
+        app.release()
+        if music is not None:
+            music.close()
+        window.close()
+    if not reports:
+        return None
+    return {
+        "song": song.title,
+        "chart": {"difficulty": chart.difficulty, "meter": chart.meter, "notes": chart.notes.judged_count()},
+        **reports[0],
+        "frames": app.frames,
+        "wall_s": round(time.perf_counter() - started, 3),
+    }

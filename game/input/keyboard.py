@@ -1,0 +1,190 @@
+"""Keyboard input: a key -> (player, panel) binding table and a source fed with key events.
+
+Key names are pygame's ``K_*`` constant names without the prefix, in lower case
+("left", "kp4", "a", "return"). They come from ``pygame.constants`` and so need
+no display, unlike ``pygame.key.name``, which fails before the video system is up.
+"""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+from game.chart.notes import PANEL_NAMES, PANELS
+from game.input.events import PanelEvent
+
+PLAYERS = 2
+
+# Defaults by constant name: player 1 on the arrow keys, player 2 on the numeric keypad.
+_DEFAULT_NAMES = (("left", "down", "up", "right"), ("kp4", "kp2", "kp8", "kp6"))
+
+
+class BindingError(ValueError):
+    """A key binding table that cannot be used (unknown key, player or panel; a key bound twice)."""
+
+
+def _key_codes() -> dict[str, int]:
+    """Every accepted key name (all pygame aliases, lower case) -> key code."""
+    import pygame.constants as pc  # lazy: keeps pygame (and its banner) out of plain imports
+
+    return {n[2:].lower(): getattr(pc, n) for n in dir(pc) if n.startswith("K_") and n != "K_UNKNOWN"}
+
+
+def _canonical_names(codes: Mapping[str, int]) -> dict[int, str]:
+    """Key code -> one stable name: the shortest alias, then the first alphabetically."""
+    names: dict[int, str] = {}
+    for name in sorted(codes, key=lambda s: (len(s), s)):
+        names.setdefault(codes[name], name)
+    return names
+
+
+def key_code(name: str) -> int:
+    """The pygame key code for a key name such as "left" or "kp4" (case-insensitive)."""
+    codes = _key_codes()
+    try:
+        return codes[name.strip().lower()]
+    except KeyError:
+        raise BindingError(f"unknown key name {name!r}") from None
+
+
+def key_name(code: int) -> str:
+    """The canonical name of a pygame key code (inverse of :func:`key_code`)."""
+    try:
+        return _canonical_names(_key_codes())[code]
+    except KeyError:
+        raise BindingError(f"unknown key code {code}") from None
+
+
+@dataclass(frozen=True)
+class KeyBindings:
+    """Which key presses which panel: ``keys`` maps a pygame key code to ``(player, panel)``."""
+
+    keys: Mapping[int, tuple[int, int]]
+
+    @staticmethod
+    def default() -> KeyBindings:
+        """Player 1 on the arrow keys, player 2 on keypad 4/2/8/6."""
+        return KeyBindings.from_dict({})
+
+    def lookup(self, key: int) -> tuple[int, int] | None:
+        """The ``(player, panel)`` a key is bound to, or None."""
+        return self.keys.get(key)
+
+    def to_dict(self) -> dict[str, dict[str, str | list[str]]]:
+        """A plain dict for TOML: ``{"p1": {"left": "left", ...}, "p2": {...}}``.
+
+        A panel with one key maps to its name, with several to a list, with none to ``[]``.
+        """
+        names = _canonical_names(_key_codes())
+        table: dict[str, dict[str, str | list[str]]] = {}
+        for player in range(PLAYERS):
+            row: dict[str, str | list[str]] = {}
+            for panel, panel_name in enumerate(PANEL_NAMES):
+                bound = sorted(names[k] for k, v in self.keys.items() if v == (player, panel))
+                row[panel_name] = bound[0] if len(bound) == 1 else bound
+            table[f"p{player + 1}"] = row
+        return table
+
+    @staticmethod
+    def from_dict(data: Mapping[str, object]) -> KeyBindings:
+        """Build from a :meth:`to_dict`-shaped dict; panels it leaves out keep their default keys.
+
+        A value is a key name or a list of names (``[]`` unbinds the panel).
+        Raises :class:`BindingError` naming the bad entry.
+        """
+        codes = _key_codes()
+        wanted: dict[tuple[int, int], list[str]] = {
+            (p, i): [_DEFAULT_NAMES[p][i]] for p in range(PLAYERS) for i in range(PANELS)
+        }
+        for player_key, row in data.items():
+            player = _parse_player(player_key)
+            if not isinstance(row, Mapping):
+                raise BindingError(f"bindings.{player_key} must be a table of panel = key name(s)")
+            for panel_key, value in row.items():
+                if panel_key not in PANEL_NAMES:
+                    raise BindingError(f"bindings.{player_key}: unknown panel {panel_key!r}")
+                panel = PANEL_NAMES.index(panel_key)
+                wanted[(player, panel)] = _parse_names(value, f"{player_key}.{panel_key}")
+        keys: dict[int, tuple[int, int]] = {}
+        where: dict[int, str] = {}
+        for (player, panel), names in wanted.items():
+            here = f"p{player + 1}.{PANEL_NAMES[panel]}"
+            for name in names:
+                code = codes.get(name.strip().lower())
+                if code is None:
+                    raise BindingError(f"bindings.{here}: unknown key name {name!r}")
+                if code in keys and keys[code] != (player, panel):
+                    raise BindingError(f"key {name!r} is bound to both {where[code]} and {here}")
+                keys[code] = (player, panel)
+                where[code] = here
+        return KeyBindings(keys)
+
+
+def _parse_player(name: str) -> int:
+    """The player index of a table key: "p1" -> 0, "p2" -> 1."""
+    if name in ("p1", "p2"):
+        return int(name[1]) - 1
+    raise BindingError(f"bindings: unknown player {name!r} (expected 'p1' or 'p2')")
+
+
+def _parse_names(value: object, where: str) -> list[str]:
+    """A key name or a list of key names."""
+    if isinstance(value, str):
+        return [value]
+    if isinstance(value, list | tuple) and all(isinstance(v, str) for v in value):
+        return list(value)
+    raise BindingError(f"bindings.{where} must be a key name or a list of key names, not {value!r}")
+
+
+class KeyboardSource:
+    """Panel events from key presses that the app feeds in, stamped with song time.
+
+    A panel goes down when its first bound key goes down and up when its last
+    one is released, so key repeat (and a second key on the same panel) never
+    makes a second press. Times are clamped to be non-decreasing.
+    """
+
+    def __init__(self, bindings: KeyBindings | None = None) -> None:
+        self.bindings = bindings if bindings is not None else KeyBindings.default()
+        self._held_keys: dict[tuple[int, int], set[int]] = {}
+        self._pending: deque[PanelEvent] = deque()
+        self._last_t = -math.inf
+
+    def feed(self, key: int, pressed: bool, t: float) -> bool:
+        """Take one KEYDOWN (``pressed``) or KEYUP at song time ``t``; True if the key is bound."""
+        target = self.bindings.lookup(key)
+        if target is None:
+            return False
+        held = self._held_keys.setdefault(target, set())
+        was_down = bool(held)
+        if pressed:
+            held.add(key)
+        else:
+            held.discard(key)
+        if bool(held) != was_down:
+            self._emit(target, bool(held), t)
+        return True
+
+    def release_all(self, t: float) -> None:
+        """Release every held panel at ``t`` (e.g. when the window loses focus and KEYUPs get lost)."""
+        for target, held in sorted(self._held_keys.items()):
+            if held:
+                held.clear()
+                self._emit(target, False, t)
+
+    def is_down(self, player: int, panel: int) -> bool:
+        """Whether a panel is currently held (including events not yet polled)."""
+        return bool(self._held_keys.get((player, panel)))
+
+    def poll(self, now: float) -> list[PanelEvent]:
+        """Every fed event with ``t <= now`` not returned before, in time order."""
+        out: list[PanelEvent] = []
+        while self._pending and self._pending[0].t <= now:
+            out.append(self._pending.popleft())
+        return out
+
+    def _emit(self, target: tuple[int, int], pressed: bool, t: float) -> None:
+        self._last_t = t = max(float(t), self._last_t)
+        self._pending.append(PanelEvent(target[0], target[1], pressed, t))

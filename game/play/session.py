@@ -1,0 +1,118 @@
+"""A play session: one judge and one score keeper per player, fed by panel events."""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any, NamedTuple
+
+from game.chart.notes import NoteTrack
+from game.input.events import PanelEvent
+from game.play.judge import Judge, JudgmentEvent
+from game.play.scoring import LifeRules, ScoreKeeper, ScoreWeights
+from game.play.windows import Judgment, TimingWindows
+
+# Names of the judgment counts in a report, in report order.
+REPORT_NAMES = (
+    (Judgment.W1, "W1"),
+    (Judgment.W2, "W2"),
+    (Judgment.W3, "W3"),
+    (Judgment.W4, "W4"),
+    (Judgment.W5, "W5"),
+    (Judgment.MISS, "Miss"),
+    (Judgment.HOLD_OK, "HoldOK"),
+    (Judgment.HOLD_NG, "HoldNG"),
+    (Judgment.MINE_HIT, "MinesHit"),
+)
+
+
+class LiveState(NamedTuple):
+    """What the HUD shows for one player right now."""
+
+    combo: int
+    life: float
+    score_percent: float
+    last_judgment: Judgment | None
+    last_judgment_t: float | None
+    failed: bool
+
+
+class PlaySession:
+    """Judges and scores one chart for one or two players.
+
+    ``notes`` is one track both players play, or one track per player. Events for a
+    player the session does not have are ignored (a binding table may map keys for
+    a second player nobody joined).
+    """
+
+    def __init__(
+        self,
+        notes: NoteTrack | Sequence[NoteTrack],
+        windows: TimingWindows,
+        players: int = 1,
+        fail_enabled: bool = True,
+        weights: ScoreWeights | None = None,
+        life: LifeRules | None = None,
+        vanish_worst: Judgment = Judgment.W3,
+    ) -> None:
+        if players not in (1, 2):
+            raise ValueError(f"a play session has 1 or 2 players, got {players}")
+        tracks = [notes] * players if isinstance(notes, NoteTrack) else list(notes)
+        if len(tracks) != players:
+            raise ValueError(f"{players} player(s) need {players} note track(s), got {len(tracks)}")
+        self.players = players
+        self.judges = tuple(Judge(track, windows, vanish_worst) for track in tracks)
+        self.keepers = tuple(ScoreKeeper(track, weights, life, fail_enabled) for track in tracks)
+
+    def feed(self, events: Iterable[PanelEvent]) -> list[tuple[int, JudgmentEvent]]:
+        """Judge a batch of events (sorted by time first); return (player, judgment) pairs."""
+        out: list[tuple[int, JudgmentEvent]] = []
+        for event in sorted(events, key=lambda e: e.t):
+            if 0 <= event.player < self.players:
+                self._score(event.player, self.judges[event.player].process(event), out)
+        return out
+
+    def advance(self, now: float) -> list[tuple[int, JudgmentEvent]]:
+        """Settle what time has decided before ``now``; return the new (player, judgment) pairs."""
+        out: list[tuple[int, JudgmentEvent]] = []
+        for player, judge in enumerate(self.judges):
+            self._score(player, judge.advance(now), out)
+        return out
+
+    def finished(self, now: float) -> bool:
+        """True when every player has failed or has nothing left to judge at ``now``.
+
+        Reports are complete once ``advance(now)`` has run for such a ``now``.
+        """
+        return all(k.failed or j.done(now) for j, k in zip(self.judges, self.keepers, strict=True))
+
+    def live(self, player: int) -> LiveState:
+        """The HUD's view of ``player``."""
+        k = self.keepers[player]
+        last = k.last
+        return LiveState(
+            k.combo.count,
+            k.life.value,
+            k.percent,
+            None if last is None else last.judgment,
+            None if last is None else last.t,
+            k.failed,
+        )
+
+    def report(self, player: int) -> dict[str, Any]:
+        """The results of ``player`` as plain data (for the results screen and saved scores)."""
+        k = self.keepers[player]
+        timing = k.timing()
+        return {
+            "judgments": {name: k.counts[j] for j, name in REPORT_NAMES},
+            "score_percent": k.percent,
+            "grade": k.grade(),
+            "max_combo": k.combo.best,
+            "failed": k.failed,
+            "timing_error_ms": {"mean": timing.mean_ms, "std": timing.std_ms, "max_abs": timing.max_abs_ms},
+        }
+
+    def _score(self, player: int, events: list[JudgmentEvent], out: list[tuple[int, JudgmentEvent]]) -> None:
+        keeper = self.keepers[player]
+        for ev in events:
+            keeper.apply(ev)
+            out.append((player, ev))

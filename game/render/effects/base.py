@@ -1,0 +1,106 @@
+"""The effect plug-in interface of the stage renderer.
+
+An effect turns the stage's draw items into pixels with its own passes (a depth
+pass for shadows, an outline pass for toon). It declares which passes it may run;
+the stage renderer builds only what the chosen effect needs. Effects get everything
+through arguments: no module-level GL state.
+
+Shader conventions shared by every effect (see shaders/common/lighting.glsl):
+vertex inputs ``in_position`` (vec3), ``in_normal`` (vec3), ``in_uv`` (vec2);
+matrices ``u_model``, ``u_view``, ``u_proj`` (mat4) and ``u_normal_matrix`` (mat3,
+eye space); material ``u_base_color`` (vec4), ``u_specular`` (vec3), ``u_shininess``,
+``u_use_texture`` (int) with ``u_texture`` on unit 0; light uniforms as in
+lighting.glsl, in eye space.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from game.render.context import RenderContext
+    from game.render.resources import Mesh
+    from game.render.textures import Texture
+
+
+@dataclass(frozen=True)
+class SpotLight:
+    """A spotlight in world space; cone half-angles in degrees."""
+
+    position: np.ndarray
+    target: np.ndarray
+    color: np.ndarray = field(default_factory=lambda: np.ones(3))
+    inner_deg: float = 25.0
+    outer_deg: float = 35.0
+    ambient: np.ndarray = field(default_factory=lambda: np.full(3, 0.15))
+    near: float = 0.5
+    far: float = 100.0
+
+    @property
+    def direction(self) -> np.ndarray:
+        d = np.asarray(self.target, float) - np.asarray(self.position, float)
+        n = float(np.linalg.norm(d))
+        return d / n if n > 1e-12 else np.array([0.0, -1.0, 0.0])
+
+
+@dataclass
+class Material:
+    """Surface parameters of a draw item (colours linear 0..1)."""
+
+    base_color: np.ndarray = field(default_factory=lambda: np.array([0.8, 0.8, 0.8, 1.0]))
+    specular: np.ndarray = field(default_factory=lambda: np.full(3, 0.3))
+    shininess: float = 32.0
+    texture: Texture | None = None
+
+
+@dataclass
+class DrawItem:
+    """One mesh with its world transform and material. ``static`` items never move."""
+
+    mesh: Mesh
+    model: np.ndarray  # 4x4 float64, world from object
+    material: Material
+    static: bool = True
+    casts_shadow: bool = True
+    outline: bool = True
+    name: str = ""
+    bounds: np.ndarray | None = None  # (2, 3) world-space AABB, for culling
+
+
+@dataclass(frozen=True)
+class SceneView:
+    """What one frame looks through: camera matrices (float64), viewport size, song time."""
+
+    view: np.ndarray
+    proj: np.ndarray
+    camera_position: np.ndarray
+    size: tuple[int, int]
+    time: float
+    light: SpotLight
+
+
+class Effect(ABC):
+    """A named look (phong, toon, shadow). Subclasses set ``name`` and ``passes``."""
+
+    name: ClassVar[str]
+    passes: ClassVar[tuple[str, ...]]  # every pass this effect may run, e.g. ("shadow_map", "lit")
+
+    def __init__(self, ctx: RenderContext, params: Mapping[str, Any]) -> None:
+        self.ctx = ctx
+        self.params = dict(params)
+
+    @abstractmethod
+    def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
+        """Draw ``items`` into the bound framebuffer; return the passes run this frame, in order."""
+
+    def invalidate_static(self) -> None:  # noqa: B027 - optional hook
+        """The static geometry or the light changed: drop whatever was cached from them."""
+
+    @abstractmethod
+    def release(self) -> None:
+        """Release every GL object this effect created."""

@@ -1,0 +1,257 @@
+"""The toon (cel) effect: Phong light quantised through 1D ramps, inverted-hull ink outlines, optional edges.
+
+Passes, in order:
+  ``toon``     every item, lit by shaders/toon.* (ramp coordinates are documented in toon.frag:
+               diffuse ``max(N.L, 0) * spot``, specular ``max(R.V, 0)^shininess * spot``).
+  ``outline``  items with ``outline=True``: the mesh again with front faces culled, pushed out along the
+               normal by ``outline_width_px`` pixels in clip space (shaders/outline.*). Skipped when the
+               width is 0 or no item wants an outline.
+  ``edges``    (param ``edges = true``) creases and depth discontinuities found in a normal+depth
+               buffer, inked by a full-screen pass (shaders/edges*.*).
+No shadow map and no pass from the light. ``render`` leaves depth test and face culling off and
+blending on (the context's 2D default), so the track and HUD can be drawn on top.
+
+Params (stage TOML, all optional): ``diffuse_ramp`` / ``specular_ramp`` (PNG path or (W, 4) uint8
+array; default the 3-band diffuse and 2-band specular presets), ``outline_width_px`` (2.0),
+``outline_color`` ((r, g, b[, a]) in 0..1 or "#rrggbb", default black), ``edges`` (false),
+``crease_deg`` (45: the facet angle the edge pass inks).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+from OpenGL import GL
+
+from game.render import math3d
+from game.render.context import RenderContext
+from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
+from game.render.program import Program
+from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
+from game.render.textures import Framebuffer, Renderbuffer, Texture
+
+DEFAULT_OUTLINE_WIDTH_PX = 2.0
+MAX_OUTLINE_WIDTH_PX = 64.0
+DEFAULT_CREASE_DEG = 45.0
+# relative second difference of 1/depth that counts as a discontinuity (see shaders/edges.frag)
+EDGE_DEPTH_THRESHOLD = 0.05
+_KNOWN_PARAMS = ("diffuse_ramp", "specular_ramp", "outline_width_px", "outline_color", "edges", "crease_deg")
+_RAMP_UNIT = {"u_diffuse_ramp": 1, "u_specular_ramp": 2}  # unit 0 is the material texture
+
+
+@dataclass(frozen=True)
+class ToonSettings:
+    """The validated effect parameters."""
+
+    diffuse_ramp: np.ndarray
+    specular_ramp: np.ndarray
+    outline_width_px: float = DEFAULT_OUTLINE_WIDTH_PX
+    outline_color: tuple[float, float, float, float] = (0.0, 0.0, 0.0, 1.0)
+    edges: bool = False
+    crease_deg: float = DEFAULT_CREASE_DEG
+
+
+def _color(value: Any) -> tuple[float, float, float, float]:
+    if isinstance(value, str):
+        text = value.removeprefix("#")
+        if len(text) != 6 or any(c not in "0123456789abcdefABCDEF" for c in text):
+            raise ValueError(f"toon effect: outline_color {value!r} is not '#rrggbb'")
+        return (*(int(text[i:i + 2], 16) / 255.0 for i in (0, 2, 4)), 1.0)
+    try:
+        rgba = [float(v) for v in value]
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"toon effect: outline_color must be 3 or 4 numbers or '#rrggbb', got {value!r}") from exc
+    if len(rgba) not in (3, 4) or not all(0.0 <= v <= 1.0 for v in rgba):
+        raise ValueError(f"toon effect: outline_color must be 3 or 4 numbers in [0, 1], got {value!r}")
+    return (rgba[0], rgba[1], rgba[2], rgba[3] if len(rgba) == 4 else 1.0)
+
+
+def _number(params: Mapping[str, Any], key: str, default: float, low: float, high: float) -> float:
+    value = params.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, int | float) or not low <= value <= high:
+        raise ValueError(f"toon effect: {key} must be a number in [{low}, {high}], got {value!r}")
+    return float(value)
+
+
+def parse_params(params: Mapping[str, Any]) -> ToonSettings:
+    """Validate the stage's effect params; one clear ValueError per problem (ramp errors name the file)."""
+    unknown = sorted(set(params) - set(_KNOWN_PARAMS))
+    if unknown:
+        raise ValueError(f"toon effect: unknown params {unknown}; known: {list(_KNOWN_PARAMS)}")
+    edges = params.get("edges", False)
+    if not isinstance(edges, bool):
+        raise ValueError(f"toon effect: edges must be true or false, got {edges!r}")
+    diffuse = params.get("diffuse_ramp")
+    specular = params.get("specular_ramp")
+    return ToonSettings(
+        diffuse_ramp=diffuse_ramp(3) if diffuse is None else load_ramp(_ramp_source(diffuse)),
+        specular_ramp=specular_ramp(2) if specular is None else load_ramp(_ramp_source(specular)),
+        outline_width_px=_number(params, "outline_width_px", DEFAULT_OUTLINE_WIDTH_PX, 0.0, MAX_OUTLINE_WIDTH_PX),
+        outline_color=_color(params.get("outline_color", (0.0, 0.0, 0.0))),
+        edges=edges,
+        crease_deg=_number(params, "crease_deg", DEFAULT_CREASE_DEG, 1.0, 179.0),
+    )
+
+
+def _ramp_source(value: Any) -> Path | np.ndarray:
+    if isinstance(value, np.ndarray):
+        return value
+    if isinstance(value, str | Path):
+        return Path(value)
+    raise ValueError(f"toon effect: a ramp must be a PNG path or a (W, 4) uint8 array, got {type(value).__name__}")
+
+
+def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
+    """The lighting.glsl uniforms for ``light`` seen through the ``view`` matrix (eye space)."""
+    position = view @ np.append(np.asarray(light.position, np.float64), 1.0)
+    direction = math3d.normalize(view[:3, :3] @ light.direction)
+    return {
+        "u_light_pos_eye": position[:3],
+        "u_light_dir_eye": direction,
+        "u_light_color": np.asarray(light.color, np.float64),
+        "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
+        "u_light_cos_outer": math.cos(math.radians(light.outer_deg)),
+        "u_ambient": np.asarray(light.ambient, np.float64),
+    }
+
+
+class EdgePass:
+    """The optional crease/silhouette pass: owns its normal+depth framebuffer (made at the view's size)."""
+
+    def __init__(self, ctx: RenderContext, settings: ToonSettings) -> None:
+        self.ctx = ctx
+        self.gbuffer_program = ctx.load_program("edges_gbuffer", vertex="toon")
+        self.edge_program = ctx.load_program("edges")
+        self.triangle = ctx.vertex_array(self.edge_program, [], label="toon:edges:triangle")
+        self.edge_program.update({"u_gbuffer": 0, "u_edge_color": settings.outline_color,
+                                  "u_cos_crease": math.cos(math.radians(settings.crease_deg)),
+                                  "u_depth_threshold": EDGE_DEPTH_THRESHOLD})
+        self.size: tuple[int, int] | None = None
+        self.data: Texture | None = None
+        self.depth: Renderbuffer | None = None
+        self.framebuffer: Framebuffer | None = None
+
+    def _ensure_target(self, size: tuple[int, int]) -> Framebuffer:
+        if self.framebuffer is None or self.size != size:
+            self._release_target()
+            self.data = self.ctx.texture2d(size, 4, "f4", filter="nearest", label="toon:edges:normal_depth")
+            self.depth = self.ctx.renderbuffer(size, "depth24", label="toon:edges:depth")
+            self.framebuffer = self.ctx.framebuffer([self.data], self.depth, label="toon:edges")
+            self.size = size
+        return self.framebuffer
+
+    def render(self, items: Sequence[DrawItem], view: SceneView, normal_matrices: Sequence[np.ndarray]) -> None:
+        """Fill the normal+depth buffer, then ink its edges into the framebuffer bound before the call."""
+        ctx, gl = self.ctx, self.ctx.gl
+        target = int(gl.glGetIntegerv(GL.GL_DRAW_FRAMEBUFFER_BINDING))
+        viewport = ctx.viewport
+        framebuffer = self._ensure_target((int(view.size[0]), int(view.size[1])))
+        framebuffer.clear((0.0, 0.0, 0.0, 0.0))
+        ctx.enable(GL.GL_DEPTH_TEST)
+        ctx.disable(GL.GL_CULL_FACE)
+        program = self.gbuffer_program
+        program.update({"u_view": view.view, "u_proj": view.proj})
+        for item, normals in zip(items, normal_matrices, strict=True):
+            program.update({"u_model": item.model, "u_normal_matrix": normals})
+            item.mesh.render(program)
+        ctx.bind_framebuffer(target)
+        ctx.set_viewport(viewport)
+        ctx.disable(GL.GL_DEPTH_TEST)
+        self.data.use(0)
+        self.edge_program["u_origin"] = (int(viewport[0]), int(viewport[1]))
+        self.triangle.render(vertices=3)
+
+    def _release_target(self) -> None:
+        for obj in (self.framebuffer, self.data, self.depth):
+            if obj is not None:
+                obj.release()
+        self.framebuffer = self.data = self.depth = None
+        self.size = None
+
+    def release(self) -> None:
+        """Release the programs, the triangle's vertex array and the framebuffer with its attachments."""
+        self._release_target()
+        for obj in (self.triangle, self.gbuffer_program, self.edge_program):
+            obj.release()
+
+
+class ToonEffect(Effect):
+    """Cel shading with ink outlines. ``passes`` lists the passes this instance may run (edges if enabled)."""
+
+    name: ClassVar[str] = "toon"
+    passes: ClassVar[tuple[str, ...]] = ("toon", "outline", "edges")  # the most any instance runs
+
+    def __init__(self, ctx: RenderContext, params: Mapping[str, Any]) -> None:
+        super().__init__(ctx, params)
+        self.settings = parse_params(self.params)
+        # narrowed per instance, so a stage without edges never lists (or builds) the edge pass
+        self.passes = ("toon", "outline", "edges") if self.settings.edges else ("toon", "outline")  # type: ignore[misc]
+        self.toon_program: Program = ctx.load_program("toon")
+        self.outline_program: Program = ctx.load_program("outline")
+        self.diffuse_texture = ramp_texture(ctx, self.settings.diffuse_ramp, "toon:diffuse_ramp")
+        self.specular_texture = ramp_texture(ctx, self.settings.specular_ramp, "toon:specular_ramp")
+        self.toon_program.update({"u_texture": 0, **_RAMP_UNIT})
+        self.outline_program.update({"u_outline_color": self.settings.outline_color,
+                                     "u_outline_width_px": self.settings.outline_width_px})
+        self.edge_pass = EdgePass(ctx, self.settings) if self.settings.edges else None
+
+    def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
+        """Draw ``items`` into the bound framebuffer; return the passes run, in order."""
+        ctx, gl = self.ctx, self.ctx.gl
+        normal_matrices = [math3d.normal_matrix(view.view @ item.model) for item in items]
+        ctx.enable(GL.GL_DEPTH_TEST)
+        ctx.disable(GL.GL_BLEND, GL.GL_CULL_FACE)  # open meshes (planes) stay visible from both sides
+        ctx.depth_mask(True)
+        self._toon_pass(items, view, normal_matrices)
+        run = ["toon"]
+        outlined = [(item, n) for item, n in zip(items, normal_matrices, strict=True) if item.outline]
+        if outlined and self.settings.outline_width_px > 0.0:
+            self._outline_pass(outlined, view)
+            run.append("outline")
+        if self.edge_pass is not None:
+            self.edge_pass.render(items, view, normal_matrices)
+            run.append("edges")
+        gl.glCullFace(GL.GL_BACK)
+        ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
+        ctx.enable(GL.GL_BLEND)
+        return run
+
+    def _toon_pass(self, items: Sequence[DrawItem], view: SceneView,
+                   normal_matrices: Sequence[np.ndarray]) -> None:
+        program = self.toon_program
+        program.update({"u_view": view.view, "u_proj": view.proj, **light_uniforms(view.light, view.view)})
+        self.diffuse_texture.use(_RAMP_UNIT["u_diffuse_ramp"])
+        self.specular_texture.use(_RAMP_UNIT["u_specular_ramp"])
+        for item, normals in zip(items, normal_matrices, strict=True):
+            material = item.material
+            program.update({"u_model": item.model, "u_normal_matrix": normals,
+                            "u_base_color": np.asarray(material.base_color, np.float64),
+                            "u_specular": np.asarray(material.specular, np.float64),
+                            "u_shininess": float(material.shininess),
+                            "u_use_texture": int(material.texture is not None)})
+            if material.texture is not None:
+                material.texture.use(0)
+            item.mesh.render(program)
+
+    def _outline_pass(self, outlined: Sequence[tuple[DrawItem, np.ndarray]], view: SceneView) -> None:
+        self.ctx.enable(GL.GL_CULL_FACE)
+        self.ctx.gl.glCullFace(GL.GL_FRONT)
+        program = self.outline_program
+        program.update({"u_view": view.view, "u_proj": view.proj,
+                        "u_viewport": (float(view.size[0]), float(view.size[1]))})
+        for item, normals in outlined:
+            program.update({"u_model": item.model, "u_normal_matrix": normals})
+            item.mesh.render(program)
+
+    def release(self) -> None:
+        """Release the programs, ramp textures and the edge pass (meshes belong to the stage)."""
+        if self.edge_pass is not None:
+            self.edge_pass.release()
+            self.edge_pass = None
+        for obj in (self.toon_program, self.outline_program, self.diffuse_texture, self.specular_texture):
+            obj.release()

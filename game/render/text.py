@@ -1,0 +1,114 @@
+"""TextRenderer: single-line text rasterised by pygame.font, cached as textures, drawn by Batch2D.
+
+Each (string, size, rgb) is rendered once into a texture and kept in an LRU cache; textures pushed out of
+the cache are released. Colour alpha is applied as a tint when drawing, so fading text reuses its texture.
+"""
+
+from __future__ import annotations
+
+import logging
+from collections import OrderedDict
+from collections.abc import Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pygame
+
+from game.render.batch2d import Batch2D
+
+if TYPE_CHECKING:
+    from game.render.context import RenderContext
+    from game.render.textures import Texture
+
+log = logging.getLogger(__name__)
+
+ANCHORS = ("topleft", "midtop", "topright", "midleft", "center", "midright", "bottomleft", "midbottom",
+           "bottomright")
+TextKey = tuple[str, int, tuple[int, int, int]]
+
+
+class TextRenderer:
+    """Draws text at pixel positions; ``size`` is the font height in pixels, colours are 0..1 rgba."""
+
+    def __init__(self, ctx: RenderContext, batch: Batch2D | None = None, font_path: Path | str | None = None,
+                 max_entries: int = 128):
+        if max_entries < 1:
+            raise ValueError(f"TextRenderer max_entries must be at least 1, got {max_entries}")
+        if not pygame.font.get_init():
+            pygame.font.init()
+        self.ctx = ctx
+        self._owns_batch = batch is None
+        self.batch = batch if batch is not None else Batch2D(ctx)
+        self.max_entries = max_entries
+        self.font_path = self._usable_font(font_path)
+        self._fonts: dict[int, pygame.font.Font] = {}
+        self._cache: OrderedDict[TextKey, Texture] = OrderedDict()
+
+    @staticmethod
+    def _usable_font(font_path: Path | str | None) -> Path | None:
+        """``font_path`` if pygame can load it; otherwise one warning and None (pygame's default font)."""
+        if font_path is None:
+            return None
+        try:
+            pygame.font.Font(str(font_path), 12)
+        except (OSError, pygame.error) as exc:
+            log.warning("font %s cannot be loaded (%s); using pygame's default font", font_path, exc)
+            return None
+        return Path(font_path)
+
+    def _font(self, size: int) -> pygame.font.Font:
+        font = self._fonts.get(size)
+        if font is None:
+            font = pygame.font.Font(None if self.font_path is None else str(self.font_path), size)
+            self._fonts[size] = font
+        return font
+
+    def measure(self, text: str, size: int) -> tuple[int, int]:
+        """The (width, height) in pixels that ``text`` occupies at ``size``."""
+        return self._font(int(size)).size(text)
+
+    def texture(self, text: str, size: int, color: Sequence[float] = (1.0, 1.0, 1.0)) -> Texture:
+        """The cached texture of ``text`` (rendered on a miss; the least recently used entry is evicted)."""
+        rgb = tuple(int(round(255 * min(max(float(c), 0.0), 1.0))) for c in color[:3])
+        key = (text, int(size), rgb)
+        texture = self._cache.get(key)
+        if texture is not None:
+            self._cache.move_to_end(key)
+            return texture
+        surface = self._font(int(size)).render(text, True, rgb)
+        width, height = surface.get_size()
+        pixels = np.frombuffer(pygame.image.tobytes(surface, "RGBA"), dtype=np.uint8)
+        pixels = pixels.reshape(height, width, 4)
+        texture = self.ctx.texture2d((width, height), 4, data=pixels, label=f"text:{text[:24]}")
+        self._cache[key] = texture
+        while len(self._cache) > self.max_entries:
+            _, evicted = self._cache.popitem(last=False)
+            evicted.release()
+        return texture
+
+    def draw(self, text: str, x: float, y: float, size: int = 24,
+             color: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
+             anchor: str = "topleft") -> tuple[int, int, int, int]:
+        """Draw ``text`` with its ``anchor`` point (pygame.Rect names) at (x, y); returns the pixel rect."""
+        if anchor not in ANCHORS:
+            raise ValueError(f"text anchor must be one of {ANCHORS}, got {anchor!r}")
+        width, height = self.measure(text, size)
+        rect = pygame.Rect(0, 0, width, height)
+        setattr(rect, anchor, (round(x), round(y)))  # whole pixels keep glyphs crisp
+        if text and width > 0:
+            alpha = float(color[3]) if len(color) > 3 else 1.0
+            texture = self.texture(text, size, color)
+            self.batch.draw_textured(texture, (rect.x, rect.y, rect.w, rect.h), color=(1.0, 1.0, 1.0, alpha))
+        return (rect.x, rect.y, rect.w, rect.h)
+
+    def __len__(self) -> int:
+        return len(self._cache)
+
+    def release(self) -> None:
+        """Release every cached texture (and the batch if this renderer made it)."""
+        for texture in self._cache.values():
+            texture.release()
+        self._cache.clear()
+        if self._owns_batch:
+            self.batch.release()

@@ -1,0 +1,309 @@
+"""Model import: glTF 2.0 (.gltf/.glb) and OBJ+MTL scene graphs through trimesh, as GL-free arrays.
+
+A model becomes a ``ModelData``: one ``MeshData`` per (node, mesh) pair of the scene graph, each with its
+world transform from the graph, its material's base colour and texture, float32 vertex arrays and uint32
+triangle indices. Broken input (unreadable file, NaN/inf vertices, out-of-range indices, a texture file
+that is missing) raises ``ModelError("<file>: <problem>")``; zero-area triangles are dropped and missing
+or broken normals are computed.
+
+Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh flips glTF's v on load) and
+``texture`` is stored like the image file, top row first, so an uploader flips the rows for GL.
+"""
+
+from __future__ import annotations
+
+import json
+import struct
+from dataclasses import dataclass, field
+from pathlib import Path
+from urllib.parse import unquote
+
+import numpy as np
+
+FORMATS = (".glb", ".gltf", ".obj")
+_GLB_MAGIC = b"glTF"
+_DEFAULT_COLOR = (0.8, 0.8, 0.8, 1.0)
+
+
+class ModelError(Exception):
+    """A model file cannot be used; the message names the file and the problem."""
+
+
+@dataclass
+class MeshData:
+    """One drawable part of a model: triangles in object space plus the node's world transform."""
+
+    name: str
+    positions: np.ndarray  # (N, 3) float32
+    normals: np.ndarray  # (N, 3) float32, unit length
+    uvs: np.ndarray | None  # (N, 2) float32, OpenGL convention
+    indices: np.ndarray  # (M, 3) uint32
+    base_color: np.ndarray = field(default_factory=lambda: np.array(_DEFAULT_COLOR))  # (4,) float 0..1
+    texture: np.ndarray | None = None  # (H, W, 4) uint8, top row first
+    transform: np.ndarray = field(default_factory=lambda: np.eye(4))  # (4, 4) float64, model from mesh
+
+    @property
+    def vertex_count(self) -> int:
+        return int(self.positions.shape[0])
+
+    @property
+    def triangle_count(self) -> int:
+        return int(self.indices.shape[0])
+
+    def bounds(self, transform: np.ndarray | None = None) -> np.ndarray:
+        """The (2, 3) AABB of the vertices after ``transform @ self.transform``."""
+        m = self.transform if transform is None else np.asarray(transform, np.float64) @ self.transform
+        points = self.positions.astype(np.float64) @ m[:3, :3].T + m[:3, 3]
+        return np.stack([points.min(axis=0), points.max(axis=0)])
+
+
+@dataclass
+class ModelData:
+    """Every mesh of one model file."""
+
+    path: Path
+    meshes: list[MeshData]
+
+    @property
+    def vertex_count(self) -> int:
+        return sum(m.vertex_count for m in self.meshes)
+
+    @property
+    def triangle_count(self) -> int:
+        return sum(m.triangle_count for m in self.meshes)
+
+    def bounds(self) -> np.ndarray:
+        """The (2, 3) AABB of all meshes in model space."""
+        boxes = np.stack([m.bounds() for m in self.meshes])
+        return np.stack([boxes[:, 0].min(axis=0), boxes[:, 1].max(axis=0)])
+
+
+def load_model(path: Path | str) -> ModelData:
+    """Load a .glb, .gltf or .obj file (with its .mtl and textures) as a whole scene graph."""
+    path = Path(path)
+    suffix = path.suffix.lower()
+    if suffix not in FORMATS:
+        raise ModelError(f"{path}: unsupported model format {suffix or '(none)'!r}; use .glb, .gltf or .obj")
+    if not path.is_file():
+        raise ModelError(f"{path}: model file not found")
+    if suffix == ".obj":
+        _check_obj(path)
+    else:
+        _check_gltf_references(path, _gltf_json(path))
+    import trimesh  # heavy import, only when a model is actually loaded
+
+    try:
+        scene = trimesh.load(str(path), force="scene", process=False)
+    except Exception as exc:  # trimesh raises many types for malformed files
+        raise ModelError(f"{path}: cannot be read as {suffix[1:]}: {type(exc).__name__}: {exc}") from exc
+    meshes = []
+    for node in scene.graph.nodes_geometry:
+        transform, geometry_name = scene.graph[node]
+        geometry = scene.geometry.get(geometry_name)
+        if not isinstance(geometry, trimesh.Trimesh):
+            continue  # points or lines: nothing to shade
+        part = _mesh_data(path, str(node), geometry, np.asarray(transform, np.float64))
+        if part is not None:
+            meshes.append(part)
+    if not meshes:
+        raise ModelError(f"{path}: no triangles with area in any mesh")
+    return ModelData(path, meshes)
+
+
+def _mesh_data(path: Path, name: str, mesh, transform: np.ndarray) -> MeshData | None:
+    """Validate one trimesh mesh and convert it; None when it has no usable triangles."""
+    positions = np.asarray(mesh.vertices, np.float64)
+    faces = np.asarray(mesh.faces, np.int64).reshape(-1, 3)
+    if not np.isfinite(transform).all():
+        raise ModelError(f"{path}: node {name!r} has a non-finite transform")
+    bad = ~np.isfinite(positions).all(axis=1)
+    if bad.any():
+        raise ModelError(f"{path}: mesh {name!r} has NaN or infinite coordinates in {int(bad.sum())} of "
+                         f"{len(positions)} vertices (first at index {int(np.argmax(bad))})")
+    if faces.size and (faces.min() < 0 or faces.max() >= len(positions)):
+        worst = int(faces.max()) if faces.max() >= len(positions) else int(faces.min())
+        raise ModelError(f"{path}: mesh {name!r} has triangle index {worst} out of range for "
+                         f"{len(positions)} vertices")
+    faces = faces[_face_areas(positions, faces) > _area_epsilon(positions)]
+    if not len(faces):
+        return None
+    uvs, base_color, texture = _material(path, name, mesh)
+    return MeshData(
+        name=name,
+        positions=positions.astype(np.float32),
+        normals=_vertex_normals(mesh, positions, faces).astype(np.float32),
+        uvs=None if uvs is None else uvs.astype(np.float32),
+        indices=faces.astype(np.uint32),
+        base_color=base_color,
+        texture=texture,
+        transform=transform,
+    )
+
+
+def _face_areas(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """Twice the area of each triangle."""
+    a, b, c = (positions[faces[:, i]] for i in range(3))
+    return np.linalg.norm(np.cross(b - a, c - a), axis=1)
+
+
+def _area_epsilon(positions: np.ndarray) -> float:
+    """Area below which a triangle counts as degenerate, relative to the mesh's size."""
+    extent = float(np.ptp(positions, axis=0).max()) if len(positions) else 0.0
+    return max(extent * extent * 1e-12, 1e-30)
+
+
+def _vertex_normals(mesh, positions: np.ndarray, faces: np.ndarray) -> np.ndarray:
+    """The mesh's normals (the file's, or trimesh's average of face normals) with broken ones recomputed.
+
+    A normal is broken when it is NaN, infinite or zero; it is replaced by the area-weighted average of the
+    normals of the (non-degenerate) triangles around the vertex.
+    """
+    normals = np.array(mesh.vertex_normals, np.float64).reshape(positions.shape)
+    lengths = np.linalg.norm(normals, axis=1)
+    broken = ~np.isfinite(lengths) | (lengths < 1e-12)
+    if broken.any():
+        computed = np.zeros_like(positions)
+        edges = np.cross(positions[faces[:, 1]] - positions[faces[:, 0]],
+                         positions[faces[:, 2]] - positions[faces[:, 0]])
+        for i in range(3):  # the cross product's length is twice the area: area weighting for free
+            np.add.at(computed, faces[:, i], edges)
+        normals[broken] = computed[broken]
+        lengths[broken] = np.linalg.norm(computed[broken], axis=1)
+    unused = lengths < 1e-12  # vertices no triangle uses
+    normals[unused] = (0.0, 0.0, 1.0)
+    lengths[unused] = 1.0
+    return normals / lengths[:, None]
+
+
+def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarray, np.ndarray | None]:
+    """(uvs, base colour RGBA 0..1, texture image) of a mesh from its PBR or simple (MTL) material."""
+    visual = mesh.visual
+    material = getattr(visual, "material", None)
+    color = np.array(_DEFAULT_COLOR)
+    image = None
+    if material is not None:
+        factor = getattr(material, "baseColorFactor", None)  # glTF PBR
+        if factor is None:
+            factor = getattr(material, "diffuse", None)  # OBJ Kd (SimpleMaterial)
+        if factor is not None:
+            color = np.asarray(factor, np.float64) / 255.0
+        image = getattr(material, "baseColorTexture", None)
+        if image is None:
+            image = getattr(material, "image", None)
+    elif getattr(visual, "kind", None) in ("vertex", "face"):
+        color = np.asarray(visual.main_color, np.float64) / 255.0  # per-vertex colours: their main colour
+    uvs = getattr(visual, "uv", None)
+    if uvs is not None:
+        uvs = np.asarray(uvs, np.float64)
+        if uvs.shape != (len(mesh.vertices), 2):
+            uvs = None
+        elif not np.isfinite(uvs).all():
+            raise ModelError(f"{path}: mesh {name!r} has NaN or infinite texture coordinates")
+    texture = None
+    if image is not None and uvs is not None:
+        texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
+    return uvs, color, texture
+
+
+# ---- reference checks trimesh does not make (it skips missing textures silently) --------------------------
+
+
+def _inside(base: Path, reference: str, path: Path, what: str) -> Path:
+    """``reference`` resolved against ``base``; refused if absolute or if it leaves ``base``."""
+    relative = reference.replace("\\", "/")
+    if Path(relative).is_absolute():
+        raise ModelError(f"{path}: {what} {reference!r} is an absolute path; use one relative to the model")
+    target = (base / relative).resolve()
+    if not target.is_relative_to(base.resolve()):
+        raise ModelError(f"{path}: {what} {reference!r} lies outside the model's folder")
+    return target
+
+
+def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) -> None:
+    target = _inside(base, reference, path, what)
+    if not target.is_file():
+        raise ModelError(f"{path}: {what} {reference!r} not found")
+    if image:
+        from PIL import Image
+
+        try:
+            with Image.open(target) as img:
+                img.verify()
+        except Exception as exc:
+            raise ModelError(f"{path}: {what} {reference!r} is not a readable image: {exc}") from exc
+
+
+def _gltf_json(path: Path) -> dict:
+    """The JSON part of a .gltf or .glb file."""
+    data = path.read_bytes()
+    try:
+        if path.suffix.lower() == ".glb":
+            if len(data) < 20 or data[:4] != _GLB_MAGIC:
+                raise ValueError("not a binary glTF file (bad header)")
+            length, kind = struct.unpack_from("<I4s", data, 12)
+            if kind != b"JSON":
+                raise ValueError("first chunk is not JSON")
+            data = data[20:20 + length]
+        document = json.loads(data)
+    except (ValueError, UnicodeDecodeError, struct.error) as exc:
+        raise ModelError(f"{path}: cannot be read as glTF: {exc}") from exc
+    if not isinstance(document, dict):
+        raise ModelError(f"{path}: cannot be read as glTF: the JSON is not an object")
+    return document
+
+
+def _check_gltf_references(path: Path, document: dict) -> None:
+    """External buffers and images named by URI must exist inside the model's folder."""
+    for key, what, image in (("buffers", "buffer", False), ("images", "texture", True)):
+        for entry in document.get(key) or []:
+            uri = entry.get("uri") if isinstance(entry, dict) else None
+            if isinstance(uri, str) and not uri.startswith("data:"):
+                _check_file(path.parent, unquote(uri), path, what, image)
+
+
+def _check_obj(path: Path) -> None:
+    """Face indices in range, and every material library and diffuse texture present."""
+    counts = {"v": 0, "vt": 0, "vn": 0}
+    try:
+        text = path.read_text(encoding="utf-8", errors="replace")
+    except OSError as exc:
+        raise ModelError(f"{path}: cannot read: {exc}") from exc
+    libraries = []
+    for number, line in enumerate(text.splitlines(), start=1):
+        parts = line.split()
+        if not parts:
+            continue
+        head = parts[0]
+        if head in counts:
+            counts[head] += 1
+        elif head == "f":
+            _check_face(path, number, parts[1:], counts)
+        elif head == "mtllib":
+            libraries.append(line.split(None, 1)[1].strip() if len(parts) > 1 else "")
+    for library in libraries:
+        _check_file(path.parent, library, path, "material library", image=False)
+        mtl = _inside(path.parent, library, path, "material library")
+        for line in mtl.read_text(encoding="utf-8", errors="replace").splitlines():
+            parts = line.split()
+            if len(parts) > 1 and parts[0] == "map_Kd":
+                # options such as "-s 1 1 1" come before the file name, which ends the line
+                _check_file(mtl.parent, parts[-1], path, f"texture (in {mtl.name})", image=True)
+
+
+def _check_face(path: Path, number: int, corners: list[str], counts: dict[str, int]) -> None:
+    """One ``f`` line: each ``v/vt/vn`` index is 1-based, or negative counting back from the last."""
+    if len(corners) < 3:
+        raise ModelError(f"{path}: line {number}: a face needs at least 3 vertices, got {len(corners)}")
+    for corner in corners:
+        for value, kind in zip(corner.split("/"), ("v", "vt", "vn"), strict=False):
+            if not value:
+                continue
+            try:
+                index = int(value)
+            except ValueError:
+                raise ModelError(f"{path}: line {number}: bad face index {value!r}") from None
+            available = counts[kind]
+            if index == 0 or index > available or index < -available:
+                noun = {"v": "vertex", "vt": "texture coordinate", "vn": "normal"}[kind]
+                raise ModelError(f"{path}: line {number}: face refers to {noun} {index} but only "
+                                 f"{available} are defined before it")

@@ -1,0 +1,37 @@
+"""The screen protocol and the per-frame drawing bundle every screen receives."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from game.app import App
+    from game.render.batch2d import Batch2D
+    from game.render.context import RenderContext
+    from game.render.text import TextRenderer
+
+
+@dataclass
+class Frame:
+    """What a screen draws with: the GL context, the 2D batch, text, and the frame size."""
+
+    ctx: RenderContext
+    batch: Batch2D
+    text: TextRenderer
+    width: int
+    height: int
+
+
+class Screen(Protocol):
+    """One layer of the app's screen stack. The app owns the loop; screens never loop."""
+
+    def on_enter(self, app: App) -> None: ...
+
+    def on_exit(self) -> None: ...
+
+    def handle(self, event: object) -> None: ...
+
+    def update(self, now: float) -> None: ...
+
+    def draw(self, frame: Frame) -> None: ...

@@ -1,0 +1,174 @@
+"""Gameplay: feeds timestamped input to the play session and draws the arrow track.
+
+The screen never measures time itself: it asks its song clock (the audio clock in
+play, a frame-counting clock in headless demos) and judges every event at its own
+timestamp, so the frame rate cannot change a judgment.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Protocol
+
+import pygame
+
+from game.play import PlaySession, TimingWindows
+from game.screens.base import Frame
+from game.screens.track_view import TrackView
+
+if TYPE_CHECKING:
+    from game.app import App
+    from game.audio.clock import ManualClock
+    from game.chart.song import Chart, Song
+    from game.config import Settings
+    from game.input.events import InputSource, PanelEvent
+    from game.input.keyboard import KeyboardSource
+    from game.input.replay import ReplayRecorder
+
+LEAD_IN_S = 1.5  # time before the first note, at least
+TAIL_S = 1.0  # time after the last judgment deadline before results
+
+
+class StartableClock(Protocol):
+    """A song clock the gameplay screen can start and stop."""
+
+    def start(self, start_s: float = 0.0) -> None: ...
+
+    def now(self) -> float: ...
+
+    def stop(self) -> None: ...
+
+
+class FrameSongClock:
+    """Song time counted in whole frames of a manual clock: exact and deterministic."""
+
+    def __init__(self, manual: ManualClock) -> None:
+        self.manual = manual
+        self._frame0 = 0
+        self._start = 0.0
+
+    def start(self, start_s: float = 0.0) -> None:
+        self._frame0 = self.manual.frame
+        self._start = start_s
+
+    def now(self) -> float:
+        return self._start + (self.manual.frame - self._frame0) / self.manual.fps
+
+    def stop(self) -> None:
+        pass
+
+
+def windows_for(settings: Settings) -> TimingWindows:
+    """The timing windows the settings ask for."""
+    make = TimingWindows.itg if settings.judge_preset == "itg" else TimingWindows.stepmania
+    return make(settings.judge_scale)
+
+
+@dataclass
+class PlaySetup:
+    """Everything one play needs; built by song select (live) or the demo command (scripted)."""
+
+    song: Song
+    charts: Sequence[Chart]  # one per player
+    sources: Sequence[InputSource]
+    clock: StartableClock
+    settings: Settings
+    keyboard: KeyboardSource | None = None
+    recorder: ReplayRecorder | None = None
+    events: list[PanelEvent] = field(default_factory=list)  # every event judged, in order
+
+
+class GameplayScreen:
+    """One chart for one or two players; calls ``on_finish(reports)`` when the song is over."""
+
+    def __init__(self, setup: PlaySetup, on_finish: Callable[[list[dict]], None] | None = None) -> None:
+        self.setup = setup
+        self.on_finish = on_finish
+        settings = setup.settings
+        tracks = [c.notes for c in setup.charts]
+        self.session = PlaySession(tracks, windows_for(settings), players=len(tracks),
+                                   fail_enabled=settings.fail_enabled)
+        self.view = TrackView(setup.charts, settings.scroll_speed)
+        firsts = [float(t.time[0]) for t in tracks if len(t)]
+        self.start_s = min(0.0, min(firsts, default=0.0) - LEAD_IN_S)
+        ends = [j.last_deadline for j in self.session.judges if len(j.notes)]
+        self.end_s = max(ends, default=0.0) + TAIL_S
+        self.t = self.start_s
+        self.app: App | None = None
+        self.done = False
+
+    def on_enter(self, app: App) -> None:
+        self.app = app
+        self.setup.clock.start(self.start_s)
+
+    def on_exit(self) -> None:
+        self.setup.clock.stop()
+
+    def handle(self, event: object) -> None:
+        kind = getattr(event, "type", None)
+        if kind not in (pygame.KEYDOWN, pygame.KEYUP):
+            return
+        if kind == pygame.KEYDOWN and event.key == pygame.K_ESCAPE:
+            self.done = True
+            if self.app is not None:
+                self.app.pop()
+            return
+        if self.setup.keyboard is not None:
+            self.setup.keyboard.feed(event.key, kind == pygame.KEYDOWN, self.setup.clock.now())
+
+    def update(self, now: float) -> None:
+        if self.done:
+            return
+        t = self.setup.clock.now()
+        self.t = t
+        events = sorted((e for src in self.setup.sources for e in src.poll(t)), key=lambda e: e.t)
+        self.setup.events.extend(events)
+        if self.setup.recorder is not None:
+            self.setup.recorder.extend(events)
+        self.session.feed(events)
+        self.session.advance(t)
+        if t >= self.end_s or all(self.session.live(p).failed for p in range(self.session.players)):
+            self.finish()
+
+    def finish(self) -> None:
+        """Stop the song and hand the reports on."""
+        self.done = True
+        self.setup.clock.stop()
+        reports = [self.session.report(p) for p in range(self.session.players)]
+        if self.on_finish is not None:
+            self.on_finish(reports)
+
+    def draw(self, frame: Frame) -> None:
+        shown_t = self.t - self.setup.settings.visual_delay_ms / 1000.0
+        self.view.draw(frame, self.session, shown_t, self.t, self.progress())
+
+    def progress(self) -> float:
+        """How far through the song we are, 0..1."""
+        span = max(self.end_s - self.start_s, 1e-9)
+        return min(1.0, max(0.0, (self.t - self.start_s) / span))
+
+
+def start_live_play(app: App, song: Song, chart: Chart, players: int) -> None:
+    """Play ``chart`` with the keyboard and the music, then show the results."""
+    from game.audio.music import AudioSongClock
+    from game.config import key_bindings
+    from game.input.keyboard import KeyboardSource
+    from game.screens.results import ResultsScreen
+
+    settings = app.settings
+    music = app.music
+    if music is not None and music.available and song.music_path is not None:
+        try:
+            music.load(song.music_path)
+        except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
+            app.services.warn(f"{song.music_path}: cannot play the music ({exc}); playing silent")
+    keyboard = KeyboardSource(key_bindings(settings))
+    clock = AudioSongClock(music, user_offset_ms=settings.audio_offset_ms)
+    setup = PlaySetup(song=song, charts=[chart] * players, sources=[keyboard], clock=clock,
+                      settings=settings, keyboard=keyboard)
+
+    def show_results(reports: list[dict]) -> None:
+        app.replace(ResultsScreen(song.title, chart.difficulty, reports))
+
+    app.push(GameplayScreen(setup, show_results))

@@ -1,0 +1,123 @@
+"""Song select: songs with title, artist, BPM, length and charts; broken songs with their reason."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import pygame
+
+from game.screens import ui
+from game.screens.base import Frame
+
+if TYPE_CHECKING:
+    from game.app import App
+    from game.chart.song import Song
+
+VISIBLE_ROWS = 9
+
+
+class SongSelectScreen:
+    """Up/Down picks a song, Left/Right a chart, Enter plays; player 2 joins with keypad Enter."""
+
+    def __init__(self) -> None:
+        self.app: App | None = None
+        self.index = 0
+        self.chart_index = 0
+        self.two_players = False
+
+    def on_enter(self, app: App) -> None:
+        self.app = app
+
+    def on_exit(self) -> None:
+        pass
+
+    @property
+    def songs(self) -> list[Song]:
+        return self.app.services.songs if self.app else []
+
+    def _move(self, delta: int) -> None:
+        if self.songs:
+            self.index = (self.index + delta) % len(self.songs)
+            self.chart_index = min(self.chart_index, len(self.songs[self.index].charts) - 1)
+
+    def handle(self, event: object) -> None:
+        if getattr(event, "type", None) != pygame.KEYDOWN or self.app is None:
+            return
+        key = event.key
+        if key == pygame.K_ESCAPE:
+            self.app.pop()
+        elif key == pygame.K_UP:
+            self._move(-1)
+        elif key == pygame.K_DOWN:
+            self._move(1)
+        elif key in (pygame.K_LEFT, pygame.K_RIGHT) and self.songs:
+            charts = self.songs[self.index].charts
+            step = -1 if key == pygame.K_LEFT else 1
+            self.chart_index = max(0, min(len(charts) - 1, self.chart_index + step))
+        elif key == pygame.K_KP_ENTER:
+            self.two_players = not self.two_players
+        elif key in (pygame.K_RETURN, pygame.K_SPACE) and self.songs:
+            self._start()
+
+    def _start(self) -> None:
+        from game.screens.gameplay import start_live_play
+
+        song = self.songs[self.index]
+        start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1)
+
+    def update(self, now: float) -> None:
+        pass
+
+    def draw(self, frame: Frame) -> None:
+        ui.clear(frame, ui.BACKGROUND)
+        w, h = frame.width, frame.height
+        text = frame.text
+        text.draw("Select a song", w * 0.05, h * 0.05, int(h * 0.05), ui.TEXT)
+        if self.two_players:
+            text.draw("2 players", w * 0.95, h * 0.05, int(h * 0.04), ui.ACCENT, anchor="topright")
+        songs = self.songs
+        first = max(0, min(self.index - VISIBLE_ROWS // 2, len(songs) - VISIBLE_ROWS))
+        row_h = h * 0.075
+        for row, song in enumerate(songs[first:first + VISIBLE_ROWS]):
+            i = first + row
+            y = h * 0.15 + row * row_h
+            if i == self.index:
+                ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.5, row_h * 0.9, ui.HIGHLIGHT)
+            text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT)
+            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM)
+        if songs:
+            self._draw_details(frame, songs[self.index])
+        else:
+            text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
+                      w * 0.05, h * 0.2, int(h * 0.035), ui.DIM)
+        self._draw_broken(frame)
+        text.draw("Up/Down song   Left/Right chart   Enter play   Keypad Enter: 2 players   Esc back",
+                  w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center")
+
+    def _draw_details(self, frame: Frame, song: Song) -> None:
+        w, h = frame.width, frame.height
+        text = frame.text
+        x = w * 0.58
+        lo, hi = song.bpm_range
+        bpm = f"{lo:g}" if abs(hi - lo) < 1e-6 else f"{lo:g} - {hi:g}"
+        minutes, seconds = divmod(int(song.length_s), 60)
+        text.draw(f"BPM {bpm}   {minutes}:{seconds:02d}", x, h * 0.15, int(h * 0.04), ui.TEXT)
+        for i, chart in enumerate(song.charts):
+            y = h * 0.23 + i * h * 0.065
+            color = ui.difficulty_color(chart.difficulty)
+            if i == self.chart_index:
+                ui.rect(frame, x - w * 0.01, y - h * 0.008, w * 0.38, h * 0.058, ui.HIGHLIGHT)
+            text.draw(chart.difficulty, x, y, int(h * 0.04), color)
+            text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color)
+            text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM)
+
+    def _draw_broken(self, frame: Frame) -> None:
+        broken = self.app.services.broken if self.app else []
+        if not broken:
+            return
+        w, h = frame.width, frame.height
+        y = h * 0.84 - 0.03 * h * min(len(broken), 3)
+        frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN)
+        for item in broken[:3]:
+            y += h * 0.03
+            frame.text.draw(f"{item.folder.name}: {item.reason}"[:110], w * 0.05, y, int(h * 0.024), ui.DIM)

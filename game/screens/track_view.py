@@ -1,0 +1,182 @@
+"""Draws the arrow track of each player: receptors, arrows, holds, mines and the HUD around them.
+
+Arrow positions are computed for all notes at once with numpy (beats from the chart's
+timing map), then drawn with one instanced Batch2D call per layer.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from game.chart.notes import PANELS, NoteKind
+from game.play.windows import Judgment
+from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
+from game.screens import ui
+from game.screens.base import Frame
+
+if TYPE_CHECKING:
+    from game.chart.song import Chart
+    from game.play import PlaySession
+
+# Arrow colour by rhythmic quantisation (StepMania's note colours): 4th, 8th, 12th, 16th, 24th, 32nd, other.
+QUANT_DIVISIONS = (1, 2, 3, 4, 6, 8)
+QUANT_COLORS = np.array([
+    (1.0, 0.25, 0.25, 1.0), (0.25, 0.45, 1.0, 1.0), (0.75, 0.3, 1.0, 1.0), (1.0, 0.9, 0.2, 1.0),
+    (1.0, 0.4, 0.8, 1.0), (1.0, 0.6, 0.2, 1.0), (0.3, 1.0, 0.8, 1.0),
+], dtype=np.float32)
+JUDGMENT_NAMES = {Judgment.W1: ("Marvelous", "W1"), Judgment.W2: ("Perfect", "W2"), Judgment.W3: ("Great", "W3"),
+                  Judgment.W4: ("Good", "W4"), Judgment.W5: ("Boo", "W5"), Judgment.MISS: ("Miss", "Miss"),
+                  Judgment.HOLD_OK: ("OK", "HoldOK"), Judgment.HOLD_NG: ("NG", "HoldNG"),
+                  Judgment.MINE_HIT: ("Mine!", "MinesHit")}
+JUDGMENT_SHOW_S = 0.8
+
+
+def quant_colors(beats: np.ndarray) -> np.ndarray:
+    """The colour of each note from where its beat falls in the measure."""
+    index = np.full(beats.shape, len(QUANT_DIVISIONS), dtype=np.int64)
+    frac = np.mod(beats, 1.0)
+    for k in range(len(QUANT_DIVISIONS) - 1, -1, -1):
+        scaled = frac * QUANT_DIVISIONS[k]
+        index[np.abs(scaled - np.round(scaled)) < 1e-3] = k
+    return QUANT_COLORS[index]
+
+
+class TrackLayout:
+    """Pixel geometry of one player's track, scaled from a 720-pixel-high frame."""
+
+    def __init__(self, frame: Frame, player: int, players: int, speed: float) -> None:
+        h = frame.height
+        self.column = 0.095 * h
+        self.arrow = self.column * 0.92
+        centre = frame.width * (0.3 if players == 1 else (0.25 if player == 0 else 0.75))
+        self.x = centre + (np.arange(PANELS) - 1.5) * self.column
+        self.left = float(self.x[0] - self.column / 2)
+        self.width = self.column * PANELS
+        self.receptor_y = 0.16 * h
+        self.pixels_per_beat = 0.11 * h * speed
+        self.bottom = h + self.arrow
+
+
+class TrackView:
+    """Draws every player's track for one chart each."""
+
+    def __init__(self, charts: Sequence[Chart], speed: float) -> None:
+        self.charts = list(charts)
+        self.speed = speed
+
+    def draw(self, frame: Frame, session: PlaySession, shown_t: float, now: float, progress: float) -> None:
+        ui.clear(frame, ui.BACKGROUND)
+        players = len(self.charts)
+        for p, chart in enumerate(self.charts):
+            layout = TrackLayout(frame, p, players, self.speed)
+            beat = float(chart.timing.beat_at(shown_t))
+            self._draw_lane_backdrop(frame, layout)
+            self._draw_receptors(frame, layout, session, p, beat)
+            self._draw_holds(frame, layout, session, p, beat, now)
+            self._draw_notes(frame, layout, session, p, beat)
+            self._draw_hud(frame, layout, session, p, now)
+        ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
+
+    def _draw_lane_backdrop(self, frame: Frame, lay: TrackLayout) -> None:
+        ui.rect(frame, lay.left - 6, 0, lay.width + 12, frame.height, (0.0, 0.0, 0.0, 0.45), radius=0.0)
+
+    def _draw_receptors(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float) -> None:
+        down = np.array(session.judges[p].panels_down, dtype=bool)
+        pulse = 1.0 - 0.35 * (beat % 1.0) if beat >= 0 else 0.65
+        colors = np.tile(np.array([0.85 * pulse, 0.85 * pulse, 0.9 * pulse, 1.0], np.float32), (PANELS, 1))
+        colors[down] = (1.0, 1.0, 1.0, 1.0)
+        sizes = np.where(down, lay.arrow * 0.92, lay.arrow)
+        centers = np.stack([lay.x, np.full(PANELS, lay.receptor_y)], axis=1)
+        frame.batch.draw(pack_instances(centers, np.stack([sizes, sizes], 1), PANEL_ROTATIONS, colors,
+                                        Shape.RECEPTOR, 0.0))
+
+    def _note_y(self, lay: TrackLayout, beats: np.ndarray, beat: float) -> np.ndarray:
+        return lay.receptor_y + (beats - beat) * lay.pixels_per_beat
+
+    def _draw_holds(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float,
+                    now: float) -> None:
+        judge = session.judges[p]
+        notes = judge.notes
+        bodies = notes.mask(NoteKind.HOLD, NoteKind.ROLL) & ~judge.vanished
+        active = {h.note_index: h for h in judge.active_holds(now)}
+        idx = np.flatnonzero(bodies)
+        if not idx.size:
+            return
+        top = self._note_y(lay, notes.beat[idx], beat)
+        bottom = self._note_y(lay, notes.end_beat[idx], beat)
+        held = np.array([i in active for i in idx])
+        top = np.where(held, np.maximum(top, lay.receptor_y), top)
+        keep = (bottom > -lay.arrow) & (top < lay.bottom) & (bottom > top)
+        if not keep.any():
+            return
+        idx, top, bottom, held = idx[keep], top[keep], bottom[keep], held[keep]
+        dropped = judge.hold_result[idx] == Judgment.HOLD_NG
+        colors = np.where(held[:, None], (0.55, 1.0, 0.55, 0.95), (0.35, 0.8, 0.4, 0.85)).astype(np.float32)
+        colors[dropped] = (0.4, 0.4, 0.4, 0.6)
+        rolls = notes.kind[idx] == NoteKind.ROLL
+        colors[rolls & ~dropped] = (1.0, 0.85, 0.3, 0.9)
+        centers = np.stack([lay.x[notes.panel[idx]], (top + bottom) / 2], axis=1)
+        sizes = np.stack([np.full(idx.size, lay.arrow * 0.62), bottom - top], axis=1)
+        params = np.where(rolls, lay.arrow * 0.35, 0.0)
+        frame.batch.draw(pack_instances(centers, sizes, 0.0, colors, Shape.HOLD, params))
+        # Hold heads that are being held sit on the receptor.
+        heads = np.stack([centers[:, 0], top], axis=1)[held]
+        if heads.size:
+            frame.batch.draw(pack_instances(heads, lay.arrow, np.take(PANEL_ROTATIONS, notes.panel[idx][held]),
+                                            (0.7, 1.0, 0.7, 1.0), Shape.ARROW, lay.arrow * 0.06))
+
+    def _draw_notes(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float) -> None:
+        judge = session.judges[p]
+        notes = judge.notes
+        y = self._note_y(lay, notes.beat, beat)
+        active = {h.note_index for h in judge.active_holds(0.0)}
+        visible = ~judge.vanished & (y > -lay.arrow) & (y < lay.bottom)
+        if active:
+            visible[list(active)] = False  # drawn on the receptor by _draw_holds
+        idx = np.flatnonzero(visible)
+        if not idx.size:
+            return
+        kinds = notes.kind[idx]
+        centers = np.stack([lay.x[notes.panel[idx]], y[idx]], axis=1)
+        mines = kinds == NoteKind.MINE
+        arrows = ~mines
+        if arrows.any():
+            colors = quant_colors(notes.beat[idx][arrows])
+            colors[kinds[arrows] == NoteKind.FAKE, 3] = 0.45
+            lifts = kinds[arrows] == NoteKind.LIFT
+            colors[lifts] = colors[lifts] * 0.5 + 0.5
+            rot = np.take(PANEL_ROTATIONS, notes.panel[idx][arrows])
+            # Later notes first, so earlier arrows are drawn on top of them.
+            order = np.argsort(-centers[arrows, 1], kind="stable")
+            frame.batch.draw(pack_instances(centers[arrows][order], lay.arrow, rot[order], colors[order],
+                                            Shape.ARROW, lay.arrow * 0.06))
+        if mines.any():
+            frame.batch.draw(pack_instances(centers[mines], lay.arrow * 0.8, 0.0, (1.0, 0.3, 0.3, 1.0),
+                                            Shape.MINE, 8.0))
+
+    def _draw_hud(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, now: float) -> None:
+        live = session.live(p)
+        h = frame.height
+        cx = lay.left + lay.width / 2
+        # Life bar above the receptors.
+        bar_y, bar_h = h * 0.035, h * 0.03
+        ui.rect(frame, lay.left, bar_y, lay.width, bar_h, (0.15, 0.15, 0.2, 0.9))
+        life_color = (0.3, 1.0, 0.5, 1.0) if live.life > 0.25 else (1.0, 0.3, 0.3, 1.0)
+        if live.life > 0:
+            ui.rect(frame, lay.left, bar_y, lay.width * live.life, bar_h, life_color)
+        if live.last_judgment is not None and now - live.last_judgment_t < JUDGMENT_SHOW_S:
+            label, key = JUDGMENT_NAMES[live.last_judgment]
+            age = (now - live.last_judgment_t) / JUDGMENT_SHOW_S
+            color = (*ui.judgment_color(key)[:3], 1.0 - age * age)
+            frame.text.draw(label, cx, h * 0.46, int(h * 0.07 * (1.1 - 0.1 * age)), color, anchor="center")
+        if live.combo >= 4:
+            frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center")
+        if live.failed:
+            frame.text.draw("FAILED", cx, h * 0.62, int(h * 0.08), ui.WARN, anchor="center")
+        frame.text.draw(f"{live.score_percent:6.2f}%", cx, h * 0.94, int(h * 0.05), ui.TEXT, anchor="center")
+        chart = self.charts[p]
+        frame.text.draw(f"{chart.difficulty} {chart.meter}", lay.left, h * 0.075, int(h * 0.03),
+                        ui.difficulty_color(chart.difficulty))
