@@ -28,18 +28,20 @@ void main() {
     float alpha;
     if (v_shape == SHAPE_RECT) {
         alpha = coverage(sd_round_box(p, 0.5 * v_size, v_param));
-    } else if (v_shape == SHAPE_ARROW) {
+    } else if (v_shape == SHAPE_ARROW || v_shape == SHAPE_RECEPTOR) {
+        // one polygon evaluation for both (a software rasteriser may run every branch)
         float d = sd_arrow(p / s) * s;
-        alpha = coverage(d);
-        rgb *= 1.15 - 0.35 * (p.y / s + 0.5); // lit from the arrow's top edge
-        if (v_param > 0.0) {
-            rgb = mix(rgb, v_color.rgb * 0.3, coverage(-d - v_param));
+        if (v_shape == SHAPE_ARROW) {
+            alpha = coverage(d);
+            rgb *= 1.15 - 0.35 * (p.y / s + 0.5); // lit from the arrow's top edge
+            if (v_param > 0.0) {
+                rgb = mix(rgb, v_color.rgb * 0.3, coverage(-d - v_param));
+            }
+        } else {
+            float stroke = v_param > 0.0 ? v_param : 0.08 * s;
+            float outline = abs(d + 0.5 * stroke) - 0.5 * stroke; // a band just inside the silhouette
+            alpha = max(coverage(outline), 0.15 * coverage(d));
         }
-    } else if (v_shape == SHAPE_RECEPTOR) {
-        float stroke = v_param > 0.0 ? v_param : 0.08 * s;
-        float d = sd_arrow(p / s) * s;
-        float outline = abs(d + 0.5 * stroke) - 0.5 * stroke; // a band just inside the silhouette
-        alpha = max(coverage(outline), 0.15 * coverage(d));
     } else if (v_shape == SHAPE_MINE) {
         float spikes = v_param > 0.0 ? floor(v_param + 0.5) : 8.0;
         float r = length(p) / s;

@@ -3,7 +3,8 @@
 //   discontinuity: |1/d_left + 1/d_right - 2/d| > threshold / d   (likewise vertically); 1/d is affine
 //                  across any plane on screen, so flat or slanted planes never trigger it
 //   silhouette:    a neighbour with no surface
-// Pixels without an edge are discarded, so the toon colour shows through.
+// Only pixels of items with outlines (depth > 0 in the buffer) take ink; items without (depth < 0)
+// still occlude. Pixels without an edge are discarded, so the toon colour shows through.
 uniform sampler2D u_gbuffer;
 uniform ivec2 u_origin;            // viewport origin in the target framebuffer
 uniform vec4 u_edge_color;
@@ -12,8 +13,14 @@ uniform float u_depth_threshold;
 
 out vec4 frag_color;
 
-vec4 fetch(ivec2 p) {
+vec4 texel(ivec2 p) {
     return texelFetch(u_gbuffer, clamp(p, ivec2(0), textureSize(u_gbuffer, 0) - 1), 0);
+}
+
+// normal and unsigned depth (0 = no surface)
+vec4 fetch(ivec2 p) {
+    vec4 t = texel(p);
+    return vec4(t.xyz, abs(t.w));
 }
 
 bool edge_along(vec4 c, vec4 a, vec4 b) {
@@ -29,9 +36,9 @@ bool edge_along(vec4 c, vec4 a, vec4 b) {
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy) - u_origin;
-    vec4 c = fetch(p);
+    vec4 c = texel(p);
     if (c.w <= 0.0) {
-        discard;
+        discard;  // no surface, or an item that takes no ink
     }
     bool edge = edge_along(c, fetch(p + ivec2(-1, 0)), fetch(p + ivec2(1, 0)))
              || edge_along(c, fetch(p + ivec2(0, -1)), fetch(p + ivec2(0, 1)));

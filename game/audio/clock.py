@@ -5,18 +5,22 @@ into a smooth song time. Raw positions are poor on their own: pygame's
 ``get_pos`` is whole milliseconds, moves in buffer-sized steps between which it
 interpolates with a millisecond tick counter, leads the sound that is heard by
 the output buffer, and the device clock drifts against the CPU's monotonic
-clock (the SDL dummy driver runs a few percent fast).
+clock (measured here: the SDL dummy driver runs ~4% fast with 512-frame buffers).
 
 The filter, pure and testable without audio: keep the observations
 ``(monotonic time, raw position)`` of the last ``window_s`` seconds and fit a
 least-squares line ``pos = p0 + rate * (mono - m0)`` through them; the slope
 tracks drift, the averaging removes quantisation and jitter. The learned rate is
 kept across seeks and pauses (it belongs to the device); until the window spans
-``rate_span_s`` only the offset is fitted. The output follows the line but is
-slewed (its speed differs from the fitted rate by at most ``max_slew``) and
-never goes backwards; a gap beyond ``resync_s`` (an underrun, a seek the clock
-was not told of) restarts the window and lets the output jump forward (or wait,
-if the audio fell behind).
+``rate_span_s`` only the offset is fitted. The output runs at the fitted rate and
+closes any gap to the line exponentially (time constant ``tau_s``), so fit
+updates never show as jumps, and it never goes backwards.
+
+Readings that miss the line by more than ``resync_s`` are held back; if they
+keep missing it for ``confirm_s`` (an underrun stalled the stream, a seek the
+clock was not told of) the window restarts from them: the output then jumps
+forward, or slows down (down to standing still) until the audio catches up.
+A single stray reading, or a driver that delivers in bursts, changes nothing.
 
 Output song time = fitted raw position - ``latency_s`` - ``user_offset_ms``/1000.
 Offset convention: a positive user offset makes notes later (the song time runs
@@ -38,7 +42,9 @@ GET_POS_TRUNCATION_S = 0.0005
 class SongClock(Protocol):
     """Anything that tells the current song time in seconds."""
 
-    def now(self) -> float: ...
+    def now(self) -> float:
+        """The current song time."""
+        ...
 
 
 class ManualClock:
@@ -73,18 +79,21 @@ class AudioClock:
         user_offset_ms: float = 0.0,
         window_s: float = 1.5,
         rate_span_s: float = 0.5,
-        max_slew: float = 0.1,
+        tau_s: float = 0.1,
         resync_s: float = 0.05,
+        confirm_s: float = 0.1,
     ) -> None:
         self.latency_s = latency_s
         self.user_offset_ms = user_offset_ms
         self.window_s = window_s
         self.rate_span_s = rate_span_s
-        self.max_slew = max_slew
+        self.tau_s = tau_s
         self.resync_s = resync_s
+        self.confirm_s = confirm_s
         self._x = np.empty(self._CAPACITY)  # monotonic times
         self._y = np.empty(self._CAPACITY)  # raw positions
         self._lo = self._hi = 0  # live observations are [_lo, _hi)
+        self._off_line: list[tuple[float, float]] = []  # readings held back for missing the line
         self._rate = 1.0  # device rate against the monotonic clock, learned
         self._paused = False
         self._frozen = 0.0  # the output while paused
@@ -100,11 +109,13 @@ class AudioClock:
 
     @property
     def paused(self) -> bool:
+        """Whether the output is frozen by :meth:`pause`."""
         return self._paused
 
     def reset(self, mono_t: float, pos_s: float = 0.0) -> None:
         """Start over at raw position ``pos_s`` at ``mono_t`` (a seek, a new song); keeps the learned rate."""
         self._lo = self._hi = 0
+        self._off_line.clear()
         self._line = (mono_t, pos_s, self._rate)
         self._out = None
         self._out_t = mono_t
@@ -127,16 +138,14 @@ class AudioClock:
         if self._paused or not math.isfinite(raw_pos_s):
             return
         if self._hi > self._lo and abs(raw_pos_s - self._predict(mono_t)) > self.resync_s:
-            self._lo = self._hi  # discontinuity: the old observations describe another timeline
-        if self._hi == self._CAPACITY:
-            keep = min(self._hi - self._lo, self._CAPACITY // 2)
-            self._x[:keep] = self._x[self._hi - keep : self._hi]
-            self._y[:keep] = self._y[self._hi - keep : self._hi]
-            self._lo, self._hi = 0, keep
-        self._x[self._hi] = mono_t
-        self._y[self._hi] = raw_pos_s
-        self._hi += 1
-        self._lo += int(np.searchsorted(self._x[self._lo : self._hi], mono_t - self.window_s))
+            self._off_line.append((mono_t, raw_pos_s))
+            if mono_t - self._off_line[0][0] < self.confirm_s:
+                return
+            self._lo = self._hi  # confirmed: the old readings describe another timeline
+            for m, raw in self._off_line[:-1]:
+                self._push(m, raw)
+        self._off_line.clear()
+        self._push(mono_t, raw_pos_s)
         self._fit()
 
     def position(self, mono_t: float) -> float:
@@ -146,6 +155,18 @@ class AudioClock:
     def now(self, mono_t: float) -> float:
         """Song time at monotonic time ``mono_t``: non-decreasing and smooth between resets."""
         return self.position(mono_t) - self.latency_s - self.user_offset_ms / 1000.0
+
+    def _push(self, mono_t: float, raw_pos_s: float) -> None:
+        """Append a reading to the window and drop those older than ``window_s``."""
+        if self._hi == self._CAPACITY:
+            keep = min(self._hi - self._lo, self._CAPACITY // 2)
+            self._x[:keep] = self._x[self._hi - keep : self._hi]
+            self._y[:keep] = self._y[self._hi - keep : self._hi]
+            self._lo, self._hi = 0, keep
+        self._x[self._hi] = mono_t
+        self._y[self._hi] = raw_pos_s
+        self._hi += 1
+        self._lo += int(np.searchsorted(self._x[self._lo : self._hi], mono_t - self.window_s))
 
     def _predict(self, mono_t: float) -> float:
         m0, p0, rate = self._line
@@ -173,11 +194,8 @@ class AudioClock:
             dt = max(mono_t - self._out_t, 0.0)
             expected = self._out + dt * self._rate
             err = target - expected
-            if abs(err) > self.resync_s:
-                out = target
-            else:
-                limit = self.max_slew * dt
-                out = expected + min(max(err, -limit), limit)
+            # Far behind: jump. Otherwise close the gap exponentially; never step back.
+            out = target if err > self.resync_s else expected + err * min(1.0, dt / self.tau_s)
             out = max(out, self._out)
         self._out = out
         self._out_t = max(mono_t, self._out_t)

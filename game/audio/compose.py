@@ -117,6 +117,14 @@ class Section:
     pad: bool = True
     fill: bool = False
 
+    def __post_init__(self) -> None:
+        if self.bars <= 0 or not self.chords:
+            raise ValueError(f"section {self.name!r} needs bars and chords")
+        if self.lead and self.bars % 4:
+            raise ValueError(f"section {self.name!r}: melodies come in 4-bar phrases, got {self.bars} bars")
+        if self.bass is not None and len(self.bass) != STEPS_PER_BAR:
+            raise ValueError(f"section {self.name!r}: bass pattern must have {STEPS_PER_BAR} steps")
+
 
 @dataclass(frozen=True)
 class SongSpec:
@@ -131,6 +139,12 @@ class SongSpec:
     scale: tuple[int, ...]
     sections: tuple[Section, ...]
     preview: str  # name of the section where the song-select preview starts
+
+    def __post_init__(self) -> None:
+        if len(self.scale) != 7:
+            raise ValueError(f"song {self.folder!r}: a scale has 7 degrees, got {self.scale}")
+        if self.preview not in {s.name for s in self.sections}:
+            raise ValueError(f"song {self.folder!r}: preview section {self.preview!r} does not exist")
 
     def degree_pitch(self, degree: int) -> int:
         """MIDI pitch of a scale degree counted from the tonic (7 = the tonic an octave up)."""
@@ -216,7 +230,7 @@ CLOSINGS = (
 )
 
 
-def _walk(spec: SongSpec, rhythm: str, chords: list[int], prev: int, rng: np.random.Generator,
+def _walk(rhythm: str, chords: list[int], prev: int, rng: np.random.Generator,
           land_on_root: bool) -> list[tuple[int, int, int]]:
     """Pitches for a rhythm: chord tones on the beat, scale steps between; ``(step, steps, degree)``."""
     lo, hi = LEAD_RANGE
@@ -247,18 +261,21 @@ def _lead_line(spec: SongSpec, sec: Section) -> list[tuple[int, int, int]]:
     rng = np.random.default_rng([spec.seed, zlib.crc32(sec.name.encode())])
     chords = [sec.chords[k % len(sec.chords)] for k in range(sec.bars)]
     opening_rhythm = OPENINGS[rng.integers(len(OPENINGS))]
-    opening = _walk(spec, opening_rhythm, chords[:2], 2, rng, False)
+    opening = _walk(opening_rhythm, chords[:2], 2, rng, False)
     line = []
     for bar in range(0, sec.bars, 4):
         line += [(bar * STEPS_PER_BAR + s, n, d) for s, n, d in opening]
         if bar + 2 < sec.bars:
-            closing = _walk(spec, CLOSINGS[rng.integers(len(CLOSINGS))], chords[bar + 2: bar + 4],
+            closing = _walk(CLOSINGS[rng.integers(len(CLOSINGS))], chords[bar + 2: bar + 4],
                             opening[-1][2], rng, bar + 4 >= sec.bars)
             line += [((bar + 2) * STEPS_PER_BAR + s, n, d) for s, n, d in closing]
     return line
 
 
-def _section_notes(spec: SongSpec, sec: Section, first_bar: int) -> list[tuple[str, Fraction, Fraction, int, float]]:
+_Raw = tuple[str, Fraction, Fraction, int, float]  # part, beat, length, pitch, velocity
+
+
+def _section_notes(spec: SongSpec, sec: Section, first_bar: int) -> list[_Raw]:
     """The raw notes ``(part, beat, length, pitch, velocity)`` of one section."""
     raw = []
     bar_beat = [Fraction(BEATS_PER_BAR * (first_bar + k)) for k in range(sec.bars)]
@@ -295,11 +312,12 @@ def compose(spec: SongSpec) -> Composition:
         raw += _section_notes(spec, sec, bar)
         bar += sec.bars
     tempo = spec.tempo
-    for stop_beat, _ in tempo.stops:
-        # The music really pauses: a cymbal choke on the stop, and nothing sustains through it.
-        if not any(p == "crash" and b == stop_beat for p, b, *_ in raw):
-            raw.append(("crash", stop_beat, Fraction(0), 0, 1.0))
-        raw = [(p, b, (stop_beat - b if b < stop_beat < b + n else Fraction(0) if b == stop_beat else n), m, v)
+    for stop, _ in tempo.stops:
+        # The music really pauses: a cymbal choke on the stop, and nothing sustains through it
+        # (notes struck on the stop become stabs, notes held across it end there).
+        if not any(p == "crash" and b == stop for p, b, *_ in raw):
+            raw.append(("crash", stop, Fraction(0), 0, 1.0))
+        raw = [(p, b, Fraction(0) if b == stop else stop - b if b < stop < b + n else n, m, v)
                for p, b, n, m, v in raw]
     raw.sort(key=lambda r: (r[1], r[0], r[3]))
     events = tuple(MusicEvent(p, b, n, tempo.time_at(b), tempo.time_at(b + n), m, v) for p, b, n, m, v in raw)

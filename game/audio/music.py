@@ -91,14 +91,17 @@ class MusicPlayer:
             self._music.play(loops=0, start=self._start_s)
 
     def pause(self) -> None:
+        """Pause the music (``get_pos`` stands still while paused)."""
         if self.available:
             self._music.pause()
 
     def resume(self) -> None:
+        """Continue paused music."""
         if self.available:
             self._music.unpause()
 
     def stop(self) -> None:
+        """Stop the music; ``raw_position_s`` is None afterwards."""
         if self.available:
             self._music.stop()
 
@@ -147,6 +150,7 @@ class AudioSongClock:
 
     @property
     def user_offset_ms(self) -> float:
+        """The player's global offset in ms (positive = notes later); may be changed while playing."""
         return self.clock.user_offset_ms
 
     @user_offset_ms.setter
@@ -154,17 +158,19 @@ class AudioSongClock:
         self.clock.user_offset_ms = value
 
     def start(self, start_s: float = 0.0) -> None:
-        """Play from song time ``start_s`` (a seek when already playing)."""
+        """Play from music position ``start_s`` (a seek when playing); song time follows what is heard."""
         self.clock.reset(self._mono(), start_s)
         self._waiting = start_s < 0
         if not self._waiting:
             self.player.play(start_s)
 
     def pause(self) -> None:
+        """Pause music and song time together."""
         self.player.pause()
         self.clock.pause(self._mono())
 
     def resume(self) -> None:
+        """Resume music and song time together."""
         self.player.resume()
         self.clock.resume(self._mono())
 

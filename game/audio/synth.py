@@ -78,7 +78,8 @@ def adsr(n: int, sr: int, attack: float, decay: float, sustain: float, release: 
     return env
 
 
-def _phase(freq: np.ndarray | float, n: int, sr: int, offset: float = 0.0) -> tuple[np.ndarray, np.ndarray | float]:
+def _phase(freq: np.ndarray | float, n: int, sr: int,
+           offset: float = 0.0) -> tuple[np.ndarray, np.ndarray | float]:
     """Phase in cycles (0..1) of an oscillator, and its per-sample increment (array if ``freq`` varies)."""
     if np.ndim(freq) == 0:
         inc: np.ndarray | float = float(freq) / sr

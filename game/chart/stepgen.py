@@ -9,6 +9,7 @@ Hard). Holds follow sustained melody/bass notes, jumps land on cymbal accents, H
 
 from __future__ import annotations
 
+import bisect
 from dataclasses import dataclass
 from enum import IntEnum
 from fractions import Fraction
@@ -16,7 +17,7 @@ from fractions import Fraction
 import numpy as np
 
 from game.audio.compose import Composition, MusicEvent
-from game.chart.notes import NoteKind
+from game.chart.notes import PANELS, NoteKind
 
 __all__ = ["DIFFICULTIES", "METER_RANGES", "Foot", "StepChart", "StepNote", "generate", "generate_all"]
 
@@ -50,17 +51,17 @@ class _Rules:
     nps_steps: tuple[float, ...]  # notes-per-second thresholds that raise the meter above its minimum
 
 
+_Q, _E = Fraction(1), Fraction(1, 2)  # quarter and eighth notes, in beats
 _RULES = {
-    "Beginner": _Rules(("kick",), Fraction(1), Fraction(2), 1, Fraction(2), True, 8, "none", 0.0, 0, (0.75,)),
-    "Easy": _Rules(("kick", "snare"), Fraction(1), Fraction(1), 4, Fraction(2), True, 8, "none", 0.0, 0, (1.5,)),
-    "Medium": _Rules(("kick", "snare", "lead"), Fraction(1, 2), Fraction(1, 2), 2, Fraction(3, 2), False, 4,
-                     "sections", 0.0, 0, (2.4, 2.9)),
-    "Hard": _Rules(("kick", "snare", "lead", "bass"), Fraction(1, 2), Fraction(1, 2), 8, Fraction(1), False, 4,
-                   "accents", 0.08, 6, (3.6, 4.2)),
+    "Beginner": _Rules(("kick",), _Q, 2 * _Q, 1, 2 * _Q, True, 8, "none", 0.0, 0, (0.75,)),
+    "Easy": _Rules(("kick", "snare"), _Q, _Q, 4, 2 * _Q, True, 8, "none", 0.0, 0, (1.5,)),
+    "Medium": _Rules(("kick", "snare", "lead"), _E, _E, 2, 3 * _E, False, 4, "sections", 0.0, 0, (2.4, 2.9)),
+    "Hard": _Rules(("kick", "snare", "lead", "bass"), _E, _E, 8, _Q, False, 4, "accents", 0.08, 6,
+                   (3.6, 4.2)),
 }
 _HOLD_PARTS = ("lead", "bass")
-_JUMPS = ((LEFT_PANEL, RIGHT_PANEL), (LEFT_PANEL, UP_PANEL), (DOWN_PANEL, RIGHT_PANEL), (LEFT_PANEL, DOWN_PANEL),
-          (UP_PANEL, RIGHT_PANEL))
+_JUMPS = ((LEFT_PANEL, RIGHT_PANEL), (LEFT_PANEL, UP_PANEL), (DOWN_PANEL, RIGHT_PANEL),
+          (LEFT_PANEL, DOWN_PANEL), (UP_PANEL, RIGHT_PANEL))
 
 
 @dataclass(frozen=True)
@@ -83,23 +84,22 @@ class StepChart:
     notes: tuple[StepNote, ...]
 
 
-def _rows(events: tuple[MusicEvent, ...], rules: _Rules, first_beat: Fraction) -> list[Fraction]:
-    """Beats that get a step: source onsets on the grid, thinned to the gap and run limits."""
+def _rows(events: tuple[MusicEvent, ...], rules: _Rules, first_beat: Fraction,
+          accents: set[Fraction]) -> list[Fraction]:
+    """Beats that get a step: source onsets on the grid, thinned to the gap and run limits.
+
+    ``accents`` (planned jumps) always stay: they sit on the grid, so they only ever lengthen a run.
+    """
     onsets = sorted({e.beat for e in events if e.part in rules.sources and e.beat % rules.grid == 0
-                     and e.beat >= first_beat})
+                     and e.beat >= first_beat} | {a for a in accents if a >= first_beat})
     kept: list[Fraction] = []
     run = 1
     for beat in onsets:
         if kept:
             gap = beat - kept[-1]
-            if gap < rules.min_gap:
+            if beat not in accents and (gap < rules.min_gap or (gap == rules.grid and run >= rules.max_run)):
                 continue
-            if gap == rules.grid:
-                if run >= rules.max_run:
-                    continue
-                run += 1
-            else:
-                run = 1
+            run = run + 1 if gap == rules.grid else 1
         kept.append(beat)
     return kept
 
@@ -125,10 +125,11 @@ class _Feet:
         home, cross = (LEFT_PANEL, RIGHT_PANEL) if foot == Foot.LEFT else (RIGHT_PANEL, LEFT_PANEL)
         weights = {home: 2.0, DOWN_PANEL: 1.0 + (trend < 0), UP_PANEL: 1.0 + (trend > 0),
                    cross: self.rules.crossover_weight}
-        weights[self.on[foot]] = weights.get(self.on[foot], 0.0) * 0.5  # prefer moving to stamping
+        if self.on[foot] in weights:
+            weights[self.on[foot]] *= 0.5  # prefer moving to stamping on the same panel
         other = Foot.RIGHT if foot == Foot.LEFT else Foot.LEFT
         weights.pop(self.on[other], None)  # the other foot stands there
-        panels = [p for p, w in sorted(weights.items()) if w > 0 and p >= 0]
+        panels = [p for p, w in sorted(weights.items()) if w > 0]
         p = np.array([weights[q] for q in panels])
         panel = int(self.rng.choice(panels, p=p / p.sum()))
         self.on[foot] = panel
@@ -163,24 +164,30 @@ def _mines(composition: Composition, notes: list[StepNote], rules: _Rules, rng: 
     beats = sorted(row_panels)
     mines: list[StepNote] = []
     last_mine = Fraction(-rules.mine_every)
-    for b in sorted({e.beat for e in composition.events if e.part in ("hat", "open_hat") and e.beat % rules.grid == 0}):
-        if b < first_beat or b in row_panels or b - last_mine < rules.mine_every:
+    hats = {e.beat for e in composition.events if e.part in ("hat", "open_hat") and e.beat % rules.grid == 0}
+    for b in sorted(hats):
+        i = bisect.bisect_left(beats, b)  # beats[i - 1] is the row before b, beats[i] the one after
+        if b < first_beat or b in row_panels or b - last_mine < rules.mine_every or not 0 < i < len(beats):
             continue
-        before = [r for r in beats if r < b]
-        after = [r for r in beats if r > b]
-        if not before or not after or b - before[-1] < rules.grid or after[0] - b < rules.grid:
-            continue
-        banned = row_panels[before[-1]] | row_panels[after[0]]
+        banned = row_panels[beats[i - 1]] | row_panels[beats[i]]
         banned |= {h.panel for h in holds if h.beat <= b <= h.end_beat}
-        free = [p for p in range(4) if p not in banned]
+        free = [p for p in range(PANELS) if p not in banned]
         if free:
             mines.append(StepNote(b, int(rng.choice(free)), NoteKind.MINE, b, Foot.NONE))
             last_mine = b
     return mines
 
 
+def _jump_beats(composition: Composition, jumps: str) -> set[Fraction]:
+    """Cymbal accents that get a jump: every one, only those that start a section, or none."""
+    crashes = {e.beat for e in composition.events if e.part == "crash"}
+    if jumps == "sections":
+        return crashes & {b for _, b in composition.section_starts}
+    return crashes if jumps == "accents" else set()
+
+
 def generate(composition: Composition, difficulty: str) -> StepChart:
-    """The chart of one difficulty; deterministic for a composition (seeded by its song's seed)."""
+    """The chart of one difficulty, deterministic (seeded by the song). Steps start after the intro."""
     if difficulty not in _RULES:
         raise ValueError(f"unknown difficulty {difficulty!r}; expected one of {DIFFICULTIES}")
     rules = _RULES[difficulty]
@@ -189,20 +196,18 @@ def generate(composition: Composition, difficulty: str) -> StepChart:
     by_beat: dict[Fraction, list[MusicEvent]] = {}
     for e in composition.events:
         by_beat.setdefault(e.beat, []).append(e)
-    section_beats = {b for _, b in composition.section_starts}
+    jump_beats = _jump_beats(composition, rules.jumps)
     feet = _Feet(rules, rng)
     notes: list[StepNote] = []
     last_pitch = 0
     last_hold_end = Fraction(-rules.hold_gap)
-    for beat in _rows(composition.events, rules, first_beat):
+    for beat in _rows(composition.events, rules, first_beat, jump_beats):
         if feet.held is not None and beat > feet.held[2]:
             feet.held = None
         if feet.holding(beat) and rules.exclusive_holds:
             continue
         here = by_beat[beat]
-        accent = any(e.part == "crash" for e in here)
-        wants_jump = accent and (rules.jumps == "accents" or (rules.jumps == "sections" and beat in section_beats))
-        if wants_jump and not feet.holding(beat):
+        if beat in jump_beats and not feet.holding(beat):
             for foot, panel in zip((Foot.LEFT, Foot.RIGHT), feet.jump(), strict=True):
                 notes.append(StepNote(beat, panel, NoteKind.TAP, beat, foot))
             continue
@@ -211,8 +216,9 @@ def generate(composition: Composition, difficulty: str) -> StepChart:
         last_pitch = melody[0] if melody else last_pitch
         foot, panel = feet.step(trend)
         sustained = [e for e in here if e.part in _HOLD_PARTS and e.length >= rules.hold_min]
-        if sustained and not feet.holding(beat) and beat - last_hold_end >= rules.hold_gap:
-            end = max(e.end_beat for e in sustained)
+        end = max((e.end_beat for e in sustained), default=beat)
+        if (sustained and not feet.holding(beat) and beat - last_hold_end >= rules.hold_gap
+                and not any(beat < j <= end for j in jump_beats)):  # a hold yields to a coming jump
             notes.append(StepNote(beat, panel, NoteKind.HOLD, end, foot))
             feet.held = (foot, panel, end)
             last_hold_end = end

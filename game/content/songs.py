@@ -79,7 +79,8 @@ def _set_ogg_serial(data: bytes, serial: int) -> bytes:
 def encode_ogg(audio: np.ndarray, serial: int, sr: int = SAMPLE_RATE) -> bytes:
     """Encode mono float audio as Ogg Vorbis (q0.4) with a fixed stream serial: same input, same bytes."""
     buf = io.BytesIO()
-    with sf.SoundFile(buf, "w", sr, 1, format="OGG", subtype="VORBIS", compression_level=OGG_COMPRESSION) as f:
+    with sf.SoundFile(buf, "w", sr, 1, format="OGG", subtype="VORBIS",
+                      compression_level=OGG_COMPRESSION) as f:
         for i in range(0, audio.shape[0], OGG_CHUNK):
             f.write(audio[i: i + OGG_CHUNK])
     return _set_ogg_serial(buf.getvalue(), serial & 0xFFFFFFFF)
@@ -121,7 +122,7 @@ def make_simfile(composition: Composition, charts: tuple[StepChart, ...], music:
     sm.stops = str(BeatValues(BeatValue(_beat(b), Decimal(_ms(v))) for b, v in tempo.stops))
     low, high = min(v for _, v in tempo.bpms), max(v for _, v in tempo.bpms)
     sm.displaybpm = _bpm_text(low) if low == high else f"{_bpm_text(low)}:{_bpm_text(high)}"
-    preview_beat = dict(composition.section_starts)[spec.preview]
+    preview_beat = next(b for name, b in composition.section_starts if name == spec.preview)  # the first one
     sm.samplestart = _ms(tempo.time_at(preview_beat))
     sm.samplelength = _ms(PREVIEW_S)
     sm.musiclength = _ms(composition.length_s)

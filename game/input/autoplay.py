@@ -51,6 +51,8 @@ class _Down:
 
 @dataclass(frozen=True)
 class _Params:
+    """The windows and timings a plan is made with."""
+
     roll_window_s: float
     mine_window_s: float
     reach_s: float

@@ -139,7 +139,7 @@ class RenderContext:
         chosen = {"vertex": vertex or name, "fragment": fragment or name, "geometry": geometry}
         if geometry is None and library.has_stage(name, "geometry"):
             chosen["geometry"] = name
-        stages = {stage: library.expand(library.stage_path(base, stage).name, defines)
+        stages = {stage: library.expand(library.stage_file(base, stage), defines)
                   for stage, base in chosen.items() if base is not None}
         variant = ",".join(f"{key}={value}" for key, value in sorted((defines or {}).items()))
         label = f"{name}{{{variant}}}" if variant else name

@@ -79,13 +79,14 @@ class ShaderLibrary:
     def __init__(self, root: Path | str):
         self.root = Path(root)
 
-    def stage_path(self, name: str, stage: str) -> Path:
-        """The file of ``stage`` ("vertex", "fragment", "geometry") for program ``name``."""
-        return self.root / f"{name}{STAGE_SUFFIXES[stage]}"
+    @staticmethod
+    def stage_file(name: str, stage: str) -> str:
+        """The root-relative file of ``stage`` ("vertex", "fragment", "geometry") for program ``name``."""
+        return f"{name}{STAGE_SUFFIXES[stage]}"
 
     def has_stage(self, name: str, stage: str) -> bool:
         """Whether program ``name`` has a file for ``stage``."""
-        return self.stage_path(name, stage).is_file()
+        return (self.root / self.stage_file(name, stage)).is_file()
 
     def expand(self, relative: str, defines: Mapping[str, object] | None = None) -> ExpandedSource:
         """Expand ``relative`` (a path under the root) with its includes; defines go after ``#version``."""
@@ -110,7 +111,8 @@ class ShaderLibrary:
         key = Path(relative).as_posix()
         if key in stack:
             chain = " -> ".join([*stack, key])
-            raise ShaderError(f"{self.root / stack[-1]}: #include cycle: {chain}", stack[-1], None)
+            file, line = where if where is not None else (key, None)
+            raise ShaderError(f"{self.root / file}:{line}: #include cycle: {chain}", file, line)
         if key in done:
             return  # included once per stage
         path = self.root / key

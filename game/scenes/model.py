@@ -12,6 +12,7 @@ Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh fl
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import struct
 from dataclasses import dataclass, field
@@ -97,25 +98,29 @@ def load_model(path: Path | str) -> ModelData:
     except Exception as exc:  # trimesh raises many types for malformed files
         raise ModelError(f"{path}: cannot be read as {suffix[1:]}: {type(exc).__name__}: {exc}") from exc
     meshes = []
-    for node in scene.graph.nodes_geometry:
+    converted: dict[str, MeshData | None] = {}  # per geometry: nodes sharing a mesh share its arrays
+    for node in sorted(scene.graph.nodes_geometry, key=str):  # sorted: a stable order whatever the graph
         transform, geometry_name = scene.graph[node]
         geometry = scene.geometry.get(geometry_name)
         if not isinstance(geometry, trimesh.Trimesh):
             continue  # points or lines: nothing to shade
-        part = _mesh_data(path, str(node), geometry, np.asarray(transform, np.float64))
+        transform = np.asarray(transform, np.float64)
+        if not np.isfinite(transform).all():
+            raise ModelError(f"{path}: node {node!r} has a non-finite transform")
+        if geometry_name not in converted:
+            converted[geometry_name] = _mesh_data(path, str(geometry_name), geometry)
+        part = converted[geometry_name]
         if part is not None:
-            meshes.append(part)
+            meshes.append(dataclasses.replace(part, name=str(node), transform=transform))
     if not meshes:
         raise ModelError(f"{path}: no triangles with area in any mesh")
     return ModelData(path, meshes)
 
 
-def _mesh_data(path: Path, name: str, mesh, transform: np.ndarray) -> MeshData | None:
-    """Validate one trimesh mesh and convert it; None when it has no usable triangles."""
+def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
+    """Validate one trimesh mesh and convert it (identity transform); None when no triangle has area."""
     positions = np.asarray(mesh.vertices, np.float64)
     faces = np.asarray(mesh.faces, np.int64).reshape(-1, 3)
-    if not np.isfinite(transform).all():
-        raise ModelError(f"{path}: node {name!r} has a non-finite transform")
     bad = ~np.isfinite(positions).all(axis=1)
     if bad.any():
         raise ModelError(f"{path}: mesh {name!r} has NaN or infinite coordinates in {int(bad.sum())} of "
@@ -136,7 +141,6 @@ def _mesh_data(path: Path, name: str, mesh, transform: np.ndarray) -> MeshData |
         indices=faces.astype(np.uint32),
         base_color=base_color,
         texture=texture,
-        transform=transform,
     )
 
 

@@ -67,6 +67,10 @@ def test_program_with_includes_and_defines_compiles_and_runs(ctx: RenderContext,
     green = own.load_program("tinted", defines={"COLOR_SCALE": "1.0"})
     assert draw_fullscreen(own, red) == (128, 0, 128)
     assert draw_fullscreen(own, green) == (0, 255, 255)
+    write_tree(shader_dir, {"variants/blue.frag": "out vec4 f;\nvoid main() { f = vec4(0, 0, 1, 1); }\n"})
+    blue = own.load_program("variants/blue", vertex="tinted")  # a subfolder, sharing tinted.vert
+    assert draw_fullscreen(own, blue) == (0, 0, 255) and blue.label == "variants/blue"
+    assert red.label == "tinted{COLOR_SCALE=0.5,UNUSED=False,USE_RED=True}"
     own.release_all()
 
 
@@ -109,7 +113,7 @@ def test_include_cycle_is_reported(tmp_path: Path) -> None:
                           "common/x.glsl": '#include "common/y.glsl"\n',
                           "common/y.glsl": '#include "common/x.glsl"\n'})
     chain = r"a\.frag -> common/x\.glsl -> common/y\.glsl -> common/x\.glsl"
-    with pytest.raises(ShaderError, match=f"cycle: {chain}"):
+    with pytest.raises(ShaderError, match=rf"common/y\.glsl:1: #include cycle: {chain}"):
         ShaderLibrary(tmp_path).expand("a.frag")
 
 

@@ -105,19 +105,29 @@ def test_unannounced_jumps_resync_but_never_go_backwards() -> None:
     clock.reset(0.0, 0.0)
     a = feed(clock, 0.0, 2.0, lambda m: m)
     b = feed(clock, 2.0, 3.0, lambda m: m + 1.0)  # the stream skipped a second ahead
-    assert b[3] == pytest.approx(3.0 + 3 * FRAME, abs=0.003)
+    assert b[2] == pytest.approx(2.0 + 2 * FRAME, abs=0.003)  # not believed at once ...
+    assert b[10] == pytest.approx(3.0 + 10 * FRAME, abs=0.003)  # ... but once it persists
     c = feed(clock, 3.0, 6.0, lambda m: m - 1.0)  # ... and came back behind (a stall)
-    assert c[60] == pytest.approx(c[0], abs=1e-9)  # the clock waits for the audio ...
+    assert c[60] == pytest.approx(c[10], abs=1e-9)  # the clock waits for the audio ...
     trace = np.array(a + b + c)
     assert np.all(np.diff(trace) >= 0)
     assert c[-1] == pytest.approx(6.0 - 1.0 - FRAME, abs=0.003)  # ... then follows it again
 
 
+def test_a_stray_reading_changes_nothing() -> None:
+    clock = AudioClock()
+    clock.reset(0.0, 0.0)
+    feed(clock, 0.0, 2.0, lambda m: m)
+    clock.observe(2.0, 2.5)
+    out = feed(clock, 2.0 + FRAME, 3.0, lambda m: m)
+    assert np.abs(np.diff(out) - FRAME).max() < 1e-3
+
+
 def test_output_is_smooth_while_the_fit_corrects() -> None:
-    clock = AudioClock(max_slew=0.1)
+    clock = AudioClock()
     clock.reset(0.0, 0.0)
     feed(clock, 0.0, 2.0, lambda m: m)
     out = feed(clock, 2.0, 4.0, lambda m: m + 0.03)  # a 30 ms step: below the resync threshold
     steps = np.diff(out)
-    assert np.all(steps >= 0) and np.all(steps <= FRAME * 1.1 + 1e-9)
+    assert np.all(steps >= FRAME * 0.9) and np.all(steps <= FRAME * 1.1), (steps.min(), steps.max())
     assert out[-1] == pytest.approx(4.0 - FRAME + 0.03, abs=0.002)

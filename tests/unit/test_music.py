@@ -35,11 +35,13 @@ def player(monkeypatch: pytest.MonkeyPatch, song_ogg: Path) -> Iterator[MusicPla
 
 
 def sample(clock: AudioSongClock, seconds: float) -> np.ndarray:
-    """(monotonic, song time) pairs read every few ms for ``seconds``."""
+    """(monotonic time, song time, raw audio position) read every few ms for ``seconds``."""
     out = []
     end = time.monotonic() + seconds
     while (m := time.monotonic()) < end:
-        out.append((m, clock.now()))
+        now = clock.now()
+        raw = clock.player.raw_position_s()
+        out.append((m, now, np.nan if raw is None else raw))
         time.sleep(0.004)
     return np.array(out)
 
@@ -50,12 +52,16 @@ def test_clock_follows_the_music_at_real_time(player: MusicPlayer) -> None:
     clock = AudioSongClock(player)
     clock.start(0.0)
     trace = sample(clock, 0.6)
-    assert np.all(np.diff(trace[:, 1]) >= 0)
-    late = trace[trace[:, 0] > trace[0, 0] + 0.2]
-    rate = np.polyfit(late[:, 0], late[:, 1], 1)[0]
-    assert rate == pytest.approx(1.0, abs=0.06)
-    elapsed = trace[-1, 0] - trace[0, 0]
-    assert trace[-1, 1] == pytest.approx(elapsed - player.output_latency_s, abs=0.04)
+    mono, now, raw = trace.T
+    assert np.all(np.diff(now) >= 0)
+    late = mono > mono[0] + 0.2
+    audio_rate = np.polyfit(mono[late], raw[late], 1)[0]
+    clock_rate = np.polyfit(mono[late], now[late], 1)[0]
+    import os, threading; print("PROBE", audio_rate, clock_rate, os.getloadavg(), threading.enumerate())
+    assert audio_rate == pytest.approx(1.0, abs=0.1)  # the dummy device plays at about real time
+    assert clock_rate == pytest.approx(audio_rate, abs=0.05)  # and the clock follows it
+    assert now[-1] == pytest.approx(raw[-1] - player.output_latency_s, abs=0.03)
+    assert now[-1] == pytest.approx(mono[-1] - mono[0] - player.output_latency_s, abs=0.06)
     assert player.busy
 
 

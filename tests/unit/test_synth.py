@@ -8,10 +8,14 @@ from fractions import Fraction
 import numpy as np
 import pytest
 import soundfile as sf
+from simfile.notes import NoteData, NoteType
+from simfile.ssc import SSCSimfile
+from simfile.timing import TimingData
+from simfile.timing.engine import TimingEngine
 
 from game.audio import compose as C
 from game.audio.synth import PEAK, SAMPLE_RATE, DrumKit, Tone, adsr, midi_to_hz, render, voice_sound
-from game.content.songs import encode_ogg
+from game.content.songs import DEFAULT_OUT_DIR, encode_ogg
 
 SR = SAMPLE_RATE
 
@@ -23,13 +27,17 @@ def onset(audio: np.ndarray, t: float) -> tuple[float, float]:
     a booming kick's tail), smoothed over 0.5 ms; the onset is the first crossing of the geometric
     mean between the level just before ``t`` and the peak just after.
     """
-    env = np.convolve(np.diff(audio.astype(np.float64), prepend=0.0) ** 2, np.ones(22) / 22, mode="same")
     i = int(round(t * SR))
-    before = env[i - int(0.015 * SR): i - int(0.004 * SR)].mean() + 1e-12
-    after = env[i: i + int(0.010 * SR)].max()
-    start = i - int(0.004 * SR)
-    crossing = np.nonzero(env[start: i + int(0.010 * SR)] > np.sqrt(before * after))[0][0]
-    return (start + crossing - i) / SR, after / before
+    w = int(0.02 * SR)  # look at 20 ms either side only
+    piece = audio[i - w - 1: i + w].astype(np.float64)
+    env = np.convolve(np.diff(piece) ** 2, np.ones(22) / 22, mode="same")  # env[w] is at t
+    before = env[w - int(0.015 * SR): w - int(0.004 * SR)].mean() + 1e-12
+    after = env[w: w + int(0.010 * SR)].max()
+    start = w - int(0.004 * SR)
+    above = np.nonzero(env[start: w + int(0.010 * SR)] > np.sqrt(before * after))[0]
+    if not above.size:
+        return float("inf"), after / before
+    return (start + above[0] - w) / SR, after / before
 
 
 @pytest.fixture(scope="module")
@@ -64,7 +72,8 @@ def test_pitched_voices_sound_their_note(voice: str, pitch: int) -> None:
 
 def test_drum_kit_is_deterministic_per_seed() -> None:
     a, b, c = DrumKit.create(7), DrumKit.create(7), DrumKit.create(8)
-    assert all(np.array_equal(getattr(a, n), getattr(b, n)) for n in ("kick", "snare", "hat", "open_hat", "crash"))
+    names = ("kick", "snare", "hat", "open_hat", "crash")
+    assert all(np.array_equal(getattr(a, n), getattr(b, n)) for n in names)
     assert not np.array_equal(a.snare, c.snare)
     # Every drum hits at once: its loudest moment is within 3 ms of its start.
     for name in ("kick", "snare", "hat"):
@@ -72,7 +81,8 @@ def test_drum_kit_is_deterministic_per_seed() -> None:
 
 
 def test_render_is_deterministic_normalised_and_cut() -> None:
-    tones = [Tone("kick", 0.1), Tone("bass", 0.1, 0.5, 40), Tone("lead", 0.3, 0.4, 76, cut=0.5), Tone("crash", 0.6)]
+    tones = [Tone("kick", 0.1), Tone("bass", 0.1, 0.5, 40), Tone("lead", 0.3, 0.4, 76, cut=0.5),
+             Tone("crash", 0.6)]
     a, b = render(tones, 1.5, seed=3), render(tones, 1.5, seed=3)
     assert a.dtype == np.float32 and a.shape == (int(1.5 * SR),)
     assert np.array_equal(a, b)
@@ -84,8 +94,8 @@ def test_render_is_deterministic_normalised_and_cut() -> None:
 
 
 def test_tempo_map_with_bpm_change_and_stops() -> None:
-    tempo = C.TempoMap(((Fraction(0), Fraction(120)), (Fraction(8), Fraction(160))),
-                       ((Fraction(4), Fraction(1, 2)), (Fraction(10), Fraction(3, 8))), lead_in=Fraction(1, 4))
+    f = Fraction
+    tempo = C.TempoMap(((f(0), f(120)), (f(8), f(160))), ((f(4), f(1, 2)), (f(10), f(3, 8))), lead_in=f(1, 4))
     assert tempo.time_at(Fraction(0)) == 0.25
     assert tempo.time_at(Fraction(4)) == 0.25 + 2.0  # a note on the stop is hit when the stop starts
     assert tempo.time_at(Fraction(9, 2)) == 0.25 + 2.0 + 0.5 + 0.25
@@ -130,7 +140,8 @@ def test_every_event_on_the_eighth_grid_has_an_attack(rendered: dict) -> None:
                  if e.part in ("kick", "snare", "bass", "lead") and e.beat % Fraction(1, 2) == 0}
         for beat, t in times.items():
             shift, jump = onset(audio, t)
-            assert abs(shift) <= 0.002 and jump > 3.0, f"{comp.spec.folder} beat {beat}: {shift * 1e3:.2f} ms, x{jump:.1f}"
+            where = f"{comp.spec.folder} beat {beat}: {shift * 1e3:.2f} ms, x{jump:.1f}"
+            assert abs(shift) <= 0.002 and jump > 3.0, where
 
 
 def test_the_music_really_stops(rendered: dict) -> None:
@@ -152,3 +163,22 @@ def test_ogg_encoding_is_byte_deterministic_and_lossless_in_time() -> None:
     assert sr == SR and decoded.shape == audio.shape  # every page's checksum is valid (none dropped)
     assert np.max(np.abs(decoded)) < 1.0
     assert onset(decoded, 0.05)[0] == pytest.approx(0.0, abs=0.004)
+
+
+@pytest.mark.parametrize("folder", [s.folder for s in C.SONGS])
+def test_bundled_audio_attacks_at_every_step_of_every_chart(folder: str) -> None:
+    """Through the real files: the .ssc read by simfile's TimingEngine, the OGG decoded by libsndfile."""
+    ssc = DEFAULT_OUT_DIR / folder / f"{folder}.ssc"
+    sm = SSCSimfile(string=ssc.read_text(encoding="utf-8"))
+    audio, sr = sf.read(ssc.parent / sm.music, dtype="float32")
+    assert sr == SR and audio.ndim == 1
+    assert np.max(np.abs(audio)) < 1.0, "decoded audio does not clip"
+    times = set()
+    for chart in sm.charts:
+        engine = TimingEngine(TimingData(sm, chart))
+        steps = [n for n in NoteData(chart) if n.note_type in (NoteType.TAP, NoteType.HOLD_HEAD)]
+        times |= {engine.time_at(n.beat) for n in steps}
+    for t in sorted(times):
+        shift, jump = onset(audio, t)
+        # Vorbis pre-echo moves an attack's start up to ~4 ms early; 5 ms is still "on the beat".
+        assert abs(shift) <= 0.005 and jump > 3.0, f"{folder} at {t:.4f} s: {shift * 1e3:.2f} ms, x{jump:.1f}"

@@ -33,6 +33,7 @@ from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
 from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
+from game.render.resources import Mesh
 from game.render.textures import Framebuffer, Renderbuffer, Texture
 
 DEFAULT_OUTLINE_WIDTH_PX = 2.0
@@ -120,6 +121,36 @@ def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
     }
 
 
+def hull_normals(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Normals averaged over all vertices at the same position (unit length, or zero where they cancel).
+
+    A hard edge splits vertices (one copy per face normal); pushed along those normals the faces of an
+    inverted hull come apart at the edge and the ink has gaps. Averaged, the hull stays closed.
+    """
+    positions = np.asarray(positions, np.float32).reshape(-1, 3)
+    normals = np.nan_to_num(np.asarray(normals, np.float64).reshape(-1, 3), nan=0.0, posinf=0.0, neginf=0.0)
+    _, group = np.unique(positions, axis=0, return_inverse=True)
+    group = group.ravel()
+    sums = np.zeros((int(group.max()) + 1 if group.size else 0, 3))
+    np.add.at(sums, group, normals)
+    return _unit_rows(sums[group])
+
+
+def _unit_rows(v: np.ndarray) -> np.ndarray:
+    length = np.linalg.norm(v, axis=1, keepdims=True)
+    return np.where(length > 1e-12, v / np.maximum(length, 1e-12), 0.0)
+
+
+def _attribute_columns(mesh: Mesh) -> dict[str, slice]:
+    """Where each named attribute lies in a row of the mesh's interleaved float32 vertex buffer."""
+    columns, start = {}, 0
+    for name, token in zip(mesh.names, mesh.layout.split(), strict=True):
+        width = int(token.removesuffix("f"))
+        columns[name] = slice(start, start + width)
+        start += width
+    return columns
+
+
 class EdgePass:
     """The optional crease/silhouette pass: owns its normal+depth framebuffer (made at the view's size)."""
 
@@ -157,7 +188,8 @@ class EdgePass:
         program = self.gbuffer_program
         program.update({"u_view": view.view, "u_proj": view.proj})
         for item, normals in zip(items, normal_matrices, strict=True):
-            program.update({"u_model": item.model, "u_normal_matrix": normals})
+            program.update({"u_model": item.model, "u_normal_matrix": normals,
+                            "u_ink_sign": 1.0 if item.outline else -1.0})
             item.mesh.render(program)
         ctx.bind_framebuffer(target)
         ctx.set_viewport(viewport)
@@ -199,6 +231,7 @@ class ToonEffect(Effect):
         self.outline_program.update({"u_outline_color": self.settings.outline_color,
                                      "u_outline_width_px": self.settings.outline_width_px})
         self.edge_pass = EdgePass(ctx, self.settings) if self.settings.edges else None
+        self._hulls: dict[Mesh, Mesh | None] = {}  # per item mesh: its closed hull, None = use the mesh
 
     def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
         """Draw ``items`` into the bound framebuffer; return the passes run, in order."""
@@ -239,17 +272,48 @@ class ToonEffect(Effect):
             item.mesh.render(program)
 
     def _outline_pass(self, outlined: Sequence[tuple[DrawItem, np.ndarray]], view: SceneView) -> None:
-        self.ctx.enable(GL.GL_CULL_FACE)
-        self.ctx.gl.glCullFace(GL.GL_FRONT)
+        ctx = self.ctx
+        ctx.enable(GL.GL_CULL_FACE, GL.GL_POLYGON_OFFSET_FILL)
+        ctx.gl.glCullFace(GL.GL_FRONT)
+        # the hull's back faces meet the object's front faces on the silhouette at equal depth: push the
+        # hull back a little so the object wins there and no ink pixel lands inside it
+        ctx.gl.glPolygonOffset(1.0, 1.0)
         program = self.outline_program
         program.update({"u_view": view.view, "u_proj": view.proj,
                         "u_viewport": (float(view.size[0]), float(view.size[1]))})
         for item, normals in outlined:
             program.update({"u_model": item.model, "u_normal_matrix": normals})
-            item.mesh.render(program)
+            (self._hull(item.mesh) or item.mesh).render(program)
+        ctx.disable(GL.GL_POLYGON_OFFSET_FILL)
+
+    def _hull(self, mesh: Mesh) -> Mesh | None:
+        """The mesh with averaged normals for the outline, when ``mesh`` has hard edges (split normals).
+
+        Built once per mesh from its vertex buffer (meshes are immutable once made) and kept until
+        ``release``; None when the mesh's own normals already give a closed hull.
+        """
+        if mesh in self._hulls:
+            return self._hulls[mesh]
+        hull = None
+        columns = _attribute_columns(mesh)
+        if "in_position" in columns and "in_normal" in columns and mesh.vertex_count:
+            rows = np.frombuffer(mesh.vertices.read(), np.float32).reshape(mesh.vertex_count, -1)
+            positions, normals = rows[:, columns["in_position"]], rows[:, columns["in_normal"]]
+            averaged = hull_normals(positions, normals)
+            own = _unit_rows(np.nan_to_num(normals.astype(np.float64), nan=0.0, posinf=0.0, neginf=0.0))
+            if np.abs(averaged - own).max(initial=0.0) > 1e-3:
+                indices = None if mesh.indices is None else np.frombuffer(mesh.indices.read(), np.uint32)
+                hull = self.ctx.mesh({"in_position": positions, "in_normal": averaged}, indices, mesh.mode,
+                                     label=f"{mesh.label}:hull")
+        self._hulls[mesh] = hull
+        return hull
 
     def release(self) -> None:
-        """Release the programs, ramp textures and the edge pass (meshes belong to the stage)."""
+        """Release the programs, ramp textures, outline hulls and the edge pass (item meshes are the stage's)."""
+        for hull in self._hulls.values():
+            if hull is not None:
+                hull.release()
+        self._hulls.clear()
         if self.edge_pass is not None:
             self.edge_pass.release()
             self.edge_pass = None

@@ -1,0 +1,83 @@
+"""The Phong effect: per-fragment Phong lighting under the stage's spotlight, one pass, no shadows.
+
+Pass ``lit``: every item drawn once with shaders/phong.* (common/lighting.glsl's equations). It takes no
+parameters. ``render`` leaves depth test and culling off and blending on (the context's 2D default), so
+the track and HUD can be drawn on top.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from OpenGL import GL
+
+from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
+from game.render.math3d import normal_matrix, normalize
+
+if TYPE_CHECKING:
+    from game.render.context import RenderContext
+    from game.render.program import Program
+
+
+def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
+    """The uniforms of common/lighting.glsl for ``light``, in the eye space of ``view``."""
+    position = view @ np.append(np.asarray(light.position, np.float64), 1.0)
+    return {
+        "u_light_pos_eye": position[:3],
+        "u_light_dir_eye": normalize(view[:3, :3] @ light.direction),
+        "u_light_color": np.asarray(light.color, np.float64),
+        "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
+        "u_light_cos_outer": math.cos(math.radians(light.outer_deg)),
+        "u_ambient": np.asarray(light.ambient, np.float64),
+    }
+
+
+def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView) -> None:
+    """Set each item's matrices and material (base.py conventions) and draw it with ``program``."""
+    for item in items:
+        material = item.material
+        program.update({
+            "u_model": item.model,
+            "u_normal_matrix": normal_matrix(view.view @ item.model),
+            "u_base_color": np.asarray(material.base_color, np.float64),
+            "u_specular": np.asarray(material.specular, np.float64),
+            "u_shininess": float(material.shininess),
+            "u_use_texture": int(material.texture is not None),
+        })
+        if material.texture is not None:
+            material.texture.use(0)
+        item.mesh.render(program)
+
+
+class PhongEffect(Effect):
+    """Classic Phong shading: the reference look the toon and shadow effects build on."""
+
+    name: ClassVar[str] = "phong"
+    passes: ClassVar[tuple[str, ...]] = ("lit",)
+
+    def __init__(self, ctx: RenderContext, params: Mapping[str, Any]) -> None:
+        super().__init__(ctx, params)
+        if self.params:
+            raise ValueError(f"phong effect: takes no parameters, got {', '.join(sorted(self.params))}")
+        self.program = ctx.load_program("phong")
+        self.program["u_texture"] = 0
+
+    def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
+        """Draw ``items`` lit into the bound framebuffer (depth-tested, both faces)."""
+        ctx = self.ctx
+        ctx.enable(GL.GL_DEPTH_TEST)
+        ctx.disable(GL.GL_BLEND, GL.GL_CULL_FACE)  # open meshes (planes, quads) stay visible from both sides
+        ctx.depth_mask(True)
+        program = self.program
+        program.update({"u_view": view.view, "u_proj": view.proj, **light_uniforms(view.light, view.view)})
+        draw_lit_items(program, items, view)
+        ctx.disable(GL.GL_DEPTH_TEST)
+        ctx.enable(GL.GL_BLEND)
+        return ["lit"]
+
+    def release(self) -> None:
+        """Release the program (meshes and textures belong to the stage)."""
+        self.program.release()

@@ -1,0 +1,207 @@
+"""The shadow-mapped effect: Phong under one spotlight, with shadows from a (cached) depth map.
+
+Passes: ``shadow_map`` (static casters' depth, only when the light or the static geometry changed),
+``shadow_dynamic`` (moving casters added to the map, every frame that has any) and ``lit``. No outline pass.
+The filter is a ``#define`` variant of one lit shader (``shaders/common/shadow_filters.glsl``).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar
+
+import numpy as np
+from OpenGL import GL
+
+from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
+from game.render.math3d import normal_matrix, normalize
+from game.render.shadow_map import (
+    DEFAULT_DYNAMIC_UPDATE,
+    DYNAMIC_UPDATES,
+    MAP_SIZES,
+    TEXTURE_FROM_CLIP,
+    DepthSampler,
+    ShadowMapPass,
+    light_key,
+    light_view_projection,
+    poisson_disk,
+    texel_world_scale,
+)
+
+if TYPE_CHECKING:
+    from game.render.context import RenderContext
+    from game.render.program import Program
+
+FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
+# The filter's footprint radius in texels; the polygon offset grows with it (see shadow_filters.glsl).
+BASE_RADIUS = {"none": 0.0, "bilinear": 1.0, "gauss3": 1.5, "poisson": None, "pcss": 1.0}
+OUTPUTS = ("color", "mask")
+MAP_UNIT, DEPTH_UNIT = 1, 2  # unit 0 is the material texture
+MAX_POISSON_TAPS = 64
+
+
+@dataclass(frozen=True)
+class ShadowParams:
+    """The shadow effect's parameters (stage TOML ``[effect]`` keys), validated."""
+
+    map_size: int = 2048
+    filter: str = "gauss3"
+    bias_slope: float = 1.5  # polygon offset factor (x depth slope), before the filter-radius growth
+    bias_constant: float = 2.0  # polygon offset units (smallest depth steps)
+    normal_offset: float = 1.0  # texels along the normal, at grazing light
+    poisson_taps: int = 16
+    poisson_radius: float = 2.5  # texels
+    light_size: float = 0.4  # pcss: world width of the light
+    pcss_max_radius: float = 0.02  # pcss: fraction of the map side
+    dynamic_update: str = DEFAULT_DYNAMIC_UPDATE
+    output: str = "color"  # "mask": visibility and world position/normal for tests
+
+    @classmethod
+    def parse(cls, params: Mapping[str, Any]) -> ShadowParams:
+        """Parameters from a mapping; unknown keys or bad values raise ValueError naming the key."""
+        fields = cls.__dataclass_fields__
+        unknown = sorted(set(params) - set(fields))
+        if unknown:
+            raise ValueError(f"shadow effect: unknown parameter(s) {unknown}; known: {sorted(fields)}")
+        values = {key: _coerce(key, value, type(getattr(cls, key))) for key, value in params.items()}
+        p = cls(**values)
+        p._check()
+        return p
+
+    def _check(self) -> None:
+        choices = {"map_size": MAP_SIZES, "filter": FILTERS, "dynamic_update": DYNAMIC_UPDATES,
+                   "output": OUTPUTS}
+        for key, allowed in choices.items():
+            if getattr(self, key) not in allowed:
+                raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {getattr(self, key)!r}")
+        if not 1 <= self.poisson_taps <= MAX_POISSON_TAPS:
+            raise ValueError(f"shadow effect: poisson_taps must be 1..{MAX_POISSON_TAPS}, got {self.poisson_taps}")
+        for key in ("bias_slope", "bias_constant", "normal_offset", "poisson_radius", "light_size",
+                    "pcss_max_radius"):
+            value = getattr(self, key)
+            if not (np.isfinite(value) and value >= 0):
+                raise ValueError(f"shadow effect: {key} must be a finite number >= 0, got {value!r}")
+
+    @property
+    def radius(self) -> float:
+        """The filter's base footprint radius in texels."""
+        base = BASE_RADIUS[self.filter]
+        return self.poisson_radius if base is None else base
+
+
+class ShadowEffect(Effect):
+    """Shadow-mapped Phong lighting; see the module docstring for the passes."""
+
+    name: ClassVar[str] = "shadow"
+    passes: ClassVar[tuple[str, ...]] = ("shadow_map", "shadow_dynamic", "lit")
+
+    def __init__(self, ctx: RenderContext, params: Mapping[str, Any]) -> None:
+        super().__init__(ctx, params)
+        self.settings = p = ShadowParams.parse(params)
+        growth = 1.0 + p.radius  # a wider kernel reads depths further away on a sloped receiver
+        self.shadow_map = ShadowMapPass(ctx, p.map_size, p.bias_slope * growth, p.bias_constant * growth,
+                                        p.dynamic_update)
+        defines = {f"SHADOW_FILTER_{p.filter.upper()}": True, "POISSON_TAPS": p.poisson_taps,
+                   "SHADOW_MASK": p.output == "mask"}
+        self.program = ctx.load_program("shadow_lit", defines=defines)
+        self.depth_sampler = DepthSampler(ctx, label="shadow:raw-depth")
+        self.white = ctx.texture2d((1, 1), 4, data=np.full((1, 1, 4), 255, np.uint8), label="shadow:white")
+        program = self.program
+        program["u_texture"] = 0
+        program["u_shadow_map"] = MAP_UNIT
+        program["u_shadow_depth"] = DEPTH_UNIT
+        program["u_shadow_size"] = float(p.map_size)
+        program["u_normal_offset"] = p.normal_offset
+        program["u_filter_radius"] = p.radius
+        program["u_poisson"] = poisson_disk(p.poisson_taps)
+        program["u_light_size"] = p.light_size
+        program["u_pcss_max_radius"] = max(p.pcss_max_radius * p.map_size, 1.0)
+
+    @property
+    def static_renders(self) -> int:
+        """How often the static casters' map was rendered."""
+        return self.shadow_map.static_renders
+
+    @property
+    def dynamic_updates(self) -> int:
+        """How many frames added moving casters to the map."""
+        return self.shadow_map.dynamic_updates
+
+    def invalidate_static(self) -> None:
+        """The static geometry or the light changed: the next frame re-renders the static map."""
+        self.shadow_map.invalidate()
+
+    def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
+        """Update the shadow map as needed, then draw ``items`` lit into the caller's framebuffer."""
+        ctx = self.ctx
+        light = view.light
+        light_vp = light_view_projection(light)
+        static = [item for item in items if item.casts_shadow and item.static]
+        moving = [item for item in items if item.casts_shadow and not item.static]
+        target = int(ctx.gl.glGetIntegerv(GL.GL_DRAW_FRAMEBUFFER_BINDING))
+        viewport = ctx.viewport
+        ran = self.shadow_map.update(static, moving, light_vp, light_key(light))
+        if ran:
+            ctx.invalidate_framebuffer_binding()
+            ctx.bind_framebuffer(target)
+            ctx.set_viewport(viewport)
+        self._lit(items, view, light_vp)
+        return [*ran, "lit"]
+
+    def _lit(self, items: Sequence[DrawItem], view: SceneView, light_vp: np.ndarray) -> None:
+        ctx, program, light = self.ctx, self.program, view.light
+        ctx.enable(GL.GL_DEPTH_TEST)
+        ctx.disable(GL.GL_BLEND, GL.GL_CULL_FACE)
+        ctx.depth_mask(True)
+        view_inverse = np.linalg.inv(view.view)
+        program["u_view"] = view.view
+        program["u_proj"] = view.proj
+        program["u_view_inverse"] = view_inverse
+        program["u_eye_to_shadow"] = TEXTURE_FROM_CLIP @ light_vp @ view_inverse
+        program["u_shadow_texel"] = texel_world_scale(light, self.settings.map_size)
+        program["u_shadow_depth_range"] = (float(light.near), float(light.far))
+        _set_light(program, light, view.view)
+        texture = self.shadow_map.texture
+        texture.use(MAP_UNIT)
+        texture.use(DEPTH_UNIT)
+        self.depth_sampler.bind(DEPTH_UNIT)
+        for item in items:
+            material = item.material
+            program["u_model"] = item.model
+            program["u_normal_matrix"] = normal_matrix(view.view @ item.model)
+            program["u_base_color"] = tuple(float(v) for v in material.base_color)
+            program["u_specular"] = tuple(float(v) for v in material.specular)
+            program["u_shininess"] = float(material.shininess)
+            program["u_use_texture"] = int(material.texture is not None)
+            (material.texture or self.white).use(0)
+            item.mesh.render(program)
+        self.depth_sampler.unbind(DEPTH_UNIT)
+
+    def release(self) -> None:
+        """Release the shadow map pass, the lit program, the sampler and the fallback texture."""
+        self.shadow_map.release()
+        for obj in (self.program, self.depth_sampler, self.white):
+            obj.release()
+
+
+def _coerce(key: str, value: Any, kind: type) -> Any:
+    """``value`` as the parameter's type (TOML gives ints for floats); anything else is a clear error."""
+    if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
+        return float(value)
+    if kind is int and isinstance(value, int | float) and not isinstance(value, bool) and value == int(value):
+        return int(value)
+    if kind is str and isinstance(value, str):
+        return value
+    raise ValueError(f"shadow effect: {key} must be a{'n' if kind is int else ''} {kind.__name__}, got {value!r}")
+
+
+def _set_light(program: Program, light: SpotLight, view: np.ndarray) -> None:
+    """The spotlight uniforms of common/lighting.glsl, in eye space."""
+    position = view @ np.append(np.asarray(light.position, float), 1.0)
+    program["u_light_pos_eye"] = position[:3]
+    program["u_light_dir_eye"] = normalize(view[:3, :3] @ light.direction)
+    program["u_light_color"] = np.asarray(light.color, float)
+    program["u_light_cos_inner"] = float(np.cos(np.radians(light.inner_deg)))
+    program["u_light_cos_outer"] = float(np.cos(np.radians(light.outer_deg)))
+    program["u_ambient"] = np.asarray(light.ambient, float)

@@ -1,0 +1,137 @@
+"""The ``stages`` and ``render`` commands: list the stages, or render one frame of a stage to a PNG.
+
+``render`` runs offscreen (SDL offscreen + EGL) whatever the environment, into a 4x multisampled
+framebuffer that is resolved and read back. Bad stages, models or effect parameters print one line
+naming the file or the effect and exit with status 2; no GL at all exits with 1.
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from game.scenes import (
+    BUNDLED_STAGES,
+    BrokenStage,
+    ModelError,
+    StageDescriptor,
+    StageError,
+    find_stage,
+    scan_stages,
+    stage_counts,
+)
+
+if TYPE_CHECKING:
+    from game.render.context import RenderContext
+
+DEFAULT_RENDER_SIZE = (1280, 720)
+MSAA_SAMPLES = 4
+
+
+def stage_dirs(args: argparse.Namespace) -> list[Path]:
+    """The bundled stages first, then every ``--stages-dir`` given."""
+    return [BUNDLED_STAGES, *(getattr(args, "stages_dir", None) or [])]
+
+
+def cmd_stages(args: argparse.Namespace) -> int:
+    """Print each stage with its effect and model statistics, then the broken ones with their reason."""
+    stages, broken = scan_stages(stage_dirs(args))
+    usable = 0
+    for stage in stages:
+        try:
+            vertices, triangles = stage_counts(stage)
+        except ModelError as exc:  # the message names the model file
+            broken.append(BrokenStage(stage.path, str(exc)))
+            continue
+        usable += 1
+        models = len(stage.models)
+        print(f"{stage.name}: \"{stage.title}\", effect {stage.effect}, {models} model{'s' * (models != 1)}, "
+              f"{vertices} vertices, {triangles} triangles")
+    for item in broken:
+        print(f"BROKEN {item.path}: {item.reason}")
+    print(f"{usable} stages, {len(broken)} broken")
+    return 0
+
+
+def cmd_render(args: argparse.Namespace) -> int:
+    """Render ``args.stage`` at ``args.time`` seconds to ``args.out`` (PNG), offscreen."""
+    from game.render.effects import EffectError
+    from game.render.shaders import ShaderError
+    from game.render.window import GLUnavailableError, Window
+
+    try:
+        stage = find_stage(args.stage, stage_dirs(args))
+    except StageError as exc:
+        print(exc)
+        return 2
+    params = {}
+    if getattr(args, "shadow_size", None) is not None:
+        params["map_size"] = args.shadow_size
+    if getattr(args, "filter", None) is not None:
+        params["filter"] = args.filter
+    size = tuple(args.size) if getattr(args, "size", None) else DEFAULT_RENDER_SIZE
+    try:
+        window = Window.create(size=size, title="cam2dance render", headless=True, vsync=False)
+    except GLUnavailableError as exc:
+        print(exc)
+        return 1
+    try:
+        image, passes = _render_frame(window.ctx, stage, getattr(args, "effect", None), params, size,
+                                      float(getattr(args, "time", 0.0) or 0.0))
+    except (StageError, ModelError, EffectError, ShaderError) as exc:
+        print(exc)
+        return 2
+    finally:
+        window.close()
+    out = Path(args.out)
+    _save_png(image, out)
+    print(f"{out}: stage {stage.name}, effect {getattr(args, 'effect', None) or stage.effect}, "
+          f"{size[0]}x{size[1]}, passes {', '.join(passes)}")
+    return 0
+
+
+def _render_frame(ctx: RenderContext, stage: StageDescriptor, effect: str | None, params: dict,
+                  size: tuple[int, int], t: float) -> tuple[np.ndarray, list[str]]:
+    """One frame of ``stage`` in a multisampled offscreen target: (RGB image, passes run)."""
+    from game.render.stage_renderer import StageRenderer
+
+    made = []
+    renderer = None
+    try:
+        color = ctx.renderbuffer(size, "rgba8", samples=MSAA_SAMPLES, label="render:msaa-color")
+        made.append(color)
+        depth = ctx.renderbuffer(size, "depth24", samples=MSAA_SAMPLES, label="render:msaa-depth")
+        made.append(depth)
+        target = ctx.framebuffer([color], depth, label="render:msaa")
+        made.append(target)
+        resolved_color = ctx.texture2d(size, 4, label="render:color")
+        made.append(resolved_color)
+        resolved = ctx.framebuffer([resolved_color], label="render:resolved")
+        made.append(resolved)
+        renderer = StageRenderer(ctx, stage, effect, params)
+        target.use()
+        passes = renderer.render(t, size)
+        target.blit_to(resolved)
+        return resolved.read(3), passes
+    finally:
+        if renderer is not None:
+            renderer.release()
+        for obj in reversed(made):
+            obj.release()
+
+
+def _save_png(image: np.ndarray, out: Path) -> None:
+    """Write an (h, w, 3) uint8 image as PNG, atomically."""
+    import io
+
+    from PIL import Image
+
+    from game.atomic import write_bytes_atomic
+
+    out.parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
+    Image.fromarray(image, "RGB").save(buffer, format="PNG")
+    write_bytes_atomic(out, buffer.getvalue())

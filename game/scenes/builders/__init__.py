@@ -1,0 +1,1 @@
+"""Procedural model builders: deterministic generators that write the bundled model files."""

@@ -1,0 +1,23 @@
+#version 330 core
+// Lit pass of the shadow effect: eye-space position and normal for per-fragment Phong and shadow lookups.
+
+in vec3 in_position;
+in vec3 in_normal;
+in vec2 in_uv;
+
+uniform mat4 u_model;
+uniform mat4 u_view;
+uniform mat4 u_proj;
+uniform mat3 u_normal_matrix;  // eye space
+
+out vec3 v_pos_eye;
+out vec3 v_normal_eye;
+out vec2 v_uv;
+
+void main() {
+    vec4 eye = u_view * (u_model * vec4(in_position, 1.0));
+    v_pos_eye = eye.xyz;
+    v_normal_eye = u_normal_matrix * in_normal;
+    v_uv = in_uv;
+    gl_Position = u_proj * eye;
+}
