@@ -30,6 +30,8 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", encoding: str = "
         with os.fdopen(fd, mode, **text_args) as f:
             yield f
             f.flush()
+            if hasattr(os, "fchmod"):  # POSIX only
+                os.fchmod(f.fileno(), _default_mode())
             os.fsync(f.fileno())
         os.replace(tmp_name, target)
     except BaseException:
@@ -49,6 +51,13 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     with atomic_open(path, "wb") as f:
         f.write(data)
+
+
+def _default_mode() -> int:
+    """The mode a plain ``open`` would give a new file (0666 less the umask); mkstemp makes files 0600."""
+    mask = os.umask(0)
+    os.umask(mask)
+    return 0o666 & ~mask
 
 
 def _fsync_dir(directory: Path) -> None:

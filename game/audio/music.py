@@ -10,6 +10,7 @@ one buffer later: that is :attr:`MusicPlayer.output_latency_s`.
 
 from __future__ import annotations
 
+import math
 import os
 import time
 from collections.abc import Callable
@@ -128,6 +129,12 @@ class AudioSongClock:
     ``start(t)`` with a negative ``t`` counts a lead-in on the monotonic clock
     and starts the music when the song time reaches zero, so notes can begin
     right at the start of the music.
+
+    pygame's position is unreliable for a moment at two points, so it is not
+    used then: after ``play()`` until the first buffer has been handed to the
+    device (song time waits at the start position meanwhile, as the music has
+    not begun), and for two buffers after ``unpause()``, whose first reading
+    still counts the pause as playing time.
     """
 
     def __init__(
@@ -146,6 +153,10 @@ class AudioSongClock:
         self.clock.latency_s = player.output_latency_s - bias
         self.clock.user_offset_ms = user_offset_ms
         self._waiting = False  # in the lead-in, music not started yet
+        self._priming: float | None = None  # music started from here, first buffer not handed yet
+        self._ignore_until = -math.inf  # monotonic time before which readings are not trusted
+        self._paused = False  # by pause()
+        self._stopped = True  # before start() and after stop()
         self.clock.pause(self._mono())  # frozen until start()
 
     @property
@@ -161,35 +172,62 @@ class AudioSongClock:
         """Play from music position ``start_s`` (a seek when playing); song time follows what is heard."""
         self.clock.reset(self._mono(), start_s)
         self._waiting = start_s < 0
-        if not self._waiting:
-            self.player.play(start_s)
+        self._priming = None
+        self._paused = self._stopped = False
+        if self._waiting:
+            self.player.stop()  # a seek back into the lead-in: silence until zero
+        else:
+            self._play(start_s)
 
     def pause(self) -> None:
         """Pause music and song time together."""
         self.player.pause()
         self.clock.pause(self._mono())
+        self._paused = True
 
     def resume(self) -> None:
         """Resume music and song time together."""
+        if not self._paused or self._stopped:
+            return
+        self._paused = False
         self.player.resume()
-        self.clock.resume(self._mono())
+        mono = self._mono()
+        if self._priming is None:  # (while priming, song time waits for the music anyway)
+            self.clock.resume(mono)
+        self._ignore_until = mono + 2 * self.player.output_latency_s
 
     def stop(self) -> None:
         """Stop the music; the song time stays where it was."""
         self.player.stop()
         self.clock.pause(self._mono())
         self._waiting = False
+        self._priming = None
+        self._stopped = True
 
     def now(self) -> float:
         """The current song time in seconds."""
         mono = self._mono()
-        if self._waiting and not self.clock.paused:
-            pos = self.clock.position(mono)
-            if pos >= 0.0:
-                self._waiting = False
-                self.player.play(pos)
-        elif not self._waiting:
-            raw = self.player.raw_position_s()
-            if raw is not None:
-                self.clock.observe(mono, raw)
+        if not (self._paused or self._stopped):
+            self._follow(mono)
         return self.clock.now(mono)
+
+    def _follow(self, mono: float) -> None:
+        """Feed the clock: start the music after a lead-in, wait for it to begin, then observe it."""
+        if self._waiting:
+            if (pos := self.clock.position(mono)) >= 0.0:
+                self._waiting = False
+                self._play(pos)
+        elif (raw := self.player.raw_position_s()) is not None:
+            if self._priming is not None:
+                if raw >= self._priming + self.player.output_latency_s:
+                    self._priming = None
+                    self.clock.reset(mono, raw)  # the music has begun: run from what was handed over
+            elif mono >= self._ignore_until:
+                self.clock.observe(mono, raw)
+
+    def _play(self, pos: float) -> None:
+        """Start the music at ``pos``; with sound, hold song time there until the first buffer is out."""
+        self.player.play(pos)
+        if self.player.available:
+            self.clock.pause(self._mono())
+            self._priming = pos

@@ -31,8 +31,9 @@ if TYPE_CHECKING:
 
 MAP_SIZES = (256, 512, 1024, 2048, 4096)
 DYNAMIC_UPDATES = ("blit", "redraw")
-# Measured on llvmpipe (2 cores), see the shadow effect's report: with the 82k-triangle stage and a 2048
-# map the blit costs ~1/3 of re-drawing the static casters; only a near-empty stage makes redraw cheaper.
+# Measured on llvmpipe (2 cores, loaded machine, best of 7), the per-frame update with a 5k-triangle dancer:
+# 82k static triangles, map 256/512/1024/2048/4096: blit 0.6/0.7/3.1/7.6/22 ms, redraw 7/16/15/19/93 ms;
+# a 12-triangle stage: blit 0.5/0.7/1.5/7.8/11 ms, redraw 0.6/1.1/2.7/5.0/28 ms. Blit is never much worse.
 DEFAULT_DYNAMIC_UPDATE = "blit"
 MAX_FOV_DEG = 170.0  # a wider frustum wastes nearly all texels; the cone beyond it counts as lit
 UP = np.array([0.0, 1.0, 0.0])
@@ -137,7 +138,8 @@ class ShadowMapPass:
         if size not in MAP_SIZES:
             raise ValueError(f"shadow map size must be one of {MAP_SIZES}, got {size!r}")
         if dynamic_update not in DYNAMIC_UPDATES:
-            raise ValueError(f"shadow dynamic_update must be one of {DYNAMIC_UPDATES}, got {dynamic_update!r}")
+            raise ValueError(f"shadow dynamic_update must be one of {DYNAMIC_UPDATES}, "
+                             f"got {dynamic_update!r}")
         self.ctx = ctx
         self.size = size
         self.bias_slope = float(bias_slope)  # glPolygonOffset factor: times the depth slope per texel
@@ -199,7 +201,8 @@ class ShadowMapPass:
         gl.glBlitFramebuffer(0, 0, n, n, 0, 0, n, n, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST)
         self.ctx.invalidate_framebuffer_binding()
 
-    def _draw(self, target: Framebuffer, items: Sequence[DrawItem], light_vp: np.ndarray, clear: bool) -> None:
+    def _draw(self, target: Framebuffer, items: Sequence[DrawItem], light_vp: np.ndarray,
+              clear: bool) -> None:
         ctx, gl, program = self.ctx, self.ctx.gl, self.program
         target.use()
         ctx.depth_mask(True)

@@ -288,10 +288,15 @@ def _check_obj(path: Path) -> None:
         _check_file(path.parent, library, path, "material library", image=False)
         mtl = _inside(path.parent, library, path, "material library")
         for line in mtl.read_text(encoding="utf-8", errors="replace").splitlines():
-            parts = line.split()
-            if len(parts) > 1 and parts[0] == "map_Kd":
-                # options such as "-s 1 1 1" come before the file name, which ends the line
-                _check_file(mtl.parent, parts[-1], path, f"texture (in {mtl.name})", image=True)
+            parts = line.split(None, 1)
+            if len(parts) == 2 and parts[0] == "map_Kd":
+                # the whole rest of the line is the file name (it may contain spaces), as trimesh reads it;
+                # options such as "-s 2 2 1" would be read as part of the name, so say so instead
+                name = parts[1].strip()
+                if name.startswith("-"):
+                    raise ModelError(f"{path}: texture options are not supported in {mtl.name} "
+                                     f"('map_Kd {name}'); give just the file name")
+                _check_file(mtl.parent, name, path, f"texture (in {mtl.name})", image=True)
 
 
 def _check_face(path: Path, number: int, corners: list[str], counts: dict[str, int]) -> None:

@@ -331,6 +331,8 @@ class _Parser:
         if camera.loop and camera.path and (camera.path[0].position, camera.path[0].target) != (
                 camera.path[-1].position, camera.path[-1].target):
             raise self.fail("camera.loop: the last path key must repeat the first one's position and target")
+        if not camera.path and np.linalg.norm(np.subtract(camera.target, camera.position)) < 1e-6:
+            raise self.fail("camera.target must differ from camera.position")
         if camera.far <= camera.near:
             raise self.fail(f"camera.far ({camera.far:g}) must be greater than camera.near ({camera.near:g})")
         return camera

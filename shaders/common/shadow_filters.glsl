@@ -43,8 +43,9 @@ bool outside_light(vec4 c) {
 }
 
 // One hardware compare: 2x2 bilinear PCF with GL_LINEAR, and lit beyond the edge (border depth 1).
+// Explicit level 0 (the map has no mipmaps): lookups stay defined inside the caller's branches.
 float shadow_tap(vec2 uv, float depth) {
-    return texture(u_shadow_map, vec3(uv, depth));
+    return textureLod(u_shadow_map, vec3(uv, depth), 0.0);
 }
 
 // A per-pixel hash in [0, 1) (integer mixing), so that the rotated disk turns banding into noise.
@@ -98,7 +99,7 @@ float pcss(vec3 pos_eye, vec3 n) {
     float blocker_sum = 0.0;
     float blockers = 0.0;
     for (int i = 0; i < POISSON_TAPS; ++i) {
-        float depth = texture(u_shadow_depth, c.xy + rotation * u_poisson[i] * search).r;
+        float depth = textureLod(u_shadow_depth, c.xy + rotation * u_poisson[i] * search, 0.0).r;
         if (depth < c.z) {
             blocker_sum += depth;
             blockers += 1.0;

@@ -56,6 +56,7 @@ class TruthScene(NamedTuple):
 
 class Mask(NamedTuple):
     visibility: np.ndarray  # (h, w)
+    spot: np.ndarray  # (h, w) the spot cone factor
     world: np.ndarray  # (h, w, 3)
     normal: np.ndarray  # (h, w, 3)
     covered: np.ndarray  # (h, w) bool
@@ -98,7 +99,7 @@ def render_mask(ctx: RenderContext, items: list[DrawItem], view: SceneView, **pa
         effect.release()
         for obj in (target, target.depth, *planes):
             obj.release()
-    return Mask(data[..., 0], world[..., :3], normal[..., :3], data[..., 3] > 0.5)
+    return Mask(data[..., 0], data[..., 2], world[..., :3], normal[..., :3], data[..., 3] > 0.5)
 
 
 class Truth(NamedTuple):
@@ -160,7 +161,8 @@ def check_mask(ctx: RenderContext, scene: TruthScene, truth: tuple[Mask, Truth],
     band = int((wrong & (t.distance > 1) & (t.distance <= EDGE_PX)).sum())
     interior = int((wrong & (t.distance > EDGE_PX)).sum())
     limit = bound(filter_name, size)
-    print(f"\n{filter_name:8s} {size:5d}: misclassified {int(wrong.sum()):3d} of {int(t.counted.sum())} counted "
+    print(f"\n{filter_name:8s} {size:5d}: misclassified {int(wrong.sum()):3d} of {int(t.counted.sum())} "
+          f"counted "
           f"(<=1 px from a true edge {near}, 1-{EDGE_PX} px {band}, farther {interior}); bound {limit}")
     assert wrong.sum() <= limit
     assert interior <= INTERIOR_BOUND
@@ -186,7 +188,8 @@ def test_error_halves_as_map_size_doubles(ctx: RenderContext, scene: TruthScene,
     assert errors[-1] <= errors[0] / 4  # three doublings: 1/8 ideally, sampling noise allowed
 
 
-@pytest.mark.parametrize(("filter_name", "size"), [(f, s) for f in ("gauss3", "poisson", "pcss") for s in (256, 1024)])
+@pytest.mark.parametrize(("filter_name", "size"),
+                         [(f, s) for f in ("gauss3", "poisson", "pcss") for s in (256, 1024)])
 def test_filtered_mask_matches_shadow_rays(ctx: RenderContext, scene: TruthScene, truth: tuple[Mask, Truth],
                                            filter_name: str, size: int) -> None:
     check_mask(ctx, scene, truth, filter_name, size)

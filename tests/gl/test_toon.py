@@ -24,6 +24,7 @@ from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
 from game.render.effects.toon import ToonEffect, hull_normals, light_uniforms
 from game.render.ramps import RampError, diffuse_ramp, ramp_lookup, save_ramp, specular_ramp
 from game.render.textures import Framebuffer
+from tests.gl.golden import assert_matches_golden
 
 SIZE = (256, 256)
 BACKGROUND = (0.5, 0.6, 0.7, 1.0)
@@ -418,17 +419,19 @@ def test_edge_pass_inks_creases_not_smooth_or_unoutlined_surfaces(ctx: RenderCon
 # ---- golden image --------------------------------------------------------------------------------------
 
 def test_toon_golden_image(ctx: RenderContext) -> None:
-    golden = pytest.importorskip("tests.gl.golden", reason="tests/gl/golden.py (assert_matches_golden) not there yet")
     torus = trimesh.creation.torus(major_radius=0.6, minor_radius=0.25, major_sections=48, minor_sections=24)
+    box = trimesh.creation.box((0.9, 0.9, 0.9))
+    box.unmerge_vertices()  # flat faces; the outline uses its averaged hull
     lying = np.array([[1.0, 0, 0, 0], [0, 0, -1, 0], [0, 1, 0, 0], [0, 0, 0, 1]])
     items = [DrawItem(_mesh(ctx, trimesh.creation.icosphere(subdivisions=3, radius=0.7)),
                       math3d.translate(-1.5, 0.7, 0.0), Material(np.array([0.9, 0.3, 0.2, 1.0]))),
              DrawItem(_mesh(ctx, torus), math3d.translate(0.0, 0.6, 0.0) @ lying,
                       Material(np.array([0.2, 0.7, 0.3, 1.0]))),
-             DrawItem(_mesh(ctx, trimesh.creation.box((0.9, 0.9, 0.9))),
+             DrawItem(_mesh(ctx, box),
                       math3d.translate(1.5, 0.45, 0.0) @ math3d.rotate_y(0.6), Material(np.array([0.3, 0.4, 0.9, 1]))),
              DrawItem(_quad(ctx, 4.0), np.eye(4), Material(np.array([0.7, 0.7, 0.7, 1.0])), outline=False)]
     light = SpotLight(position=np.array([0.0, 5.0, 2.5]), target=np.zeros(3), inner_deg=24.0, outer_deg=32.0)
     view = _view([0.0, 2.6, 6.8], [0.0, 0.4, 0.0], light)
     image, _ = _render(ctx, ToonEffect(ctx, {"edges": True}), Scene(items, view), _target(ctx))
-    golden.assert_matches_golden(image, "toon_scene")
+    # hard band and ink edges may flip on another driver: allow 0.5 % of the pixels off by more than 8/255
+    assert_matches_golden(image, "toon_scene", tol=8, max_fail=0.005)

@@ -166,3 +166,13 @@ def test_atomic_write_replaces_whole_file_or_nothing(tmp_path: Path) -> None:
     assert target.read_text() == "new = 2\n"
     with pytest.raises(ValueError, match="mode"):
         atomic_open(target, "a").__enter__()
+
+
+@pytest.mark.skipif(os.name != "posix", reason="POSIX file modes")
+def test_atomic_write_gives_the_mode_a_plain_open_would(tmp_path: Path) -> None:
+    mask = os.umask(0o022)
+    try:
+        write_text_atomic(tmp_path / "scores.toml", "x = 1\n")
+    finally:
+        os.umask(mask)
+    assert (tmp_path / "scores.toml").stat().st_mode & 0o777 == 0o644

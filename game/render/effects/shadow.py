@@ -34,8 +34,9 @@ if TYPE_CHECKING:
     from game.render.program import Program
 
 FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
-# The filter's footprint radius in texels; the polygon offset grows with it (see shadow_filters.glsl).
-BASE_RADIUS = {"none": 0.0, "bilinear": 1.0, "gauss3": 1.5, "poisson": None, "pcss": 1.0}
+# The filter's footprint radius in texels; the bias grows with it (see shadow_filters.glsl). Poisson uses
+# its poisson_radius parameter; PCSS its smallest penumbra (its shader grows the normal offset per pixel).
+BASE_RADIUS = {"none": 0.0, "bilinear": 1.0, "gauss3": 1.5, "pcss": 1.0}
 OUTPUTS = ("color", "mask")
 MAP_UNIT, DEPTH_UNIT = 1, 2  # unit 0 is the material texture
 MAX_POISSON_TAPS = 64
@@ -47,9 +48,12 @@ class ShadowParams:
 
     map_size: int = 2048
     filter: str = "gauss3"
-    bias_slope: float = 1.5  # polygon offset factor (x depth slope), before the filter-radius growth
-    bias_constant: float = 2.0  # polygon offset units (smallest depth steps)
-    normal_offset: float = 1.0  # texels along the normal, at grazing light
+    # Bias defaults, measured (tests/gl/test_shadow.py): the slope-scaled polygon offset alone removes acne on
+    # planes at any angle; a small normal offset is kept for curved, low-poly receivers. Larger values lose
+    # the shadows of thin casters (a 0.1-thick plate vanishes at 256 with every filter but "none").
+    bias_slope: float = 1.0  # polygon offset factor (x depth slope), times (1 + filter radius)
+    bias_constant: float = 2.0  # polygon offset units (smallest depth steps), times (1 + filter radius)
+    normal_offset: float = 0.5  # texels along the normal at grazing light, times (1 + filter radius)
     poisson_taps: int = 16
     poisson_radius: float = 2.5  # texels
     light_size: float = 0.4  # pcss: world width of the light
@@ -76,7 +80,8 @@ class ShadowParams:
             if getattr(self, key) not in allowed:
                 raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {getattr(self, key)!r}")
         if not 1 <= self.poisson_taps <= MAX_POISSON_TAPS:
-            raise ValueError(f"shadow effect: poisson_taps must be 1..{MAX_POISSON_TAPS}, got {self.poisson_taps}")
+            raise ValueError(f"shadow effect: poisson_taps must be 1..{MAX_POISSON_TAPS}, "
+                             f"got {self.poisson_taps}")
         for key in ("bias_slope", "bias_constant", "normal_offset", "poisson_radius", "light_size",
                     "pcss_max_radius"):
             value = getattr(self, key)
@@ -86,8 +91,7 @@ class ShadowParams:
     @property
     def radius(self) -> float:
         """The filter's base footprint radius in texels."""
-        base = BASE_RADIUS[self.filter]
-        return self.poisson_radius if base is None else base
+        return BASE_RADIUS.get(self.filter, self.poisson_radius)
 
 
 class ShadowEffect(Effect):
@@ -189,11 +193,13 @@ def _coerce(key: str, value: Any, kind: type) -> Any:
     """``value`` as the parameter's type (TOML gives ints for floats); anything else is a clear error."""
     if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
         return float(value)
-    if kind is int and isinstance(value, int | float) and not isinstance(value, bool) and value == int(value):
+    if kind is int and isinstance(value, int | float) and not isinstance(value, bool) \
+            and float(value).is_integer():
         return int(value)
     if kind is str and isinstance(value, str):
         return value
-    raise ValueError(f"shadow effect: {key} must be a{'n' if kind is int else ''} {kind.__name__}, got {value!r}")
+    article = "an" if kind is int else "a"
+    raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {value!r}")
 
 
 def _set_light(program: Program, light: SpotLight, view: np.ndarray) -> None:

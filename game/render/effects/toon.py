@@ -4,10 +4,12 @@ Passes, in order:
   ``toon``     every item, lit by shaders/toon.* (ramp coordinates are documented in toon.frag:
                diffuse ``max(N.L, 0) * spot``, specular ``max(R.V, 0)^shininess * spot``).
   ``outline``  items with ``outline=True``: the mesh again with front faces culled, pushed out along the
-               normal by ``outline_width_px`` pixels in clip space (shaders/outline.*). Skipped when the
-               width is 0 or no item wants an outline.
+               normal by ``outline_width_px`` pixels in clip space (shaders/outline.*). A mesh with hard
+               edges (split normals) is drawn as a hull copy with averaged normals, made once, so the
+               ink has no gaps. Skipped when the width is 0 or no item wants an outline.
   ``edges``    (param ``edges = true``) creases and depth discontinuities found in a normal+depth
-               buffer, inked by a full-screen pass (shaders/edges*.*).
+               buffer (an RGBA16F colour target, not a depth texture), inked by a full-screen pass
+               (shaders/edges*.*); items without outlines occlude but take no ink.
 No shadow map and no pass from the light. ``render`` leaves depth test and face culling off and
 blending on (the context's 2D default), so the track and HUD can be drawn on top.
 
@@ -170,7 +172,7 @@ class EdgePass:
     def _ensure_target(self, size: tuple[int, int]) -> Framebuffer:
         if self.framebuffer is None or self.size != size:
             self._release_target()
-            self.data = self.ctx.texture2d(size, 4, "f4", filter="nearest", label="toon:edges:normal_depth")
+            self.data = self.ctx.texture2d(size, 4, "f2", filter="nearest", label="toon:edges:normal_depth")
             self.depth = self.ctx.renderbuffer(size, "depth24", label="toon:edges:depth")
             self.framebuffer = self.ctx.framebuffer([self.data], self.depth, label="toon:edges")
             self.size = size

@@ -1,0 +1,205 @@
+"""Phong effect: a sphere on a plane under the spotlight agrees with a per-pixel analytic numpy reference.
+
+The reference ray-casts the exact sphere and plane through every pixel centre and evaluates the Phong
+spotlight equation (written out below in world space, independently of lighting.glsl). The GL frame is
+rendered into a float framebuffer, so only the shading differs, not 8-bit rounding.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+import trimesh
+
+from game.render.context import RenderContext
+from game.render.effects import create_effect
+from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
+from game.render.math3d import look_at, perspective
+from tests.gl.golden import assert_matches_golden
+
+SIZE = (256, 192)
+EYE = np.array([0.4, 1.6, 4.2])
+LOOK = np.array([0.0, 0.45, 0.0])
+FOV, NEAR, FAR = 45.0, 0.1, 50.0
+CENTER, RADIUS = np.array([0.0, 0.7, 0.0]), 0.7
+PLANE_HALF = 2.5  # the plane is y = 0, |x| and |z| <= PLANE_HALF
+LIGHT = SpotLight(position=np.array([1.6, 4.0, 2.4]), target=np.array([0.0, 0.2, 0.0]),
+                  color=np.array([1.0, 0.95, 0.85]), inner_deg=18.0, outer_deg=30.0,
+                  ambient=np.array([0.12, 0.12, 0.15]))
+SPHERE_MAT = dict(base=np.array([0.85, 0.3, 0.2]), specular=np.array([0.6, 0.6, 0.6]), shininess=24.0)
+PLANE_MAT = dict(base=np.array([0.3, 0.6, 0.9]), specular=np.array([0.25, 0.25, 0.25]), shininess=8.0)
+
+
+@pytest.fixture(scope="module")
+def scene(gl_window):
+    """The sphere and plane draw items (module-scoped: built once) and the view."""
+    ctx = gl_window.ctx
+    ball = trimesh.creation.icosphere(subdivisions=5, radius=RADIUS)
+    sphere = ctx.mesh({"in_position": ball.vertices, "in_normal": ball.vertices / RADIUS}, ball.faces,
+                      label="test:sphere")
+    h = PLANE_HALF
+    corners = np.array([[-h, 0, -h], [h, 0, -h], [h, 0, h], [-h, 0, h]], np.float64)
+    plane = ctx.mesh({"in_position": corners, "in_normal": np.tile([0.0, 1.0, 0.0], (4, 1))},
+                     np.array([[0, 2, 1], [0, 3, 2]]), label="test:plane")
+    model = np.eye(4)
+    model[:3, 3] = CENTER
+    items = [_item(sphere, model, SPHERE_MAT, "sphere"), _item(plane, np.eye(4), PLANE_MAT, "plane")]
+    view = SceneView(view=look_at(EYE, LOOK), proj=perspective(FOV, SIZE[0] / SIZE[1], NEAR, FAR),
+                     camera_position=EYE, size=SIZE, time=0.0, light=LIGHT)
+    yield items, view
+    sphere.release()
+    plane.release()
+
+
+def _item(mesh, model, mat, name) -> DrawItem:
+    material = Material(base_color=np.append(mat["base"], 1.0), specular=mat["specular"], shininess=mat["shininess"])
+    return DrawItem(mesh=mesh, model=model, material=material, name=name)
+
+
+def render(ctx: RenderContext, items, view, dtype: str) -> np.ndarray:
+    """RGBA of the Phong frame, top row first, in a float (``"f4"``) or 8-bit (``"u1"``) target."""
+    color = ctx.texture2d(SIZE, 4, dtype, label="test:phong:color")
+    depth = ctx.renderbuffer(SIZE, "depth24")
+    target = ctx.framebuffer([color], depth)
+    effect = create_effect(ctx, "phong")
+    try:
+        target.clear((0.0, 0.0, 0.0, 0.0))
+        assert effect.render(items, view) == ["lit"]
+        return target.read(4, dtype)
+    finally:
+        effect.release()
+        for obj in (target, depth, color):
+            obj.release()
+
+
+# ---- the analytic reference --------------------------------------------------------------------------------
+
+
+def pixel_rays(view: SceneView) -> tuple[np.ndarray, np.ndarray]:
+    """World-space origin and unit direction of the ray through each pixel centre, (H, W, 3), top row first."""
+    w, h = SIZE
+    x = (np.arange(w) + 0.5) / w * 2.0 - 1.0
+    y = 1.0 - (np.arange(h) + 0.5) / h * 2.0
+    ndc_x, ndc_y = np.meshgrid(x, y)
+    inverse = np.linalg.inv(view.proj @ view.view)
+    points = []
+    for z in (-1.0, 1.0):
+        clip = np.stack([ndc_x, ndc_y, np.full_like(ndc_x, z), np.ones_like(ndc_x)], axis=-1) @ inverse.T
+        points.append(clip[..., :3] / clip[..., 3:])
+    direction = points[1] - points[0]
+    return points[0], direction / np.linalg.norm(direction, axis=-1, keepdims=True)
+
+
+def reference(view: SceneView) -> tuple[np.ndarray, np.ndarray]:
+    """(RGB in 0..1, covered mask) from ray-casting the exact sphere and plane and shading with Phong."""
+    origin, d = pixel_rays(view)
+    # sphere: |o + t d - c|^2 = r^2, nearest positive root
+    oc = origin - CENTER
+    b = (oc * d).sum(-1)
+    disc = b * b - ((oc * oc).sum(-1) - RADIUS**2)
+    t_sphere = np.where(disc >= 0, -b - np.sqrt(np.maximum(disc, 0)), np.inf)
+    t_sphere = np.where(t_sphere > 0, t_sphere, np.inf)
+    # plane y = 0 inside the square
+    with np.errstate(divide="ignore", invalid="ignore"):
+        t_plane = np.where(np.abs(d[..., 1]) > 1e-12, -origin[..., 1] / d[..., 1], np.inf)
+    hit = origin + np.where(np.isfinite(t_plane), t_plane, 0)[..., None] * d
+    inside = (np.abs(hit[..., 0]) <= PLANE_HALF) & (np.abs(hit[..., 2]) <= PLANE_HALF) & (t_plane > 0)
+    t_plane = np.where(inside, t_plane, np.inf)
+    on_sphere = t_sphere < t_plane
+    t = np.minimum(t_sphere, t_plane)
+    covered = np.isfinite(t)
+    p = origin + np.where(covered, t, 0)[..., None] * d
+    normal = np.where(on_sphere[..., None], (p - CENTER) / RADIUS, np.array([0.0, 1.0, 0.0]))
+    color = np.zeros(p.shape)
+    for mask, mat in ((on_sphere & covered, SPHERE_MAT), (~on_sphere & covered, PLANE_MAT)):
+        color[mask] = shade(p[mask], normal[mask], view.camera_position, mat)
+    return color, covered
+
+
+def shade(p: np.ndarray, n: np.ndarray, eye: np.ndarray, mat: dict) -> np.ndarray:
+    """Phong with one spotlight: ambient*base + spot*light*(base*max(N.L,0) + ks*max(R.V,0)^shininess)."""
+    def unit(v):
+        return v / np.linalg.norm(v, axis=-1, keepdims=True)
+
+    to_light = unit(LIGHT.position - p)
+    to_eye = unit(eye - p)
+    n_dot_l = (n * to_light).sum(-1)
+    mirrored = 2.0 * n_dot_l[:, None] * n - to_light  # the light direction reflected about the normal
+    r_dot_v = np.where(n_dot_l > 0, np.maximum((mirrored * to_eye).sum(-1), 0.0), 0.0)
+    axis = unit(LIGHT.target - LIGHT.position)
+    cos_angle = (unit(p - LIGHT.position) * axis).sum(-1)
+    cos_inner, cos_outer = math.cos(math.radians(LIGHT.inner_deg)), math.cos(math.radians(LIGHT.outer_deg))
+    x = np.clip((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0)
+    spot = x * x * (3.0 - 2.0 * x)  # soft cone edge (smoothstep)
+    highlight = np.where(r_dot_v > 0, r_dot_v ** mat["shininess"], 0.0)
+    direct = (mat["base"] * np.maximum(n_dot_l, 0.0)[:, None] + mat["specular"] * highlight[:, None])
+    rgb = LIGHT.ambient * mat["base"] + LIGHT.color * direct * spot[:, None]
+    return np.clip(rgb, 0.0, 1.0)
+
+
+# ---- tests ---------------------------------------------------------------------------------------------------
+
+
+def test_phong_matches_the_analytic_reference(ctx: RenderContext, scene) -> None:
+    items, view = scene
+    frame = render(ctx, items, view, "f4")
+    expected, covered_ref = reference(view)
+    covered_gl = frame[..., 3] > 0.5
+    covered = covered_ref | covered_gl
+    error = np.abs(frame[..., :3] - expected).max(axis=-1)
+    good = (error <= 2.0 / 255.0) & covered_ref & covered_gl  # a coverage disagreement counts as a miss
+    agreement = good[covered].mean()
+    # the scene must exercise every term: lit, in the soft cone edge, outside the cone, and a highlight
+    spot_mix = np.unique(np.round(expected[covered_ref].sum(-1), 1)).size
+    assert covered.sum() > 0.4 * SIZE[0] * SIZE[1] and spot_mix > 20
+    assert expected.max() > 0.95  # the specular highlight saturates somewhere
+    assert agreement >= 0.995, (f"only {agreement:.4%} of {covered.sum()} covered pixels within 2/255 "
+                                f"(max error {error[covered].max() * 255:.1f}/255)")
+
+
+def test_phong_is_finite_and_ambient_outside_the_cone(ctx: RenderContext, scene) -> None:
+    items, view = scene
+    frame = render(ctx, items, view, "f4")
+    assert np.isfinite(frame).all()
+    expected, covered = reference(view)
+    dark = covered & (frame[..., 3] > 0.5) & (np.abs(expected - LIGHT.ambient * PLANE_MAT["base"]).max(-1) < 1e-6)
+    assert dark.sum() > 100  # part of the plane lies outside the cone: ambient only
+    assert np.abs(frame[dark, :3] - LIGHT.ambient * PLANE_MAT["base"]).max() < 1.0 / 255.0
+
+
+def test_phong_refuses_parameters(ctx: RenderContext) -> None:
+    from game.render.effects import EffectError
+
+    with pytest.raises(EffectError, match="phong effect: takes no parameters, got filter"):
+        create_effect(ctx, "phong", {"filter": "gauss3"})
+
+
+def test_phong_golden(ctx: RenderContext, scene) -> None:
+    items, view = scene
+    frame = render(ctx, items, view, "u1")
+    assert_matches_golden(frame[..., :3], "phong_sphere", tol=6, max_fail=0.005)
+
+
+def test_golden_helper_creates_only_on_request(tmp_path, monkeypatch) -> None:
+    import tests.gl.golden as golden
+
+    monkeypatch.setattr(golden, "GOLDEN_DIR", tmp_path)
+    monkeypatch.delenv(golden.UPDATE_ENV, raising=False)
+    image = np.zeros((10, 20, 3), np.uint8)
+    with pytest.raises(AssertionError, match="is missing; run with CAM2DANCE_UPDATE_GOLDEN=1"):
+        golden.assert_matches_golden(image, "probe")
+    assert not (tmp_path / "probe.png").exists()
+    monkeypatch.setenv(golden.UPDATE_ENV, "1")
+    golden.assert_matches_golden(image, "probe")
+    assert (tmp_path / "probe.png").exists()
+    monkeypatch.delenv(golden.UPDATE_ENV)
+    near = image.copy()
+    near[0, :3] = 5  # 3 of 200 pixels off by 5
+    golden.assert_matches_golden(near, "probe", tol=5, max_fail=0.0)  # within the per-pixel threshold
+    golden.assert_matches_golden(near, "probe", tol=4, max_fail=0.02)  # few enough failing pixels
+    with pytest.raises(AssertionError, match=r"1\.500% of pixels differ by more than 4"):
+        golden.assert_matches_golden(near, "probe", tol=4, max_fail=0.01)
+    with pytest.raises(AssertionError, match="size 20x10 but the frame is 10x10"):
+        golden.assert_matches_golden(image[:, :10], "probe")
