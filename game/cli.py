@@ -1,4 +1,4 @@
-"""Command line: play (default), solo, songs, demo. ``run_game.py`` only calls :func:`main`."""
+"""Command line: play (default), solo, songs, demo, stages, render. ``run_game.py`` only calls :func:`main`."""
 
 from __future__ import annotations
 
@@ -50,7 +50,23 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames-dir", type=Path, default=None, help="write PNG frames here")
     p.add_argument("--frame-every", type=int, default=1, help="write every K-th frame")
     p.add_argument("--report", type=Path, default=None, help="write the JSON report here")
+    p = sub.add_parser("stages", help="list stages, their effect and model statistics")
+    _stages_args(p)
+    p = sub.add_parser("render", help="render one frame of a stage offscreen to a PNG")
+    _stages_args(p)
+    p.add_argument("--stage", required=True, help="stage name (see the stages command)")
+    p.add_argument("--effect", default=None, help="override the stage's effect: phong, toon, shadow")
+    p.add_argument("--shadow-size", type=int, default=None, help="shadow map size: 256 to 4096")
+    p.add_argument("--filter", default=None, help="shadow filter: none, bilinear, gauss3, poisson, pcss")
+    p.add_argument("--size", type=_size, default=(1280, 720), help="image size WxH")
+    p.add_argument("--time", type=float, default=0.0, help="song time in seconds (moves the camera)")
+    p.add_argument("--out", type=Path, required=True, help="the PNG to write")
     return parser
+
+
+def _stages_args(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--stages-dir", action="append", type=Path, default=[],
+                   help="a folder of stage .toml files (repeatable); the bundled stages are always included")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -69,6 +85,10 @@ def main(argv: list[str] | None = None) -> int:
         from game.commands import cmd_songs
 
         return cmd_songs(args)
+    if command in ("stages", "render"):
+        from game.render_commands import cmd_render, cmd_stages
+
+        return (cmd_stages if command == "stages" else cmd_render)(args)
     if command == "demo":
         from game.demo import cmd_demo
 
