@@ -34,6 +34,7 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument("--size", type=_size, default=None, help="window size WxH")
         p.add_argument("--headless", action="store_true", help="render offscreen (no window)")
         p.add_argument("--max-frames", type=int, default=None, help="quit after N frames (for checks)")
+        _stage_choice_args(p)
     p = sub.add_parser("songs", help="list songs and charts, and broken songs with their reason")
     _songs_args(p)
     p = sub.add_parser("demo", help="play one chart by script (autoplay or a replay)")
@@ -50,6 +51,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--frames-dir", type=Path, default=None, help="write PNG frames here")
     p.add_argument("--frame-every", type=int, default=1, help="write every K-th frame")
     p.add_argument("--report", type=Path, default=None, help="write the JSON report here")
+    _stage_choice_args(p)
     p = sub.add_parser("stages", help="list stages, their effect and model statistics")
     _stages_args(p)
     p = sub.add_parser("render", help="render one frame of a stage offscreen to a PNG")
@@ -69,6 +71,14 @@ def _stages_args(p: argparse.ArgumentParser) -> None:
                    help="a folder of stage .toml files (repeatable); the bundled stages are always included")
 
 
+def _stage_choice_args(p: argparse.ArgumentParser) -> None:
+    _stages_args(p)
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--stage", default=None,
+                       help="the stage behind the track (default: the song's own, else the default_stage setting)")
+    which.add_argument("--no-stage", action="store_true", help="no 3D stage: the plain background (fastest)")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point of ``run_game.py`` and the ``cam2dance`` command."""
     import os
@@ -80,6 +90,11 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
         argv.insert(0, "play")
     args = parser.parse_args(argv)
+    if getattr(args, "headless", False):
+        os.environ["SDL_VIDEODRIVER"] = "offscreen"
+    if os.environ.get("SDL_VIDEODRIVER") == "offscreen":
+        # SDL's offscreen driver makes EGL contexts; PyOpenGL must pick EGL before its first import.
+        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
     command = args.command
     if command == "songs":
         from game.commands import cmd_songs

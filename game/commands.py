@@ -5,9 +5,13 @@ from __future__ import annotations
 import argparse
 import os
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from game.cli import BUNDLED_SONGS
 from game.services import Services, UserDirs
+
+if TYPE_CHECKING:
+    from game.screens.stage_choice import StageChoice
 
 
 def songs_dirs(extra: list[Path]) -> list[Path]:
@@ -30,6 +34,18 @@ def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Ser
             services.warn(f"{d}: songs folder not found")
     services.songs, services.broken = scan_songs(d for d in songs_dirs(args.songs_dir) if d.is_dir())
     return services
+
+
+def stage_choice(args: argparse.Namespace, services: Services) -> StageChoice:
+    """The stage folders, the default stage and ``--stage``; a missing ``--stages-dir`` is a warning."""
+    from game.screens.stage_choice import StageChoice, stage_dirs
+
+    extra = list(getattr(args, "stages_dir", None) or [])
+    for d in extra:
+        if not d.is_dir():
+            services.warn(f"{d}: stages folder not found")
+    return StageChoice(dirs=stage_dirs(extra), default=services.settings.default_stage,
+                       override=getattr(args, "stage", None), off=bool(getattr(args, "no_stage", False)))
 
 
 def _length(seconds: float) -> str:
@@ -81,7 +97,7 @@ def cmd_play(args: argparse.Namespace, solo: bool) -> int:
     if not services.music.available:
         services.warn(services.music.message)
     app = App(window=window, clock=WallClock(), services=services)
-    app.push(TitleScreen())
+    app.push(TitleScreen(stage_choice(args, services)))
     max_frames = args.max_frames
     if headless and max_frames is None:
         max_frames = 120

@@ -36,7 +36,7 @@ class Settings:
     height: int = 720
     fullscreen: bool = False
     vsync: bool = True
-    stage: str = ""  # "" = the song's own stage
+    default_stage: str = "simple"  # shown for songs that name no stage of their own (#CAM2DANCESTAGE)
     bindings: dict[str, Any] = field(default_factory=dict)  # {"p1": {"left": "a"}}: overrides only
 
 
@@ -49,6 +49,7 @@ _CHECKS = {
     "judge_preset": lambda v: v in JUDGE_PRESETS,
     "audio_offset_ms": lambda v: abs(v) <= 2000,
     "visual_delay_ms": lambda v: abs(v) <= 2000,
+    "default_stage": lambda v: bool(v.strip()),
 }
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Any
 
 from game.chart.song import Chart, Song
-from game.commands import load_services
+from game.commands import load_services, stage_choice
 
 
 def pick_chart(song: Song, difficulty: str | None) -> Chart | None:
@@ -78,8 +78,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(f"{song.title} [{chart.difficulty} {chart.meter}]: {report['score_percent']:.2f}% {report['grade']}, "
           f"W1 {j['W1']} W2 {j['W2']} W3 {j['W3']} Miss {j['Miss']}, "
           f"max |error| {report['timing_error_ms']['max_abs']:.3f} ms, "
-          f"{report['frames']} frames in {report['wall_s']:.1f} s")
+          f"{report['frames']} frames in {report['wall_s']:.1f} s, {_stage_text(report['stage'])}")
     return 0
+
+
+def _stage_text(stage: dict | None) -> str:
+    return f"stage {stage['name']} ({stage['effect']})" if stage else "no stage"
 
 
 def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, source: Any,
@@ -116,8 +120,9 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
             music.load(song.music_path)
         app = App(window=window, clock=WallClock(), services=services, frame_hook=hook)
         clock = AudioSongClock(music)
+    stages = stage_choice(args, services)
     setup = PlaySetup(song=song, charts=[chart], sources=[source], clock=clock, settings=services.settings,
-                      recorder=recorder)
+                      recorder=recorder, stage=stages.name_for(song), stage_dirs=stages.dirs)
     reports: list[dict] = []
 
     def finished(result: list[dict]) -> None:
@@ -125,7 +130,8 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
         app.quit()
 
     started = time.perf_counter()
-    app.push(GameplayScreen(setup, finished))
+    screen = GameplayScreen(setup, finished)
+    app.push(screen)
     try:
         app.run()
     finally:
@@ -139,6 +145,7 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
         "song": song.title,
         "chart": {"difficulty": chart.difficulty, "meter": chart.meter, "notes": chart.notes.judged_count()},
         **reports[0],
+        "stage": screen.stage_info,
         "frames": app.frames,
         "wall_s": round(time.perf_counter() - started, 3),
     }

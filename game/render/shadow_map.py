@@ -2,13 +2,15 @@
 
 The pass owns its depth textures and framebuffers (no copy from the back buffer). Static casters are
 rendered once into the *static* map and reused while the light and the static geometry stay put. Moving
-casters (``DrawItem.static`` False, e.g. the dancer) are added per frame in one of two ways:
+casters (``DrawItem.static`` False, e.g. the dancer) are added per frame in one of three ways:
 
 - ``"blit"``: copy the cached static depth into a per-frame map (``glBlitFramebuffer``, depth bit) and
   draw only the moving casters on top;
+- ``"copy"``: the same with ``glCopyImageSubData`` (texture to texture, OpenGL 4.3 or ARB_copy_image);
 - ``"redraw"``: draw every caster into one map each frame (no cache while something moves).
 
-Which is cheaper depends on the static triangle count against the map size; see ``DEFAULT_DYNAMIC_UPDATE``.
+Which is cheaper depends on the static triangle count against the map size; see ``DEFAULT_DYNAMIC_UPDATE``
+and ``python -m game.render.shadow_bench``, which measures all three.
 The light's matrices and the Poisson disk are plain numpy functions, testable without a GL context.
 """
 
@@ -30,10 +32,11 @@ if TYPE_CHECKING:
     from game.render.textures import Framebuffer, Texture
 
 MAP_SIZES = (256, 512, 1024, 2048, 4096)
-DYNAMIC_UPDATES = ("blit", "redraw")
-# Measured on llvmpipe (2 cores, loaded machine, best of 7), the per-frame update with a 5k-triangle dancer:
-# 82k static triangles, map 256/512/1024/2048/4096: blit 0.6/0.7/3.1/7.6/22 ms, redraw 7/16/15/19/93 ms;
-# a 12-triangle stage: blit 0.5/0.7/1.5/7.8/11 ms, redraw 0.6/1.1/2.7/5.0/28 ms. Blit is never much worse.
+DYNAMIC_UPDATES = ("blit", "copy", "redraw")
+# Measured with game.render.shadow_bench on llvmpipe (2 shared cores; median of 21 frames, a 5k-triangle moving
+# caster): ~60k static vertices in 94 items, map 512/1024/2048/4096: blit 2.9/1.4/5.5/28 ms, copy 1.0/1.1/8.6/25
+# ms, redraw 61/72/80/171 ms; a 1k-vertex stage, map 1024/2048: blit 1.2/7.8, copy 1.2/7.2, redraw 4.7/14 ms.
+# Blit and copy are equal within the noise and 4-50x cheaper than redraw; blit needs only OpenGL 3.3.
 DEFAULT_DYNAMIC_UPDATE = "blit"
 MAX_FOV_DEG = 170.0  # a wider frustum wastes nearly all texels; the cone beyond it counts as lit
 UP = np.array([0.0, 1.0, 0.0])
@@ -94,6 +97,11 @@ def poisson_disk(count: int, seed: int = 7, candidates: int = 24) -> np.ndarray:
     return points
 
 
+def copy_image_available(ctx: RenderContext) -> bool:
+    """Whether the driver has glCopyImageSubData (core in OpenGL 4.3)."""
+    return ctx.version >= (4, 3) and bool(GL.glCopyImageSubData)
+
+
 def static_signature(items: Sequence[DrawItem]) -> tuple[Hashable, ...]:
     """Identity and placement of the static casters: a change means the cached map is stale."""
     return tuple((id(item.mesh), np.asarray(item.model, np.float64).tobytes()) for item in items)
@@ -144,6 +152,8 @@ class ShadowMapPass:
         self.size = size
         self.bias_slope = float(bias_slope)  # glPolygonOffset factor: times the depth slope per texel
         self.bias_constant = float(bias_constant)  # glPolygonOffset units: smallest depth steps
+        if dynamic_update == "copy" and not copy_image_available(ctx):
+            raise ValueError("shadow dynamic_update 'copy' needs OpenGL 4.3 (glCopyImageSubData); use 'blit'")
         self.dynamic_update = dynamic_update
         self.program = ctx.load_program("shadow_depth")
         self.static_map, self.static_target = self._map("static")
@@ -196,6 +206,10 @@ class ShadowMapPass:
 
     def _copy_static_depth(self) -> None:
         gl, n = self.ctx.gl, self.size
+        if self.dynamic_update == "copy":
+            gl.glCopyImageSubData(self.static_map.glo, GL.GL_TEXTURE_2D, 0, 0, 0, 0,
+                                  self._frame_map.glo, GL.GL_TEXTURE_2D, 0, 0, 0, 0, n, n, 1)
+            return
         gl.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.static_target.glo)
         gl.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self._frame_target.glo)
         gl.glBlitFramebuffer(0, 0, n, n, 0, 0, n, n, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST)

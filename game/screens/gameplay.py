@@ -9,12 +9,15 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
 from game.play import PlaySession, TimingWindows
+from game.screens import ui
 from game.screens.base import Frame
+from game.screens.stage_choice import FALLBACK_NOTE, open_stage, stage_dirs
 from game.screens.track_view import TrackView
 
 if TYPE_CHECKING:
@@ -25,6 +28,8 @@ if TYPE_CHECKING:
     from game.input.events import InputSource, PanelEvent
     from game.input.keyboard import KeyboardSource
     from game.input.replay import ReplayRecorder
+    from game.render.stage_renderer import StageRenderer
+    from game.screens.stage_choice import StageChoice
 
 LEAD_IN_S = 1.5  # time before the first note, at least
 TAIL_S = 1.0  # time after the last judgment deadline before results
@@ -77,6 +82,8 @@ class PlaySetup:
     keyboard: KeyboardSource | None = None
     recorder: ReplayRecorder | None = None
     events: list[PanelEvent] = field(default_factory=list)  # every event judged, in order
+    stage: str | None = None  # the stage drawn behind the track (None: the plain background)
+    stage_dirs: Sequence[Path] = field(default_factory=stage_dirs)
 
 
 class GameplayScreen:
@@ -97,13 +104,28 @@ class GameplayScreen:
         self.t = self.start_s
         self.app: App | None = None
         self.done = False
+        self.stage: StageRenderer | None = None
+        self.stage_info: dict | None = None  # {"name", "effect", "passes"} of the last frame's stage
 
     def on_enter(self, app: App) -> None:
         self.app = app
+        if self.setup.stage:
+            self.stage, problem = open_stage(app.window.ctx, self.setup.stage, self.setup.stage_dirs)
+            if problem is not None:
+                app.services.warn(problem)
+            else:
+                self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name,
+                                   "passes": []}
         self.setup.clock.start(self.start_s)
 
     def on_exit(self) -> None:
         self.setup.clock.stop()
+        self._drop_stage()
+
+    def _drop_stage(self) -> None:
+        if self.stage is not None:
+            self.stage.release()
+            self.stage = None
 
     def handle(self, event: object) -> None:
         kind = getattr(event, "type", None)
@@ -140,8 +162,29 @@ class GameplayScreen:
             self.on_finish(reports)
 
     def draw(self, frame: Frame) -> None:
+        """The stage first (song time moves its camera), then the track and HUD over it."""
         shown_t = self.t - self.setup.settings.visual_delay_ms / 1000.0
+        if not self._draw_stage(frame, shown_t):
+            ui.clear(frame, ui.BACKGROUND)
         self.view.draw(frame, self.session, shown_t, self.t, self.progress())
+
+    def _draw_stage(self, frame: Frame, t: float) -> bool:
+        """Render the stage straight into the window's framebuffer; False when there is none (any more)."""
+        if self.stage is None:
+            return False
+        frame.ctx.screen.use()
+        try:
+            passes = self.stage.render(t, (frame.width, frame.height))
+        except Exception as exc:  # noqa: BLE001 - a stage that breaks mid-song must not stop the song
+            if self.app is not None:
+                self.app.services.warn(f"{self.stage.descriptor.path}: stage {self.stage.descriptor.name!r} "
+                                       f"failed to draw ({str(exc).strip().splitlines()[0]}); {FALLBACK_NOTE}")
+            self._drop_stage()
+            self.stage_info = None
+            frame.ctx.reset_state()
+            return False
+        self.stage_info["passes"] = list(passes)
+        return True
 
     def progress(self) -> float:
         """How far through the song we are, 0..1."""
@@ -149,8 +192,9 @@ class GameplayScreen:
         return min(1.0, max(0.0, (self.t - self.start_s) / span))
 
 
-def start_live_play(app: App, song: Song, chart: Chart, players: int) -> None:
-    """Play ``chart`` with the keyboard and the music, then show the results."""
+def start_live_play(app: App, song: Song, chart: Chart, players: int, stages: StageChoice,
+                    stage: str | None) -> None:
+    """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results."""
     from game.audio.music import AudioSongClock
     from game.config import key_bindings
     from game.input.keyboard import KeyboardSource
@@ -166,7 +210,8 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int) -> None:
     keyboard = KeyboardSource(key_bindings(settings))
     clock = AudioSongClock(music, user_offset_ms=settings.audio_offset_ms)
     setup = PlaySetup(song=song, charts=[chart] * players, sources=[keyboard], clock=clock,
-                      settings=settings, keyboard=keyboard)
+                      settings=settings, keyboard=keyboard, stage=stage,
+                      stage_dirs=stages.dirs)
 
     def show_results(reports: list[dict]) -> None:
         app.replace(ResultsScreen(song.title, chart.difficulty, reports))

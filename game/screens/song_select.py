@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pygame
@@ -12,14 +13,17 @@ from game.screens.base import Frame
 if TYPE_CHECKING:
     from game.app import App
     from game.chart.song import Song
+    from game.screens.stage_choice import StageChoice
 
 VISIBLE_ROWS = 9
 
 
 class SongSelectScreen:
-    """Up/Down picks a song, Left/Right a chart, Enter plays; player 2 joins with keypad Enter."""
+    """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2."""
 
-    def __init__(self) -> None:
+    def __init__(self, stages: StageChoice) -> None:
+        self.stages = stages
+        self.picked_stage: dict[Path, str] = {}  # song folder -> the stage the player cycled to
         self.app: App | None = None
         self.index = 0
         self.chart_index = 0
@@ -54,16 +58,25 @@ class SongSelectScreen:
             charts = self.songs[self.index].charts
             step = -1 if key == pygame.K_LEFT else 1
             self.chart_index = max(0, min(len(charts) - 1, self.chart_index + step))
+        elif key == pygame.K_TAB and self.songs:
+            song = self.songs[self.index]
+            step = -1 if event.mod & pygame.KMOD_SHIFT else 1
+            self.picked_stage[song.folder] = self.stages.cycle(self.stage_for(song), step)
         elif key == pygame.K_KP_ENTER:
             self.two_players = not self.two_players
         elif key in (pygame.K_RETURN, pygame.K_SPACE) and self.songs:
             self._start()
 
+    def stage_for(self, song: Song) -> str | None:
+        """The stage ``song`` will be played on: the player's pick, else the usual choice (None: none)."""
+        return self.picked_stage.get(song.folder) or self.stages.name_for(song)
+
     def _start(self) -> None:
         from game.screens.gameplay import start_live_play
 
         song = self.songs[self.index]
-        start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1)
+        start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1,
+                        self.stages, self.stage_for(song))
 
     def update(self, now: float) -> None:
         pass
@@ -91,7 +104,7 @@ class SongSelectScreen:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM)
         self._draw_broken(frame)
-        text.draw("Up/Down song   Left/Right chart   Enter play   Keypad Enter: 2 players   Esc back",
+        text.draw("Up/Down song   Left/Right chart   Tab stage   Enter play   Keypad Enter: 2 players   Esc back",
                   w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center")
 
     def _draw_details(self, frame: Frame, song: Song) -> None:
@@ -110,6 +123,15 @@ class SongSelectScreen:
             text.draw(chart.difficulty, x, y, int(h * 0.04), color)
             text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color)
             text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM)
+        name = self.stage_for(song)
+        title = self.stages.title(name)
+        if name is None:
+            label, color = "Stage: none (plain background)", ui.DIM
+        elif title is None:
+            label, color = f"Stage: {name} (not found: plain background)", ui.WARN
+        else:
+            label, color = f"Stage: {title} ({name})", ui.TEXT
+        text.draw(label, x, h * 0.25 + len(song.charts) * h * 0.065, int(h * 0.035), color)
 
     def _draw_broken(self, frame: Frame) -> None:
         broken = self.app.services.broken if self.app else []

@@ -12,12 +12,14 @@ from game.screens.base import Frame
 
 if TYPE_CHECKING:
     from game.app import App
+    from game.screens.stage_choice import StageChoice
 
 
 class TitleScreen:
     """Enter opens song select, Escape quits."""
 
-    def __init__(self) -> None:
+    def __init__(self, stages: StageChoice) -> None:
+        self.stages = stages
         self.app: App | None = None
         self.t = 0.0
 
@@ -33,7 +35,7 @@ class TitleScreen:
         if event.key in (pygame.K_RETURN, pygame.K_KP_ENTER, pygame.K_SPACE):
             from game.screens.song_select import SongSelectScreen
 
-            self.app.push(SongSelectScreen())
+            self.app.push(SongSelectScreen(self.stages))
         elif event.key == pygame.K_ESCAPE:
             self.app.pop()
 

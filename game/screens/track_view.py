@@ -32,6 +32,7 @@ JUDGMENT_NAMES = {Judgment.W1: ("Marvelous", "W1"), Judgment.W2: ("Perfect", "W2
                   Judgment.HOLD_OK: ("OK", "HoldOK"), Judgment.HOLD_NG: ("NG", "HoldNG"),
                   Judgment.MINE_HIT: ("Mine!", "MinesHit")}
 JUDGMENT_SHOW_S = 0.8
+LANE_BACKDROP = (0.0, 0.0, 0.0, 0.55)  # darkens the stage behind the arrows so they stay readable
 
 
 def quant_colors(beats: np.ndarray) -> np.ndarray:
@@ -68,7 +69,7 @@ class TrackView:
         self.speed = speed
 
     def draw(self, frame: Frame, session: PlaySession, shown_t: float, now: float, progress: float) -> None:
-        ui.clear(frame, ui.BACKGROUND)
+        """Draw over what the frame already holds (the stage, or the cleared background)."""
         players = len(self.charts)
         for p, chart in enumerate(self.charts):
             layout = TrackLayout(frame, p, players, self.speed)
@@ -81,7 +82,7 @@ class TrackView:
         ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
 
     def _draw_lane_backdrop(self, frame: Frame, lay: TrackLayout) -> None:
-        ui.rect(frame, lay.left - 6, 0, lay.width + 12, frame.height, (0.0, 0.0, 0.0, 0.45), radius=0.0)
+        ui.rect(frame, lay.left - 6, 0, lay.width + 12, frame.height, LANE_BACKDROP, radius=0.0)
 
     def _draw_receptors(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float) -> None:
         down = np.array(session.judges[p].panels_down, dtype=bool)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import shutil
 from pathlib import Path
 
 import numpy as np
@@ -10,11 +11,18 @@ import pytest
 
 from game.app import App
 from game.audio.clock import ManualClock
+from game.audio.music import MusicPlayer
 from game.chart.library import scan_songs
 from game.config import Settings
 from game.input.autoplay import AutoplaySource
 from game.input.keyboard import KeyboardSource
+from game.render.stage_renderer import StageRenderer
+from game.scenes import BUNDLED_STAGES, find_stage
+from game.screens import ui
 from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+from game.screens.song_select import SongSelectScreen
+from game.screens.stage_choice import StageChoice
+from game.screens.track_view import LANE_BACKDROP, TrackLayout
 from game.services import Services, UserDirs
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -89,3 +97,94 @@ def test_keyboard_events_are_judged_at_their_own_time(ctx, gl_window, tmp_path: 
     assert abs(judge.offset[0] - (setup.clock.now() - first)) < 1e-9
     app.pop()
     app.release()
+
+
+def _play_frames(app: App, screen: GameplayScreen, gl_window, count: int) -> tuple[np.ndarray, float]:
+    """Run ``count`` frames of ``screen``; the last frame's pixels and the song time it showed."""
+    shown: list[tuple[np.ndarray, float]] = []
+
+    def grab(app_: App, index: int) -> None:
+        shown[:] = [(gl_window.read_rgb(), screen.t)]
+
+    app.frame_hook = grab
+    app.push(screen)
+    app.run(max_frames=count)
+    app.release()
+    return shown[0]
+
+
+def test_stage_is_drawn_first_behind_the_track(ctx, gl_window, tmp_path: Path, song) -> None:
+    """Beside the track the frame is the stage alone; inside the lane it is the stage darkened by the backdrop."""
+    chart = song.charts[0]
+    app, manual = _app(gl_window, tmp_path, 4.0)
+    setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
+                      clock=FrameSongClock(manual), settings=Settings(), stage="simple")
+    screen = GameplayScreen(setup)
+    frame, t = _play_frames(app, screen, gl_window, 12)
+    assert screen.stage is None, "the stage is released when the screen exits"
+    assert screen.stage_info == {"name": "simple", "effect": "phong", "passes": ["sky", "lit"]}
+    assert not app.services.messages
+    alone_renderer = StageRenderer(ctx, find_stage("simple"))
+    ctx.screen.use()
+    alone_renderer.render(t, gl_window.size)
+    alone = ctx.screen.read_rgb().astype(int)
+    alone_renderer.release()
+    frame = frame.astype(int)
+    h, w, _ = frame.shape
+    layout = TrackLayout(app.frame, 0, 1, setup.settings.scroll_speed)
+    beside = slice(int(layout.left + layout.width + 20), w)
+    diff = np.abs(frame[8:, beside] - alone[8:, beside]).max(axis=2)
+    assert (diff <= 2).mean() > 0.99
+    lane = slice(int(layout.left) + 2, int(layout.left + layout.width) - 2)
+    darkened = alone[int(h * 0.3):, lane] * (1.0 - LANE_BACKDROP[3])
+    close = np.abs(frame[int(h * 0.3):, lane] - darkened).max(axis=2) <= 3
+    assert close.mean() > 0.6, "most of the lane shows the stage through the backdrop"
+    assert alone[int(h * 0.3):, lane].max(axis=2).mean() > 40, "the stage is not black behind the lane"
+
+
+def test_unknown_stage_plays_on_the_plain_background(ctx, gl_window, tmp_path: Path, song) -> None:
+    chart = song.charts[0]
+    app, manual = _app(gl_window, tmp_path, 4.0)
+    setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
+                      clock=FrameSongClock(manual), settings=Settings(), stage="no_such_stage")
+    screen = GameplayScreen(setup)
+    frame, _ = _play_frames(app, screen, gl_window, 3)
+    assert screen.stage_info is None
+    assert len(app.services.messages) == 1
+    message = app.services.messages[0]
+    assert "no_such_stage" in message and "plain background" in message and "\n" not in message
+    corner = frame[-10:, -10:].reshape(-1, 3)
+    assert (np.abs(corner - np.array(ui.BACKGROUND[:3]) * 255) <= 1).all()
+
+
+def test_song_select_cycles_the_stage_it_plays(ctx, gl_window, tmp_path: Path, song) -> None:
+    """Tab (Shift+Tab back) picks the highlighted song's stage; Enter plays the song on it."""
+    assets = tmp_path / "assets"
+    (assets / "models").mkdir(parents=True)
+    (assets / "stages").mkdir()
+    shutil.copy(BUNDLED_STAGES.parent / "models" / "simple_floor.glb", assets / "models")
+    text = (BUNDLED_STAGES / "simple.toml").read_text()
+    (assets / "stages" / "simple.toml").write_text(text)
+    (assets / "stages" / "twin.toml").write_text(text.replace('name = "simple"', 'name = "twin"'))
+    app, _ = _app(gl_window, tmp_path, 4.0)
+    app.services.songs = [song]
+    app.services.music = MusicPlayer(None, 44100, 1024)
+    choice = StageChoice(dirs=[assets / "stages"], default="simple")
+    select = SongSelectScreen(choice)
+    app.push(select)
+    assert song.stage == "simple" and select.stage_for(song) == "simple"
+
+    def press(key: int, mod: int = 0) -> None:
+        select.handle(pygame.event.Event(pygame.KEYDOWN, key=key, mod=mod))
+
+    press(pygame.K_TAB)
+    assert select.stage_for(song) == "twin"
+    press(pygame.K_TAB, pygame.KMOD_LSHIFT)
+    press(pygame.K_TAB, pygame.KMOD_LSHIFT)
+    assert select.stage_for(song) == "twin"
+    press(pygame.K_RETURN)
+    play = app.top
+    assert isinstance(play, GameplayScreen) and play.setup.stage == "twin"
+    app.run(max_frames=2)
+    app.release()
+    assert play.stage_info is not None and play.stage_info["name"] == "twin"

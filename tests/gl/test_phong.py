@@ -12,11 +12,12 @@ import math
 import numpy as np
 import pytest
 import trimesh
+from scipy.ndimage import binary_dilation
 
 from game.render.context import RenderContext
 from game.render.effects import create_effect
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
-from game.render.math3d import look_at, perspective
+from game.render.math3d import look_at, perspective, scale, translate
 from tests.gl.golden import assert_matches_golden
 
 SIZE = (256, 192)
@@ -92,8 +93,8 @@ def pixel_rays(view: SceneView) -> tuple[np.ndarray, np.ndarray]:
     return points[0], direction / np.linalg.norm(direction, axis=-1, keepdims=True)
 
 
-def reference(view: SceneView) -> tuple[np.ndarray, np.ndarray]:
-    """(RGB in 0..1, covered mask) from ray-casting the exact sphere and plane and shading with Phong."""
+def reference(view: SceneView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(RGB in 0..1, covered mask, sphere mask) from ray-casting the exact sphere and plane, shaded with Phong."""
     origin, d = pixel_rays(view)
     # sphere: |o + t d - c|^2 = r^2, nearest positive root
     oc = origin - CENTER
@@ -115,7 +116,7 @@ def reference(view: SceneView) -> tuple[np.ndarray, np.ndarray]:
     color = np.zeros(p.shape)
     for mask, mat in ((on_sphere & covered, SPHERE_MAT), (~on_sphere & covered, PLANE_MAT)):
         color[mask] = shade(p[mask], normal[mask], view.camera_position, mat)
-    return color, covered
+    return color, covered, on_sphere & covered
 
 
 def shade(p: np.ndarray, n: np.ndarray, eye: np.ndarray, mat: dict) -> np.ndarray:
@@ -145,25 +146,44 @@ def shade(p: np.ndarray, n: np.ndarray, eye: np.ndarray, mat: dict) -> np.ndarra
 def test_phong_matches_the_analytic_reference(ctx: RenderContext, scene) -> None:
     items, view = scene
     frame = render(ctx, items, view, "f4")
-    expected, covered_ref = reference(view)
+    expected, covered_ref, sphere = reference(view)
     covered_gl = frame[..., 3] > 0.5
     covered = covered_ref | covered_gl
     error = np.abs(frame[..., :3] - expected).max(axis=-1)
     good = (error <= 2.0 / 255.0) & covered_ref & covered_gl  # a coverage disagreement counts as a miss
-    agreement = good[covered].mean()
     # the scene must exercise every term: lit, in the soft cone edge, outside the cone, and a highlight
     spot_mix = np.unique(np.round(expected[covered_ref].sum(-1), 1)).size
     assert covered.sum() > 0.4 * SIZE[0] * SIZE[1] and spot_mix > 20
     assert expected.max() > 0.95  # the specular highlight saturates somewhere
-    assert agreement >= 0.995, (f"only {agreement:.4%} of {covered.sum()} covered pixels within 2/255 "
-                                f"(max error {error[covered].max() * 255:.1f}/255)")
+    # each surface on its own (the sphere's silhouette pixels, where GL covers more or less, count as sphere)
+    sphere_zone = sphere | (covered_gl & ~covered_ref) | binary_dilation(sphere, iterations=1) & covered
+    for name, zone in (("sphere", sphere_zone & covered), ("plane", covered & ~sphere_zone), ("all", covered)):
+        agreement = good[zone].mean()
+        print(f"phong {name}: {agreement:.4%} of {zone.sum()} covered pixels within 2/255 "
+              f"(max error {error[zone].max() * 255:.1f}/255)")
+        assert zone.sum() > 3000
+        assert agreement >= 0.995, f"{name}: only {agreement:.4%} of {zone.sum()} covered pixels within 2/255"
+
+
+def test_phong_zero_normals_and_singular_scale_give_no_nan(ctx: RenderContext, scene) -> None:
+    """Zero normals (safe_normalize in the shader) and a zero-scale model matrix (normal_matrix) stay finite."""
+    items, view = scene
+    ball = trimesh.creation.icosphere(subdivisions=2, radius=0.5)
+    normals = ball.vertex_normals.copy()
+    normals[::2] = 0.0
+    mesh = ctx.mesh({"in_position": ball.vertices, "in_normal": normals}, ball.faces, label="test:zero-normals")
+    odd = [_item(mesh, translate(-1.2, 1.0, 0.5), SPHERE_MAT, "zero-normals"),
+           _item(mesh, translate(1.2, 1.0, 0.5) @ scale(1.0, 0.0, 1.0), SPHERE_MAT, "flattened")]
+    frame = render(ctx, [*items, *odd], view, "f4")
+    assert np.isfinite(frame).all()
+    assert frame[..., 3].sum() > render(ctx, items, view, "f4")[..., 3].sum()  # the odd items were drawn
 
 
 def test_phong_is_finite_and_ambient_outside_the_cone(ctx: RenderContext, scene) -> None:
     items, view = scene
     frame = render(ctx, items, view, "f4")
     assert np.isfinite(frame).all()
-    expected, covered = reference(view)
+    expected, covered, _ = reference(view)
     dark = covered & (frame[..., 3] > 0.5) & (np.abs(expected - LIGHT.ambient * PLANE_MAT["base"]).max(-1) < 1e-6)
     assert dark.sum() > 100  # part of the plane lies outside the cone: ambient only
     assert np.abs(frame[dark, :3] - LIGHT.ambient * PLANE_MAT["base"]).max() < 1.0 / 255.0

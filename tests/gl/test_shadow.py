@@ -19,7 +19,8 @@ from game.render import math3d
 from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
 from game.render.effects.shadow import FILTERS, ShadowEffect
-from game.render.shadow_map import light_view_projection
+from game.render.shadow_bench import measure
+from game.render.shadow_map import DEFAULT_DYNAMIC_UPDATE, light_view_projection
 from game.render.textures import Framebuffer
 from tests.gl.test_shadow_truth import Mask, render_mask
 
@@ -117,38 +118,48 @@ def test_second_frame_reuses_the_static_map(ctx: RenderContext, stage, target) -
     effect.release()
 
 
-@pytest.mark.parametrize("update", ["blit", "redraw"])
+@pytest.mark.parametrize("update", ["blit", "copy", "redraw"])
 def test_moving_caster_updates_only_the_dynamic_part(ctx: RenderContext, stage, target, update: str) -> None:
     effect = ShadowEffect(ctx, {"map_size": 512, "filter": "bilinear", "dynamic_update": update})
     dancer = _item(stage["sphere"], math3d.translate(-1.0, 1.2, 0.0), static=False)
     items = [_item(stage["ground"]), _item(stage["box"], math3d.translate(1.0, 1.5, 0)), dancer]
     view = _view(SIDE_LIGHT)
     first = _frame(effect, items, view, target)
-    expected = ["shadow_map", "shadow_dynamic", "lit"] if update == "blit" else ["shadow_dynamic", "lit"]
+    cached = update != "redraw"
+    expected = ["shadow_map", "shadow_dynamic", "lit"] if cached else ["shadow_dynamic", "lit"]
     assert first == expected
     ctx.begin_frame()
     assert _frame(effect, items, view, target) == ["shadow_dynamic", "lit"]
     calls = ctx.frame_stats()["by_function"]
-    if update == "blit":  # static depth copied, then only the dancer drawn: 1 depth draw + 3 lit draws
-        assert calls.get("glBlitFramebuffer") == 1 and calls["glDrawElements"] == 1 + 3
+    if cached:  # static depth copied, then only the dancer drawn: 1 depth draw + 3 lit draws
+        copier = "glBlitFramebuffer" if update == "blit" else "glCopyImageSubData"
+        assert calls.get(copier) == 1 and calls["glDrawElements"] == 1 + 3
     else:  # every caster re-drawn: 3 depth draws + 3 lit draws
         assert "glBlitFramebuffer" not in calls and calls["glDrawElements"] == 3 + 3
     dancer.model = math3d.translate(-1.0, 1.2, 1.0)
     assert _frame(effect, items, view, target) == ["shadow_dynamic", "lit"]
     assert effect.dynamic_updates == 3
-    assert effect.static_renders == (1 if update == "blit" else 0)
+    assert effect.static_renders == (1 if cached else 0)
     assert set(effect.passes) >= {"shadow_map", "shadow_dynamic", "lit"}
     effect.release()
 
 
-def test_blit_and_redraw_give_the_same_shadows(ctx: RenderContext, stage) -> None:
+def test_blit_copy_and_redraw_give_the_same_shadows(ctx: RenderContext, stage) -> None:
     dancer = _item(stage["sphere"], math3d.translate(-1.0, 1.2, 0.5), static=False)
     items = [_item(stage["ground"]), _item(stage["box"], math3d.translate(1.0, 1.5, 0)), dancer]
     view = _view(SIDE_LIGHT)
-    masks = [render_mask(ctx, items, view, map_size=512, dynamic_update=u) for u in ("blit", "redraw")]
+    masks = [render_mask(ctx, items, view, map_size=512, dynamic_update=u) for u in ("blit", "copy", "redraw")]
     ground = _ground_points(masks[0])
     assert (masks[0].visibility[ground] < 0.5).mean() > 0.05  # both casters' shadows are there
     assert np.array_equal(masks[0].visibility, masks[1].visibility)
+    assert np.array_equal(masks[0].visibility, masks[2].visibility)
+
+
+def test_the_default_update_is_far_cheaper_than_redrawing(ctx: RenderContext) -> None:
+    """The benchmark's stage (~60k static vertices, a moving 5k-triangle caster): a cached map wins by far."""
+    times = measure(ctx, sizes=(512,), frames=3)
+    print({key: f"{ms:.1f} ms" for key, ms in times.items()})
+    assert times[(DEFAULT_DYNAMIC_UPDATE, 512)] * 4 < times[("redraw", 512)]
 
 
 def test_moving_the_dancer_moves_its_shadow(ctx: RenderContext, stage) -> None:

@@ -15,9 +15,11 @@ to a separate small bound; two penumbrae merging across a narrow lit gap (poisso
 
 Bounds: the error band along shadow edges is a few texels wide, so its pixel count halves as the map size
 doubles; each bound is C * 256 / size + a floor of 4 px (sampling noise of a ~1/8 px band), with C about
-twice the count measured at 256 on llvmpipe. "none" and "bilinear" are checked at 256, 512, 1024 and 2048
-(and the measured count must fall at least 4x over those three doublings); gauss3, poisson, pcss at 256
-and 1024. PCSS penumbrae are physical (light_size), but thresholding at 0.5 keeps the hard edge line.
+twice the count measured at 256 on llvmpipe. Every filter is checked at 256, 512, 1024 and 2048; for
+"none" and "bilinear" the measured count must also fall at least 4x over those three doublings. PCSS
+penumbrae are physical (light_size), but thresholding at 0.5 keeps the hard edge line. Measured on llvmpipe
+at 256/512/1024/2048: none 21/10/6/2, bilinear 25/14/5/3, gauss3 29/16/7/3, poisson 33/19/8/3, pcss
+22/14/7/6 of 8301 counted pixels.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ LIGHT = SpotLight(position=np.array([6.0, 7.0, 2.5]), target=np.zeros(3), inner_
 EYE = np.array([3.0, 6.0, 9.5])
 RAY_EPS = 1e-3  # ray origins leave the surface along its normal by this much (world units)
 # misclassified-pixel bound at 256 (halving per doubling) and its floor, per filter
-BOUND_AT_256 = {"none": 56, "bilinear": 90, "gauss3": 100, "poisson": 160, "pcss": 80}
+BOUND_AT_256 = {"none": 42, "bilinear": 50, "gauss3": 58, "poisson": 66, "pcss": 44}
 FLOOR = 4
 INTERIOR_BOUND = 10  # misclassified pixels farther than EDGE_PX from every true shadow edge
 EDGE_PX = 3
@@ -189,7 +191,7 @@ def test_error_halves_as_map_size_doubles(ctx: RenderContext, scene: TruthScene,
 
 
 @pytest.mark.parametrize(("filter_name", "size"),
-                         [(f, s) for f in ("gauss3", "poisson", "pcss") for s in (256, 1024)])
+                         [(f, s) for f in ("gauss3", "poisson", "pcss") for s in (256, 512, 1024, 2048)])
 def test_filtered_mask_matches_shadow_rays(ctx: RenderContext, scene: TruthScene, truth: tuple[Mask, Truth],
                                            filter_name: str, size: int) -> None:
     check_mask(ctx, scene, truth, filter_name, size)

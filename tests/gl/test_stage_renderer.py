@@ -15,6 +15,7 @@ from PIL import Image
 from game.render.context import RenderContext
 from game.render.effects import EffectError, effect_class
 from game.render.effects.base import DrawItem, Material
+from game.render.math3d import translate
 from game.render.sky import sky_inverse_view_projection
 from game.render.stage_renderer import StageRenderer, boxes_outside, frustum_planes
 from game.scenes import find_stage, load_stage
@@ -77,6 +78,25 @@ def test_pass_list_and_sky_first(ctx: RenderContext) -> None:
         renderer.release()
 
 
+@pytest.mark.parametrize(("effect", "first", "second", "depth_maps"), [
+    ("toon", ["sky", "toon", "outline"], ["sky", "toon", "outline"], 0),
+    ("shadow", ["sky", "shadow_map", "lit"], ["sky", "lit"], 1),
+])
+def test_pass_lists_per_effect(ctx: RenderContext, effect: str, first: list, second: list, depth_maps: int) -> None:
+    """Toon: no shadow pass and no shadow map at all; shadow: no outline, and the static map made once."""
+    own = RenderContext(screen_size=ctx.screen.size)
+    renderer = StageRenderer(own, find_stage("simple"), effect)
+    try:
+        draw(own, renderer, 0.0)
+        assert renderer.last_passes == first
+        draw(own, renderer, 0.5)  # the camera moved, the light and the static casters did not
+        assert renderer.last_passes == second
+        depth = [obj for obj in own.live_objects() if obj.kind == "texture" and obj.depth]
+        assert len(depth) == depth_maps
+    finally:
+        renderer.release()
+
+
 def test_sky_matches_its_gradient(ctx: RenderContext, assets: Path) -> None:
     stage = load_stage(write_stage(assets, "sky", '[[models]]\npath = "models/box.glb"\ntranslate = [0, 0, -50]\n'
                                    '[camera]\nposition = [0, 1, 0]\ntarget = [0, 1.2, -1]\nfov = 70\n'
@@ -113,20 +133,41 @@ def test_no_sky_means_no_sky_pass(ctx: RenderContext, assets: Path) -> None:
         renderer.release()
 
 
-def test_load_and_release_twenty_times_leaks_nothing(ctx: RenderContext) -> None:
+EFFECT_RUNS = {  # effect override, its params, the passes of the second frame (a moving caster present)
+    "phong": ({}, ["sky", "lit"]),
+    "toon": ({"edges": True}, ["sky", "toon", "outline", "edges"]),
+    "shadow": ({"map_size": 512, "filter": "pcss"}, ["sky", "shadow_dynamic", "lit"]),
+}
+
+
+@pytest.mark.parametrize("effect", sorted(EFFECT_RUNS))
+def test_load_and_release_twenty_times_leaks_nothing(ctx: RenderContext, effect: str) -> None:
+    """Twenty loads of the simple stage, each drawing two frames with a moving caster: nothing stays alive."""
+    params, second_passes = EFFECT_RUNS[effect]
+    own = RenderContext(screen_size=ctx.screen.size)  # its own counts, on the shared GL context
+    ball = trimesh.creation.icosphere(2, radius=0.4)
     stage = find_stage("simple")
-    before = ctx.stats()
     for _ in range(20):
-        renderer = StageRenderer(ctx, stage)
-        draw(ctx, renderer)
+        renderer = StageRenderer(own, stage, effect, params)
+        mesh = own.mesh({"in_position": ball.vertices, "in_normal": ball.vertex_normals}, ball.faces)
+        dancer = DrawItem(mesh=mesh, model=translate(0.0, 1.0, 0.0), material=Material(), static=False,
+                          name="dancer")
+        draw(own, renderer, 0.0, [dancer])
+        dancer.model = translate(0.3, 1.0, 0.0)
+        draw(own, renderer, 0.1, [dancer])
+        assert renderer.last_passes == second_passes
         renderer.release()
         renderer.release()  # idempotent
-    after = ctx.stats()
-    for kind, counts in after.items():
-        created = counts["created"] - before.get(kind, {"created": 0})["created"]
-        released = counts["released"] - before.get(kind, {"released": 0})["released"]
-        assert created == released, f"{kind}: {created} created, {released} released"
-    assert all(after[k]["created"] > before[k]["created"] for k in ("buffer", "vertex_array", "program", "texture"))
+        mesh.release()
+    stats = own.stats()
+    for kind, counts in stats.items():
+        assert counts["created"] == counts["released"], f"{kind}: {counts}"
+    made = {kind for kind, counts in stats.items() if counts["created"]}
+    expected = {"buffer", "vertex_array", "program", "texture"}
+    expected |= {"framebuffer", "renderbuffer"}  # the test's own targets
+    expected |= {"sampler"} if effect == "shadow" else set()
+    assert made == expected, made
+    assert not own.live_objects()
 
 
 def test_a_failed_load_releases_what_it_made(ctx: RenderContext, monkeypatch) -> None:
@@ -202,13 +243,15 @@ def test_frames_are_deterministic_and_the_camera_orbits(ctx: RenderContext) -> N
     assert np.abs(first.astype(int) - later).mean() > 5
 
 
-def test_simple_stage_golden(ctx: RenderContext) -> None:
-    renderer = StageRenderer(ctx, find_stage("simple"))
+@pytest.mark.parametrize("effect", ["phong", "toon", "shadow"])
+def test_simple_stage_golden(ctx: RenderContext, effect: str) -> None:
+    """The bundled stage in each effect (shadow: its default gauss3 filter and 2048 map)."""
+    renderer = StageRenderer(ctx, find_stage("simple"), effect)
     try:
         frame = draw(ctx, renderer, 0.0)
     finally:
         renderer.release()
-    assert_matches_golden(frame, "phong_simple_stage", tol=8, max_fail=0.01)
+    assert_matches_golden(frame, f"{effect}_simple_stage", tol=8, max_fail=0.01)
 
 
 def _run(code: str) -> subprocess.CompletedProcess:

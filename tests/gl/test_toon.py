@@ -22,7 +22,7 @@ from game.render import math3d
 from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
 from game.render.effects.toon import ToonEffect, hull_normals, light_uniforms
-from game.render.ramps import RampError, diffuse_ramp, ramp_lookup, save_ramp, specular_ramp
+from game.render.ramps import RampError, band_ramp, diffuse_ramp, ramp_lookup, save_ramp, specular_ramp
 from game.render.textures import Framebuffer
 from tests.gl.golden import assert_matches_golden
 
@@ -207,6 +207,28 @@ def test_plane_matches_numpy_reference(ctx: RenderContext) -> None:
     print(f"plane: {fraction:.4%} of {covered} covered pixels match; {edge} on band edges")
     assert covered > 20000
     assert fraction >= 0.995
+
+
+def test_no_highlight_on_a_dark_band(ctx: RenderContext) -> None:
+    """A mirror-like view of a plane lit at 25 degrees: the highlight shows only if the diffuse band is lit."""
+    light = SpotLight(position=np.array([0.0, 2.0, -4.3]), target=np.zeros(3), inner_deg=30.0, outer_deg=40.0,
+                      ambient=np.array([0.2, 0.2, 0.2]))
+    view = _view([0.0, 2.0, 4.3], [0.0, 0.0, 0.0], light)  # the light's mirror image: R.V = 1 at the centre
+    item = DrawItem(_quad(ctx, 1.2), np.eye(4), Material(BASE, SPECULAR, SHININESS))
+    background = np.round(np.array(BACKGROUND[:3]) * 255)
+    ambient = np.round(light.ambient * BASE[:3] * 255)
+    images = {}
+    for name, first_band in (("dark", 0.0), ("lit", 0.4)):  # N.L <= 0.58 here: always the ramp's first band
+        ramps = {"diffuse_ramp": band_ramp([first_band, 1.0], [0.6]), "specular_ramp": specular_ramp(2)}
+        image, _ = _render(ctx, ToonEffect(ctx, {**ramps, "outline_width_px": 0.0}), Scene([item], view),
+                           _target(ctx))
+        images[name] = image.astype(int)
+    plane = np.any(images["dark"] != background, axis=-1)
+    assert plane.sum() > 3000
+    print(f"dark band: max deviation from ambient {np.abs(images['dark'][plane] - ambient).max()}/255; "
+          f"lit band: {np.sum(images['lit'][plane].min(-1) > 120)} highlight pixels")
+    assert np.sum(images["lit"][plane].min(-1) > 120) > 200, "the control shows a (white) highlight"
+    assert np.abs(images["dark"][plane] - ambient).max() <= 2, "a dark band carries no highlight"
 
 
 # ---- outlines ------------------------------------------------------------------------------------------

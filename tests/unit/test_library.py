@@ -5,9 +5,11 @@ from __future__ import annotations
 from pathlib import Path
 
 import pytest
+import trimesh
 
 from game.chart import library
 from game.chart.library import find_song, scan_songs
+from game.screens.stage_choice import StageChoice
 from tests.unit.simfile_factory import ChartSpec, note_rows, sm_text, ssc_text, stream, write_song
 
 ASSETS_SONGS = Path(__file__).resolve().parents[2] / "assets" / "songs"
@@ -103,3 +105,37 @@ def test_bundled_songs_all_load() -> None:
     songs, broken = scan_songs([ASSETS_SONGS])
     assert broken == [], "\n".join(b.reason for b in broken)
     assert songs
+
+
+def _stage_file(folder: Path, name: str) -> None:
+    """A stage ``name`` in ``folder`` (an asset root's stages/), placing a box model of that root."""
+    model = folder.parent / "models" / "box.glb"
+    if not model.exists():
+        model.parent.mkdir(parents=True)
+        trimesh.creation.box().export(str(model))
+    folder.mkdir(parents=True, exist_ok=True)
+    (folder / f"{name}.toml").write_text(f'name = "{name}"\ntitle = "The {name.title()}"\n'
+                                         '[[models]]\npath = "models/box.glb"\n')
+
+
+def test_stage_choice_order_and_cycling(tmp_path: Path) -> None:
+    """--stage beats the song's #CAM2DANCESTAGE, which beats default_stage; Tab cycles through the stages."""
+    write_song(tmp_path / "Pack", "tagged", _text("Tagged", CAM2DANCESTAGE="campus"))
+    write_song(tmp_path / "Pack", "plain", _text("Plain"))
+    songs, _ = scan_songs([tmp_path / "Pack"])
+    tagged, plain = sorted(songs, key=lambda s: s.title, reverse=True)
+    stages = tmp_path / "assets" / "stages"
+    for name in ("alpha", "beta", "campus"):
+        _stage_file(stages, name)
+    (stages / "broken.toml").write_text("name = ")
+    choice = StageChoice(dirs=[stages, tmp_path / "missing"], default="beta")
+    assert (choice.name_for(tagged), choice.name_for(plain)) == ("campus", "beta")
+    assert StageChoice(dirs=[stages], override="alpha").name_for(tagged) == "alpha"
+    assert choice.names() == ["alpha", "beta", "campus"]
+    assert choice.title("campus") == "The Campus" and choice.title("stonehenge") is None
+    assert [choice.cycle("campus", 1), choice.cycle("alpha", -1), choice.cycle("beta", 1)] == \
+        ["alpha", "campus", "campus"]
+    assert choice.cycle("stonehenge", 1) == "alpha" and choice.cycle("stonehenge", -1) == "campus"
+    problems = choice.problems()
+    assert len(problems) == 2 and any(str(stages / "broken.toml") in p for p in problems)
+    assert any("stage folder not found" in p for p in problems)

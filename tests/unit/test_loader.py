@@ -163,6 +163,23 @@ def test_metadata(tmp_path: Path) -> None:
     assert song.music_path == song.folder / "song.ogg" and song.warnings == ()
 
 
+def test_stage_tag_survives_a_simfile_rewrite(tmp_path: Path) -> None:
+    """Tools built on the simfile library keep ``#CAM2DANCESTAGE`` when they edit and save a song."""
+    folder = write_song(tmp_path, "s", ssc_text([ChartSpec(note_rows(stream(4)))], CAM2DANCESTAGE="campus"),
+                        suffix=".ssc")
+    path = folder / "s.ssc"
+    sim = simfile.open(str(path))
+    sim.title = "Renamed"
+    path.write_text(str(sim), encoding="utf-8")
+    song = load_song(folder)
+    assert (song.title, song.stage) == ("Renamed", "campus")
+
+
+def test_bundled_songs_name_their_stage() -> None:
+    songs = [load_song(folder) for folder in sorted(ASSETS_SONGS.glob("*/*")) if folder.is_dir()]
+    assert len(songs) >= 3 and {song.stage for song in songs} == {"simple"}
+
+
 @pytest.mark.parametrize(("display", "expected"), [("150", (150.0, 150.0)), ("*", (90.0, 180.0)),
                                                    (None, (90.0, 180.0)), ("abc:def", (90.0, 180.0))])
 def test_bpm_range(tmp_path: Path, display: str | None, expected: tuple) -> None:

@@ -136,6 +136,16 @@ def test_toml_ints_become_floats_and_radius_follows_the_filter() -> None:
     assert radii[0] == 0.0 and radii[1] < radii[2]  # none < bilinear < gauss3
 
 
+def test_bias_grows_with_the_filter_radius() -> None:
+    order = [ShadowParams.parse({"filter": f}) for f in ("none", "bilinear", "gauss3", "poisson")]
+    assert [p.radius for p in order] == [0.0, 1.0, 1.5, 2.5]
+    biases = np.array([p.bias for p in order])  # rows: filters; columns: slope, constant, normal offset
+    assert np.all(np.diff(biases, axis=0) > 0)
+    assert tuple(biases[0]) == (1.0, 2.0, 0.5)  # no filter: the configured values unchanged
+    wide = ShadowParams.parse({"filter": "poisson", "poisson_radius": 5})
+    assert wide.bias[0] == pytest.approx(6.0) and wide.bias[2] > order[-1].bias[2]
+
+
 @pytest.mark.parametrize(("params", "message"), [
     ({"map_size": 1000}, "map_size must be one of"),
     ({"filter": "blur"}, "filter must be one of"),
@@ -146,7 +156,7 @@ def test_toml_ints_become_floats_and_radius_follows_the_filter() -> None:
     ({"normal_offset": float("nan")}, "normal_offset must be a finite number"),
     ({"light_size": "big"}, "light_size must be a float"),
     ({"bias_constant": True}, "bias_constant must be a float"),
-    ({"dynamic_update": "copy"}, "dynamic_update must be one of"),
+    ({"dynamic_update": "swap"}, "dynamic_update must be one of"),
     ({"shadow_size": 1024}, "unknown parameter"),
 ])
 def test_bad_parameters_name_the_key(params: dict, message: str) -> None:

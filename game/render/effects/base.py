@@ -15,6 +15,7 @@ lighting.glsl, in eye space.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
@@ -46,6 +47,20 @@ class SpotLight:
         d = np.asarray(self.target, float) - np.asarray(self.position, float)
         n = float(np.linalg.norm(d))
         return d / n if n > 1e-12 else np.array([0.0, -1.0, 0.0])
+
+
+def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
+    """The uniforms of shaders/common/lighting.glsl for ``light``, in the eye space of ``view``."""
+    position = view @ np.append(np.asarray(light.position, np.float64), 1.0)
+    direction = view[:3, :3] @ light.direction
+    return {
+        "u_light_pos_eye": position[:3],
+        "u_light_dir_eye": direction / max(float(np.linalg.norm(direction)), 1e-300),
+        "u_light_color": np.asarray(light.color, np.float64),
+        "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
+        "u_light_cos_outer": math.cos(math.radians(light.outer_deg)),
+        "u_ambient": np.asarray(light.ambient, np.float64),
+    }
 
 
 @dataclass

@@ -7,32 +7,18 @@ the track and HUD can be drawn on top.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
-from game.render.math3d import normal_matrix, normalize
+from game.render.effects.base import DrawItem, Effect, SceneView, light_uniforms
+from game.render.math3d import normal_matrix
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.program import Program
-
-
-def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
-    """The uniforms of common/lighting.glsl for ``light``, in the eye space of ``view``."""
-    position = view @ np.append(np.asarray(light.position, np.float64), 1.0)
-    return {
-        "u_light_pos_eye": position[:3],
-        "u_light_dir_eye": normalize(view[:3, :3] @ light.direction),
-        "u_light_color": np.asarray(light.color, np.float64),
-        "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
-        "u_light_cos_outer": math.cos(math.radians(light.outer_deg)),
-        "u_ambient": np.asarray(light.ambient, np.float64),
-    }
 
 
 def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView) -> None:

@@ -14,8 +14,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
-from game.render.math3d import normal_matrix, normalize
+from game.render.effects.base import DrawItem, Effect, SceneView, light_uniforms
+from game.render.math3d import normal_matrix
 from game.render.shadow_map import (
     DEFAULT_DYNAMIC_UPDATE,
     DYNAMIC_UPDATES,
@@ -31,7 +31,6 @@ from game.render.shadow_map import (
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
-    from game.render.program import Program
 
 FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
 # The filter's footprint radius in texels; the bias grows with it (see shadow_filters.glsl). Poisson uses
@@ -93,6 +92,16 @@ class ShadowParams:
         """The filter's base footprint radius in texels."""
         return BASE_RADIUS.get(self.filter, self.poisson_radius)
 
+    @property
+    def bias(self) -> tuple[float, float, float]:
+        """(polygon offset factor, polygon offset units, normal offset in texels), grown with the radius.
+
+        The shader applies the normal offset's growth itself (PCSS per pixel, with its penumbra radius);
+        the value here is the one at the filter's base radius.
+        """
+        growth = 1.0 + self.radius  # a wider kernel reads depths further away on a sloped receiver
+        return self.bias_slope * growth, self.bias_constant * growth, self.normal_offset * growth
+
 
 class ShadowEffect(Effect):
     """Shadow-mapped Phong lighting; see the module docstring for the passes."""
@@ -103,9 +112,8 @@ class ShadowEffect(Effect):
     def __init__(self, ctx: RenderContext, params: Mapping[str, Any]) -> None:
         super().__init__(ctx, params)
         self.settings = p = ShadowParams.parse(params)
-        growth = 1.0 + p.radius  # a wider kernel reads depths further away on a sloped receiver
-        self.shadow_map = ShadowMapPass(ctx, p.map_size, p.bias_slope * growth, p.bias_constant * growth,
-                                        p.dynamic_update)
+        slope, constant, _ = p.bias
+        self.shadow_map = ShadowMapPass(ctx, p.map_size, slope, constant, p.dynamic_update)
         defines = {f"SHADOW_FILTER_{p.filter.upper()}": True, "POISSON_TAPS": p.poisson_taps,
                    "SHADOW_MASK": p.output == "mask"}
         self.program = ctx.load_program("shadow_lit", defines=defines)
@@ -165,7 +173,7 @@ class ShadowEffect(Effect):
         program["u_eye_to_shadow"] = TEXTURE_FROM_CLIP @ light_vp @ view_inverse
         program["u_shadow_texel"] = texel_world_scale(light, self.settings.map_size)
         program["u_shadow_depth_range"] = (float(light.near), float(light.far))
-        _set_light(program, light, view.view)
+        program.update(light_uniforms(light, view.view))
         texture = self.shadow_map.texture
         texture.use(MAP_UNIT)
         texture.use(DEPTH_UNIT)
@@ -200,14 +208,3 @@ def _coerce(key: str, value: Any, kind: type) -> Any:
         return value
     article = "an" if kind is int else "a"
     raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {value!r}")
-
-
-def _set_light(program: Program, light: SpotLight, view: np.ndarray) -> None:
-    """The spotlight uniforms of common/lighting.glsl, in eye space."""
-    position = view @ np.append(np.asarray(light.position, float), 1.0)
-    program["u_light_pos_eye"] = position[:3]
-    program["u_light_dir_eye"] = normalize(view[:3, :3] @ light.direction)
-    program["u_light_color"] = np.asarray(light.color, float)
-    program["u_light_cos_inner"] = float(np.cos(np.radians(light.inner_deg)))
-    program["u_light_cos_outer"] = float(np.cos(np.radians(light.outer_deg)))
-    program["u_ambient"] = np.asarray(light.ambient, float)

@@ -32,7 +32,7 @@ from OpenGL import GL
 
 from game.render import math3d
 from game.render.context import RenderContext
-from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight
+from game.render.effects.base import DrawItem, Effect, SceneView, light_uniforms
 from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
 from game.render.resources import Mesh
@@ -107,20 +107,6 @@ def _ramp_source(value: Any) -> Path | np.ndarray:
     if isinstance(value, str | Path):
         return Path(value)
     raise ValueError(f"toon effect: a ramp must be a PNG path or a (W, 4) uint8 array, got {type(value).__name__}")
-
-
-def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
-    """The lighting.glsl uniforms for ``light`` seen through the ``view`` matrix (eye space)."""
-    position = view @ np.append(np.asarray(light.position, np.float64), 1.0)
-    direction = math3d.normalize(view[:3, :3] @ light.direction)
-    return {
-        "u_light_pos_eye": position[:3],
-        "u_light_dir_eye": direction,
-        "u_light_color": np.asarray(light.color, np.float64),
-        "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
-        "u_light_cos_outer": math.cos(math.radians(light.outer_deg)),
-        "u_ambient": np.asarray(light.ambient, np.float64),
-    }
 
 
 def hull_normals(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:

@@ -108,7 +108,7 @@ def build_simple_floor() -> trimesh.Scene:
     _place(scene, cap, "pillar_cap", corners)
     cabinet = _colored(_flat(trimesh.creation.box((0.7, 1.2, 0.55), translation((0, 0.6, 0)))), CABINET_COLOR)
     front = _speaker_front((0.62, 1.12))
-    front.apply_translation((0, 0.04, 0.2751))  # just in front of the cabinet's face
+    front.apply_translation((0, 0.04, 0.281))  # 6 mm in front of the cabinet's face: closer would z-fight
     rotation = trimesh.transformations.rotation_matrix
     speakers = [translation((sx * (half - 0.9), 0.0, -half + 0.6)) @ rotation(-sx * np.radians(20), (0, 1, 0))
                 for sx in (-1, 1)]  # toed in towards the dancer

@@ -1,0 +1,167 @@
+"""The beat grid: beat numbers for measured beats, and a continuous piecewise-linear tempo fit.
+
+Beat time is modelled as ``t(k) = t0 + sum of periods`` over beat numbers ``k``: a straight line per
+constant-tempo segment, continuous where the tempo changes (as StepMania's #BPMS are). Segments are
+found by optimal partitioning (least squares per segment plus a BIC-style penalty per change), so a
+tempo step becomes one BPM change and a ramp a staircase of short segments. The fitted BPMs are then
+snapped to the roundest decimal that moves no beat by more than ``SNAP_TOL_S``.
+"""
+
+from __future__ import annotations
+
+from typing import NamedTuple
+
+import numpy as np
+
+__all__ = ["TempoFit", "fit_tempo", "grid_times", "number_beats", "noise_sigma"]
+
+MIN_SEGMENT = 4  # beats: a tempo segment is at least one bar
+SIGMA_FLOOR_S = 0.0005  # measurement noise is assumed no smaller than this
+SNAP_TOL_S = 0.0007  # a rounder BPM is taken if no beat moves more than this
+OUTLIER_SIGMAS = 5.0
+
+
+class TempoFit(NamedTuple):
+    """``periods[j]`` (seconds a beat) holds from beat ``starts[j]`` on; beat 0 is at ``t0``."""
+
+    t0: float
+    starts: tuple[int, ...]
+    bpms: tuple[float, ...]
+    sigma: float  # estimated timing noise of the measured beats (seconds)
+    rms: float  # residual RMS of the measured beats (seconds)
+    used: np.ndarray  # mask of the measurements kept by the fit
+
+
+def number_beats(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Beat numbers for increasing beat times that may skip beats: ``(numbers, kept mask)``.
+
+    Gaps count as whole local periods (a running median), so a missed beat costs nothing; a beat
+    much closer than a period to the previous one is a duplicate and is dropped.
+    """
+    times = np.asarray(times, dtype=np.float64)
+    keep = np.ones(times.shape[0], dtype=bool)
+    k = np.zeros(times.shape[0], dtype=np.int64)
+    if times.shape[0] < 2:
+        return k, keep
+    d = np.diff(times)
+    pad = np.pad(d, 4, mode="edge")
+    local = np.median(np.lib.stride_tricks.sliding_window_view(pad, 9), axis=1)
+    last = 0
+    for i in range(1, times.shape[0]):
+        n = int(round((times[i] - times[last]) / local[i - 1]))
+        if n < 1:
+            keep[i] = False
+            continue
+        k[i] = k[last] + n
+        last = i
+    return k, keep
+
+
+def noise_sigma(k: np.ndarray, t: np.ndarray) -> float:
+    """Robust timing-noise estimate from second differences of consecutive beats."""
+    consecutive = (np.diff(k[:-1]) == 1) & (np.diff(k[1:]) == 1)
+    e = (t[2:] - 2 * t[1:-1] + t[:-2])[consecutive]
+    if e.size < 4:
+        return SIGMA_FLOOR_S
+    return max(SIGMA_FLOOR_S, 1.4826 * float(np.median(np.abs(e - np.median(e)))) / np.sqrt(6.0))
+
+
+def _partition(k: np.ndarray, t: np.ndarray, penalty: float) -> list[int]:
+    """Indices where segments start (optimal partitioning, line fit per segment)."""
+    m = k.shape[0]
+    kf = k.astype(np.float64)
+    sums = [np.concatenate(([0.0], np.cumsum(v))) for v in (np.ones(m), kf, t, kf * kf, kf * t, t * t)]
+    best = np.full(m + 1, np.inf)
+    best[0] = -penalty
+    prev = np.zeros(m + 1, dtype=np.int64)
+    for j in range(MIN_SEGMENT, m + 1):
+        i = np.arange(0, j - MIN_SEGMENT + 1)
+        n, sk, st, skk, skt, stt = (s[j] - s[i] for s in sums)
+        var_k = skk - sk * sk / n
+        cov = skt - sk * st / n
+        sse = stt - st * st / n - np.where(var_k > 0, cov * cov / np.maximum(var_k, 1e-12), 0.0)
+        total = best[i] + np.maximum(sse, 0.0) + penalty
+        a = int(np.argmin(total))
+        best[j], prev[j] = total[a], i[a]
+    if not np.isfinite(best[m]):
+        return [0]
+    starts, j = [], m
+    while j > 0:
+        starts.append(int(prev[j]))
+        j = int(prev[j])
+    return sorted(starts)
+
+
+def _design(k: np.ndarray, knots: list[int]) -> np.ndarray:
+    kf = k.astype(np.float64)
+    return np.column_stack([np.ones_like(kf), kf] + [np.maximum(0.0, kf - q) for q in knots])
+
+
+def _solve(k: np.ndarray, t: np.ndarray, knots: list[int]) -> tuple[np.ndarray, float]:
+    a = _design(k, knots)
+    coef, *_ = np.linalg.lstsq(a, t, rcond=None)
+    r = t - a @ coef
+    return coef, float(np.sum(r * r))
+
+
+def _continuous(k: np.ndarray, t: np.ndarray, seg_starts: list[int]) -> tuple[list[int], np.ndarray]:
+    """Knots (beat numbers) between segments, each placed on the best whole beat near its boundary."""
+    knots = []
+    for s in seg_starts[1:]:
+        knots.append(int(k[s - 1]))
+    for j, s in enumerate(seg_starts[1:]):
+        candidates = range(int(k[s - 1]) - 1, int(k[s]) + 1)
+        knots[j] = min(candidates, key=lambda q: _solve(k, t, knots[:j] + [q] + knots[j + 1:])[1])
+    coef, _ = _solve(k, t, knots)
+    return knots, coef
+
+
+def grid_times(k: np.ndarray, t0: float, starts: tuple[int, ...] | list[int], periods: np.ndarray) -> np.ndarray:
+    """Times of beat numbers ``k`` on a grid (first segment extended backwards, the last forwards)."""
+    kf = np.asarray(k, dtype=np.float64)
+    out = t0 + periods[0] * kf
+    for j in range(1, len(starts)):
+        out = out + (periods[j] - periods[j - 1]) * np.maximum(0.0, kf - starts[j])
+    return out
+
+
+def _snap(k: np.ndarray, t: np.ndarray, starts: list[int], periods: np.ndarray) -> tuple[float, np.ndarray]:
+    """Round each BPM to the fewest decimals that keep every beat within ``SNAP_TOL_S``; refit ``t0``."""
+    fitted = grid_times(k, 0.0, starts, periods)
+    t0 = float(np.mean(t - fitted))
+    fitted = fitted + t0
+    bpms = 60.0 / periods
+    for j in range(len(bpms)):
+        for decimals in range(0, 4):
+            trial = bpms.copy()
+            trial[j] = round(float(bpms[j]), decimals)
+            g = grid_times(k, 0.0, starts, 60.0 / trial)
+            shift = float(np.mean(t - g))
+            if decimals == 3 or np.max(np.abs(g + shift - fitted)) <= SNAP_TOL_S:
+                bpms = trial
+                break
+    g = grid_times(k, 0.0, starts, 60.0 / bpms)
+    return float(np.mean(t - g)), bpms
+
+
+def fit_tempo(k: np.ndarray, t: np.ndarray) -> TempoFit:
+    """Fit the grid to measured beats ``t`` numbered ``k`` (increasing); outliers are dropped and refit."""
+    k = np.asarray(k, dtype=np.int64)
+    t = np.asarray(t, dtype=np.float64)
+    used = np.ones(k.shape[0], dtype=bool)
+    sigma = noise_sigma(k, t)
+    for _ in range(3):
+        kk, tt = k[used], t[used]
+        penalty = 3.0 * np.log(max(kk.shape[0], 2)) * sigma * sigma  # BIC: 3 parameters a change
+        seg = _partition(kk, tt, penalty)
+        knots, coef = _continuous(kk, tt, seg)
+        resid = t - _design(k, knots) @ coef
+        bad = np.abs(resid) > max(OUTLIER_SIGMAS * sigma, 0.004)
+        if not np.any(bad & used):
+            break
+        used &= ~bad
+    starts = [int(kk[0])] + knots
+    periods = np.cumsum(coef[1:])
+    t0, bpms = _snap(kk, tt, starts, periods)
+    rms = float(np.sqrt(np.mean((tt - grid_times(kk, t0, starts, 60.0 / bpms)) ** 2)))
+    return TempoFit(t0, tuple(starts), tuple(float(b) for b in bpms), sigma, rms, used)

@@ -1,0 +1,134 @@
+"""The dancer's GL side: its body and mat uploaded once through the RenderContext, drawn as DrawItems.
+
+``DancerFigure`` owns one mesh per body part and mat piece (created in ``__init__``, freed in
+``release``) and turns a skeleton pose into DrawItems for ``StageRenderer.render(..., extra_items)``:
+body parts move (``static=False``), cast shadows and get outlines; the mat is static, casts none, and
+each panel glows while lit. ``DancerView`` ties it to a DancerMotion: ``items(t, player_panels)``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from game.dancer.geometry import body_parts, mat_parts
+from game.dancer.skeleton import Skeleton, joint_index
+from game.render.effects.base import DrawItem, Material
+
+if TYPE_CHECKING:
+    from game.dancer.motion import DancerMotion
+    from game.render.context import RenderContext
+    from game.render.resources import Mesh
+
+__all__ = ["DancerFigure", "DancerView", "placement_matrix"]
+
+PALETTE = {  # linear RGBA, specular strength
+    "shirt": ((0.85, 0.18, 0.32, 1.0), 0.25), "pants": ((0.12, 0.16, 0.36, 1.0), 0.2),
+    "skin": ((0.86, 0.62, 0.48, 1.0), 0.2), "hair": ((0.10, 0.07, 0.06, 1.0), 0.4),
+    "visor": ((0.05, 0.05, 0.08, 1.0), 0.9), "shoe": ((0.95, 0.95, 0.92, 1.0), 0.35),
+    "base": ((0.09, 0.09, 0.11, 1.0), 0.3), "centre": ((0.22, 0.22, 0.26, 1.0), 0.3),
+}
+PANEL_COLORS = ((0.75, 0.25, 0.85), (0.2, 0.65, 0.95), (0.25, 0.85, 0.35), (0.95, 0.55, 0.15))
+PANEL_DIM = 0.35  # an unlit panel's brightness; a lit one is its colour mixed halfway to white
+# The dancer turns its back to the camera by default (stage cameras look down -z): its left panel is then on
+# the screen's left and its up panel away from the viewer, as on the track, so the player can copy its steps.
+DEFAULT_FACING_DEG = 180.0
+
+
+def placement_matrix(position: Sequence[float] = (0.0, 0.0, 0.0), scale: float = 1.0,
+                     facing_deg: float = DEFAULT_FACING_DEG) -> np.ndarray:
+    """Stage from dancer frame: turn ``facing_deg`` about y (0 faces +z), scale, then move to ``position``."""
+    a = np.radians(facing_deg)
+    m = np.eye(4)
+    m[:3, :3] = scale * np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
+    m[:3, 3] = position
+    return m
+
+
+def _material(name: str) -> Material:
+    color, specular = PALETTE[name]
+    return Material(base_color=np.array(color), specular=np.full(3, specular), shininess=24.0)
+
+
+class DancerFigure:
+    """The figure and mat meshes on one RenderContext, placed on the stage by ``placement`` (stage from
+    dancer frame; default ``placement_matrix()``: at the origin, back to the camera)."""
+
+    def __init__(self, ctx: RenderContext, placement: np.ndarray | None = None) -> None:
+        self.ctx = ctx
+        self.placement = placement_matrix() if placement is None else np.asarray(placement, np.float64)
+        self.meshes: list[Mesh] = []
+        self._body: list[tuple[int, DrawItem]] = []
+        self._panels: list[DrawItem] = []
+        self._mat: list[DrawItem] = []
+        try:
+            for joint, material, part in body_parts():
+                item = DrawItem(mesh=self._upload(part, f"dancer/{joint}"), model=np.eye(4),
+                                material=_material(material), static=False, casts_shadow=True, outline=True,
+                                name=f"dancer/{joint}")
+                self._body.append((joint_index(joint), item))
+            for name, part in mat_parts():
+                material = _material(name) if name in PALETTE else self._panel_material(name)
+                item = DrawItem(mesh=self._upload(part, f"mat/{name}"), model=self.placement, material=material,
+                                static=True, casts_shadow=False, outline=not name.startswith("arrow"),
+                                name=f"mat/{name}")
+                self._mat.append(item)
+                if name.startswith("panel"):
+                    self._panels.append(item)
+        except BaseException:
+            self.release()
+            raise
+
+    @staticmethod
+    def _panel_material(name: str) -> Material:
+        if name.startswith("arrow"):
+            return Material(base_color=np.array([0.96, 0.96, 0.98, 1.0]), specular=np.full(3, 0.2))
+        return Material(base_color=np.append(np.array(PANEL_COLORS[int(name[-1])]) * PANEL_DIM, 1.0),
+                        specular=np.full(3, 0.3))
+
+    def _upload(self, part: tuple[np.ndarray, np.ndarray, np.ndarray], label: str) -> Mesh:
+        positions, normals, indices = part
+        mesh = self.ctx.mesh({"in_position": positions, "in_normal": normals}, indices, label=label)
+        self.meshes.append(mesh)
+        return mesh
+
+    def items(self, skeleton: Skeleton, lit: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
+        """This frame's draw items: body parts posed by ``skeleton`` (world (J, 4, 4)), the mat with the
+        panels in ``lit`` glowing."""
+        if not self.meshes:
+            raise RuntimeError("dancer figure: items after release")
+        world = self.placement @ skeleton.world  # (J, 4, 4)
+        for joint, item in self._body:
+            item.model = world[joint]
+        for p, item in enumerate(self._panels):
+            rgb = np.array(PANEL_COLORS[p])
+            rgb = 0.5 * (rgb + 1.0) if lit[p] else rgb * PANEL_DIM
+            item.material.base_color = np.append(rgb, 1.0)
+        return [item for _, item in self._body] + self._mat
+
+    def release(self) -> None:
+        """Release every mesh (idempotent)."""
+        for mesh in self.meshes:
+            mesh.release()
+        self.meshes.clear()
+
+
+class DancerView:
+    """A DancerMotion drawn by a DancerFigure: the dancer's DrawItems at song time ``t``."""
+
+    def __init__(self, ctx: RenderContext, motion: DancerMotion, placement: np.ndarray | None = None) -> None:
+        self.motion = motion
+        self.figure = DancerFigure(ctx, placement)
+
+    def items(self, t: float, player_panels: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
+        """DrawItems at song time ``t``; a panel lights where the dancer or the player (``player_panels``,
+        e.g. the panels held down in play) stands."""
+        own = self.motion.pressed_panels(t)
+        lit = [a or bool(b) for a, b in zip(own, player_panels, strict=True)]
+        return self.figure.items(self.motion.pose(t), lit)
+
+    def release(self) -> None:
+        """Release the figure's GL objects."""
+        self.figure.release()

@@ -1,0 +1,130 @@
+"""The stereo foot tracker: ArUco markers seen by two calibrated cameras, triangulated onto the mat.
+
+Each player's mat is located once from its corner markers (a rigid fit of the triangulated corners to
+their known places, ``mat.corner_marker_corners``); feet are the triangulated centres of their markers,
+moved down to the sole, in that player's mat frame. :func:`probe_cameras` tells whether two cameras
+exist; :class:`CameraFootTracker` reads them as a :class:`FootTracker`.
+"""
+
+from __future__ import annotations
+
+import glob
+import sys
+import time
+from collections.abc import Callable
+
+import cv2
+import numpy as np
+
+from game.input.tracker.calibrate import StereoCalibration
+from game.input.tracker.interface import FEET, FeetFrame
+from game.input.tracker.markers import CORNERS, MarkerDetector, corner_id, foot_id
+from game.input.tracker.mat import FOOT_MARKER_HEIGHT, corner_marker_corners
+
+DOWN_HEIGHT = 0.02  # a sole below this height counts as down (the tracker's own flag)
+MIN_CORNER_MARKERS = 2  # corner markers (4 points each) needed to place a mat
+
+
+def triangulate(calibration: StereoCalibration, left: np.ndarray, right: np.ndarray) -> np.ndarray:
+    """3D points (N, 3) in the left camera's frame from matching pixel points (N, 2) of both images."""
+    undistorted = [cv2.undistortPoints(p.reshape(-1, 1, 2), k, d, P=k).reshape(-1, 2).T
+                   for p, k, d in ((left, calibration.k1, calibration.d1), (right, calibration.k2, calibration.d2))]
+    p1, p2 = calibration.projections()
+    homogeneous = cv2.triangulatePoints(p1, p2, undistorted[0], undistorted[1])
+    return (homogeneous[:3] / homogeneous[3]).T
+
+
+def fit_rigid(source: np.ndarray, target: np.ndarray) -> np.ndarray:
+    """The 4x4 rotation + translation that best maps ``source`` points onto ``target`` (Kabsch)."""
+    cs, ct = source.mean(axis=0), target.mean(axis=0)
+    u, _, vt = np.linalg.svd((source - cs).T @ (target - ct))
+    flip = np.diag([1.0, 1.0, np.sign(np.linalg.det(vt.T @ u.T))])
+    rotation = vt.T @ flip @ u.T
+    pose = np.eye(4)
+    pose[:3, :3], pose[:3, 3] = rotation, ct - rotation @ cs
+    return pose
+
+
+class StereoTracker:
+    """Feet from one stereo image pair at a time: ``track(left, right, t) -> FeetFrame``."""
+
+    def __init__(self, calibration: StereoCalibration, players: int = 1) -> None:
+        self.calibration = calibration
+        self.players = players
+        self.detector = MarkerDetector()
+        self.mat_from_camera: list[np.ndarray | None] = [None] * players
+
+    def track(self, left: np.ndarray, right: np.ndarray, t: float) -> FeetFrame:
+        """Detect, triangulate and place every foot; a foot seen in one image only is NaN."""
+        seen_l, seen_r = self.detector.detect(left), self.detector.detect(right)
+        position = np.full((self.players, FEET, 3), np.nan)
+        for player in range(self.players):
+            if self.mat_from_camera[player] is None:
+                self.mat_from_camera[player] = self._locate_mat(player, seen_l, seen_r)
+            pose = self.mat_from_camera[player]
+            if pose is None:
+                continue
+            for foot in range(FEET):
+                marker = foot_id(player, foot)
+                if marker in seen_l and marker in seen_r:
+                    corners = triangulate(self.calibration, seen_l[marker], seen_r[marker]) @ pose[:3, :3].T
+                    position[player, foot] = corners.mean(axis=0) + pose[:3, 3] - (0.0, 0.0, FOOT_MARKER_HEIGHT)
+        return FeetFrame(t, position, position[..., 2] < DOWN_HEIGHT)
+
+    def _locate_mat(self, player: int, seen_l: dict, seen_r: dict) -> np.ndarray | None:
+        """The camera-to-mat transform from the corner markers seen in both images, or None."""
+        camera, mat = [], []
+        for corner in range(CORNERS):
+            marker = corner_id(player, corner)
+            if marker in seen_l and marker in seen_r:
+                camera.append(triangulate(self.calibration, seen_l[marker], seen_r[marker]))
+                mat.append(corner_marker_corners(corner))
+        if len(camera) < MIN_CORNER_MARKERS:
+            return None
+        return fit_rigid(np.vstack(camera), np.vstack(mat))
+
+
+def probe_cameras(indices: tuple[int, int] = (0, 1)) -> bool:
+    """Whether two cameras open and deliver a frame; fast and silent when there are none."""
+    if sys.platform.startswith("linux") and len(glob.glob("/dev/video*")) < 2:
+        return False
+    logging = cv2.utils.logging
+    previous = logging.getLogLevel()
+    logging.setLogLevel(logging.LOG_LEVEL_SILENT)  # OpenCV warns on stderr for every missing device
+    captures = [cv2.VideoCapture(i) for i in indices]
+    try:
+        return all(c.isOpened() and c.read()[0] for c in captures)
+    finally:
+        for capture in captures:
+            capture.release()
+        logging.setLogLevel(previous)
+
+
+class CameraFootTracker:
+    """A FootTracker over two live cameras: each ``frames(now)`` reads one image pair, stamped with the
+    song time the ``clock`` gives at the grab (frames that fail to arrive are skipped)."""
+
+    def __init__(self, tracker: StereoTracker, clock: Callable[[], float], indices: tuple[int, int] = (0, 1)):
+        self.tracker = tracker
+        self.players = tracker.players
+        self.clock = clock
+        self.captures = [cv2.VideoCapture(i) for i in indices]
+        self.seconds_per_pair = 0.0  # the latest detection + triangulation time
+
+    def frames(self, now: float) -> list[FeetFrame]:
+        """The feet in the newest image pair (grabbed together, then decoded)."""
+        if not all(c.grab() for c in self.captures):
+            return []
+        t = min(self.clock(), now)
+        images = [c.retrieve()[1] for c in self.captures]
+        if any(i is None for i in images):
+            return []
+        start = time.perf_counter()
+        frame = self.tracker.track(*(cv2.cvtColor(i, cv2.COLOR_BGR2RGB) for i in images), t)
+        self.seconds_per_pair = time.perf_counter() - start
+        return [frame]
+
+    def close(self) -> None:
+        """Release both cameras."""
+        for capture in self.captures:
+            capture.release()

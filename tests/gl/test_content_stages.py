@@ -1,0 +1,49 @@
+"""The generated content stages render to real pictures: varied pixels, sky above and ground below."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from game.render.context import RenderContext
+from game.render.stage_renderer import StageRenderer
+from game.scenes import find_stage
+
+SIZE = (160, 90)
+
+
+def render(ctx: RenderContext, name: str, effect: str | None = None, t: float = 5.0) -> tuple[np.ndarray, list[str]]:
+    """One frame of the bundled stage ``name`` (optionally in another effect): (RGB image, passes run)."""
+    color = ctx.texture2d(SIZE, 4, label="test:content:color")
+    depth = ctx.renderbuffer(SIZE, "depth24")
+    target = ctx.framebuffer([color], depth)
+    renderer = StageRenderer(ctx, find_stage(name), effect_override=effect)
+    try:
+        target.use()
+        passes = renderer.render(t, SIZE)
+        return target.read(3), passes
+    finally:
+        renderer.release()
+        for obj in (target, depth, color):
+            obj.release()
+
+
+@pytest.mark.parametrize(("name", "passes"), [("stonehenge", {"shadow_map", "lit"}), ("campus", {"toon", "outline"}),
+                                              ("showcase", {"toon", "outline"})])
+def test_stage_renders_a_varied_picture(ctx, name, passes):
+    image, ran = render(ctx, name)
+    assert passes <= set(ran)
+    assert image.shape == (SIZE[1], SIZE[0], 3)
+    colours = len(np.unique(image.reshape(-1, 3), axis=0))
+    assert colours > 200, f"{name}: only {colours} distinct colours"
+    assert image.std() > 20.0
+    top, bottom = image[: SIZE[1] // 6].mean(axis=(0, 1)), image[-SIZE[1] // 6:].mean(axis=(0, 1))
+    assert np.abs(top - bottom).sum() > 30.0, f"{name}: sky and ground look alike"
+
+
+def test_stonehenge_stones_cast_shadows_on_the_turf(ctx):
+    """Against the phong look (no shadows) the shadow effect darkens part of the ground."""
+    lit, _ = render(ctx, "stonehenge")
+    plain, _ = render(ctx, "stonehenge", effect="phong")
+    darker = (plain.astype(int).sum(axis=2) - lit.astype(int).sum(axis=2)) > 60
+    assert darker.mean() > 0.05, f"only {darker.mean():.1%} of the frame is shadowed"
