@@ -24,7 +24,7 @@ from game.render.effects.shadow import FILTERS  # noqa: E402
 from game.render_commands import cmd_render  # noqa: E402
 
 SIZE = (640, 360)
-CROP = (175, 130, 355, 250)  # around the left speaker's shadow on the floor, in the 640x360 frame
+CROP = (30, 225, 210, 345)  # around the front-left pillar's shadow on the floor, in the 640x360 frame
 ZOOM = 2
 FILTER_MAP_SIZE = 512  # small enough that the filters' differences show at this zoom
 

@@ -129,7 +129,7 @@ def _octave(k: np.ndarray, t: np.ndarray, fit: TempoFit, typical: float, env: np
             ) -> tuple[np.ndarray, np.ndarray, TempoFit]:
     """Renumber the beats by the octave factor: doubling adds the missing half beats (measured later),
     halving keeps the stronger of the two beat parities."""
-    factor = _octave_factor(float(np.median(fit.bpms)), typical)
+    factor = _octave_factor(60.0 / float(np.median(np.diff(t) / np.diff(k))), typical)
     if factor == 1.0:
         return k, t, fit
     if factor > 1.0:

@@ -19,6 +19,8 @@ MIN_SEGMENT = 4  # beats: a tempo segment is at least one bar
 SIGMA_FLOOR_S = 0.0005  # measurement noise is assumed no smaller than this
 SNAP_TOL_S = 0.0007  # a rounder BPM is taken if no beat moves more than this
 OUTLIER_SIGMAS = 5.0
+PHASE_TOL = 0.2  # a gap this far from a whole number of beats means the tracker changed phase
+IRREGULAR = 0.08  # a beat whose two intervals differ by more than this fraction of a beat is dropped
 
 
 class TempoFit(NamedTuple):
@@ -33,28 +35,89 @@ class TempoFit(NamedTuple):
 
 
 def number_beats(times: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Beat numbers for increasing beat times that may skip beats: ``(numbers, kept mask)``.
+    """Beat numbers for increasing beat times that may skip beats or go astray: ``(numbers, kept mask)``.
 
-    Gaps count as whole local periods (a running median), so a missed beat costs nothing; a beat
-    much closer than a period to the previous one is a duplicate and is dropped.
+    Only regular beats are kept (each one halfway between its neighbours, within ``IRREGULAR``
+    of a beat); gaps count as whole local periods (a running median of the kept intervals), so
+    a missed beat or a stretch where the tracker wandered costs nothing.
     """
     times = np.asarray(times, dtype=np.float64)
-    keep = np.ones(times.shape[0], dtype=bool)
-    k = np.zeros(times.shape[0], dtype=np.int64)
-    if times.shape[0] < 2:
+    n = times.shape[0]
+    k = np.zeros(n, dtype=np.int64)
+    keep = np.ones(n, dtype=bool)
+    if n < 3:
         return k, keep
     d = np.diff(times)
-    pad = np.pad(d, 4, mode="edge")
-    local = np.median(np.lib.stride_tricks.sliding_window_view(pad, 9), axis=1)
-    last = 0
-    for i in range(1, times.shape[0]):
-        n = int(round((times[i] - times[last]) / local[i - 1]))
-        if n < 1:
-            keep[i] = False
-            continue
-        k[i] = k[last] + n
-        last = i
-    return k, keep
+    second = np.abs(d[1:] - d[:-1])
+    local = _running_median(d)
+    regular = second < IRREGULAR * np.minimum(local[1:], local[:-1])
+    keep[1:-1] = regular
+    keep[0], keep[-1] = regular[0], regular[-1]
+    idx = np.flatnonzero(keep)
+    if idx.size < 2:
+        return k, keep
+    runs = _runs(times[idx])
+    main = max(range(len(runs)), key=lambda r: runs[r].shape[0])
+    numbers: list[np.ndarray | None] = [None] * len(runs)
+    numbers[main] = _run_steps(runs[main])
+    for order in (range(main + 1, len(runs)), range(main - 1, -1, -1)):
+        ref = main
+        for r in order:
+            numbers[r] = _join(runs[ref], numbers[ref], runs[r], after=r > ref)
+            if numbers[r] is not None:
+                ref = r
+    for r, sel in enumerate(np.split(idx, np.cumsum([len(x) for x in runs])[:-1])):
+        if numbers[r] is None:
+            keep[sel] = False
+        else:
+            k[sel] = numbers[r]
+    return k - k[keep].min(), keep
+
+
+def _run_steps(t: np.ndarray) -> np.ndarray:
+    """Beat numbers within one run (gaps of whole periods counted)."""
+    if t.shape[0] < 2:
+        return np.zeros(t.shape[0], dtype=np.int64)
+    d = np.diff(t)
+    return np.concatenate(([0], np.cumsum(np.maximum(1, np.round(d / _running_median(d)).astype(np.int64)))))
+
+
+def _runs(t: np.ndarray) -> list[np.ndarray]:
+    """Split beat times where a gap is not a whole number of periods (the tracker changed phase)."""
+    d = np.diff(t)
+    ratio = d / _running_median(d)
+    cuts = np.flatnonzero(np.abs(ratio - np.round(ratio)) > PHASE_TOL) + 1
+    return np.split(t, cuts)
+
+
+def _period_at(t: np.ndarray, k: np.ndarray, end: bool) -> float:
+    """Beat period near one end of a numbered run (a line through its last/first 8 beats)."""
+    sel = slice(-8, None) if end else slice(0, 8)
+    tt, kk = t[sel], k[sel]
+    return float(np.polyfit(kk, tt, 1)[0]) if kk.shape[0] >= 2 and kk[-1] > kk[0] else 0.0
+
+
+def _join(ref_t: np.ndarray, ref_k: np.ndarray | None, t: np.ndarray, after: bool) -> np.ndarray | None:
+    """Number run ``t`` from its numbered neighbour; None when it sits off the neighbour's beat phase."""
+    if ref_k is None:
+        return None
+    own = _run_steps(t)
+    p_ref, p_own = _period_at(ref_t, ref_k, after), _period_at(t, own, not after)
+    gap = (t[0] - ref_t[-1]) if after else (ref_t[0] - t[-1])
+    # The gap is whole beats of the neighbour's tempo, of this run's, or (a change inside it) of both.
+    counts = [gap / p for p in (p_ref, p_own, (p_ref + p_own) / 2) if p > 0]
+    n = next((c for c in counts if abs(c - round(c)) <= PHASE_TOL and round(c) >= 1), None)
+    if n is None:
+        return None
+    if after:
+        return own + int(ref_k[-1]) + int(round(n))
+    return own - int(own[-1]) + int(ref_k[0]) - int(round(n))
+
+
+def _running_median(d: np.ndarray, half: int = 4) -> np.ndarray:
+    """Median of each value's ``2 * half + 1`` neighbourhood (mirrored at the ends)."""
+    mode = "reflect" if d.shape[0] > half else "edge"
+    return np.median(np.lib.stride_tricks.sliding_window_view(np.pad(d, half, mode=mode), 2 * half + 1), axis=1)
 
 
 def noise_sigma(k: np.ndarray, t: np.ndarray) -> float:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from game.dancer.geometry import body_parts, mat_parts
+from game.dancer.layout import placement_matrix
 from game.dancer.skeleton import Skeleton, joint_index
 from game.render.effects.base import DrawItem, Material
 
@@ -22,7 +23,7 @@ if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.resources import Mesh
 
-__all__ = ["DancerFigure", "DancerView", "placement_matrix"]
+__all__ = ["DancerFigure", "DancerView", "placement_matrix"]  # placement_matrix: from layout
 
 PALETTE = {  # linear RGBA, specular strength
     "shirt": ((0.85, 0.18, 0.32, 1.0), 0.25), "pants": ((0.12, 0.16, 0.36, 1.0), 0.2),
@@ -32,19 +33,6 @@ PALETTE = {  # linear RGBA, specular strength
 }
 PANEL_COLORS = ((0.75, 0.25, 0.85), (0.2, 0.65, 0.95), (0.25, 0.85, 0.35), (0.95, 0.55, 0.15))
 PANEL_DIM = 0.35  # an unlit panel's brightness; a lit one is its colour mixed halfway to white
-# The dancer turns its back to the camera by default (stage cameras look down -z): its left panel is then on
-# the screen's left and its up panel away from the viewer, as on the track, so the player can copy its steps.
-DEFAULT_FACING_DEG = 180.0
-
-
-def placement_matrix(position: Sequence[float] = (0.0, 0.0, 0.0), scale: float = 1.0,
-                     facing_deg: float = DEFAULT_FACING_DEG) -> np.ndarray:
-    """Stage from dancer frame: turn ``facing_deg`` about y (0 faces +z), scale, then move to ``position``."""
-    a = np.radians(facing_deg)
-    m = np.eye(4)
-    m[:3, :3] = scale * np.array([[np.cos(a), 0.0, np.sin(a)], [0.0, 1.0, 0.0], [-np.sin(a), 0.0, np.cos(a)]])
-    m[:3, 3] = position
-    return m
 
 
 def _material(name: str) -> Material:
@@ -125,9 +113,10 @@ class DancerView:
     def items(self, t: float, player_panels: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
         """DrawItems at song time ``t``; a panel lights where the dancer or the player (``player_panels``,
         e.g. the panels held down in play) stands."""
-        own = self.motion.pressed_panels(t)
+        feet = self.motion.feet(t)
+        own = self.motion.pressed_panels(t, feet)
         lit = [a or bool(b) for a, b in zip(own, player_panels, strict=True)]
-        return self.figure.items(self.motion.pose(t), lit)
+        return self.figure.items(self.motion.pose(t, feet), lit)
 
     def release(self) -> None:
         """Release the figure's GL objects."""

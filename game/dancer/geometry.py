@@ -16,7 +16,7 @@ from game.dancer.skeleton import ANKLE_HEIGHT, REST_OFFSET, joint_index
 __all__ = ["Part", "body_parts", "mat_parts", "lathe", "ellipsoid", "box"]
 
 Part = tuple[np.ndarray, np.ndarray, np.ndarray]
-SEGMENTS = 18  # around the axis
+SEGMENTS = 16  # around the axis
 
 
 def _grid_indices(rings: int, around: int) -> np.ndarray:
@@ -47,7 +47,7 @@ def lathe(radius: np.ndarray, height: np.ndarray, squash: tuple[float, float] = 
     return positions, normals, _grid_indices(len(radius), SEGMENTS)
 
 
-def capsule(length: float, r0: float, r1: float, squash: tuple[float, float] = (1.0, 1.0), rings: int = 7) -> Part:
+def capsule(length: float, r0: float, r1: float, squash: tuple[float, float] = (1.0, 1.0), rings: int = 6) -> Part:
     """A tapered capsule along +y from 0 to ``length``: radius ``r0`` at the start, ``r1`` at the end."""
     a = np.linspace(-np.pi / 2, 0.0, rings)
     b = np.linspace(0.0, np.pi / 2, rings)
@@ -57,7 +57,7 @@ def capsule(length: float, r0: float, r1: float, squash: tuple[float, float] = (
 
 
 def ellipsoid(radii: tuple[float, float, float], center: tuple[float, float, float] = (0.0, 0.0, 0.0),
-              rings: int = 12) -> Part:
+              rings: int = 11) -> Part:
     """An ellipsoid with semi-axes ``radii`` about ``center``."""
     a = np.linspace(-np.pi / 2, np.pi / 2, rings)
     rx, ry, rz = radii

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["SOFT", "soft_reach", "two_bone", "bone_frame"]
+__all__ = ["SOFT", "soft_reach", "two_bone", "bone_frame", "cross"]
 
 SOFT = 0.97  # beyond this fraction of full reach the reach is eased, never quite reaching straight
 
@@ -23,6 +23,16 @@ def soft_reach(distance: np.ndarray, reach: float) -> np.ndarray:
     room = reach - start
     eased = start + room * (1.0 - np.exp(-(d - start) / room))
     return np.where(d > start, eased, d)
+
+
+def cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Cross product over the last axis (broadcasting); much cheaper than ``np.cross`` on small batches."""
+    a, b = np.broadcast_arrays(np.asarray(a, np.float64), np.asarray(b, np.float64))
+    out = np.empty(a.shape)
+    out[..., 0] = a[..., 1] * b[..., 2] - a[..., 2] * b[..., 1]
+    out[..., 1] = a[..., 2] * b[..., 0] - a[..., 0] * b[..., 2]
+    out[..., 2] = a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
+    return out
 
 
 def _unit(v: np.ndarray, fallback: np.ndarray) -> np.ndarray:
@@ -44,8 +54,8 @@ def two_bone(root: np.ndarray, target: np.ndarray, pole: np.ndarray, upper: floa
     height = np.sqrt(np.maximum(upper * upper - along * along, 0.0))
     bend = pole - (pole * axis).sum(axis=-1, keepdims=True) * axis
     # a pole parallel to the chain gives no plane: fall back to any direction perpendicular to it
-    spare = np.cross(axis, np.array([1.0, 0.0, 0.0]))
-    spare = _unit(spare, np.cross(axis, np.array([0.0, 0.0, 1.0])))
+    spare = cross(axis, np.array([1.0, 0.0, 0.0]))
+    spare = _unit(spare, cross(axis, np.array([0.0, 0.0, 1.0])))
     bend = _unit(bend, spare)
     middle = root + axis * along[..., None] + bend * height[..., None]
     return middle, root + axis * d[..., None]
@@ -58,6 +68,6 @@ def bone_frame(start: np.ndarray, end: np.ndarray, forward: np.ndarray, rest_axi
     y = along * float(rest_axis[1])  # the bone's local +y in world space
     fwd = np.asarray(forward, np.float64)
     z = fwd - (fwd * y).sum(axis=-1, keepdims=True) * y
-    z = _unit(z, _unit(np.cross(np.array([1.0, 0.0, 0.0]), y), np.array([0.0, 0.0, 1.0])))
-    x = np.cross(y, z)
+    z = _unit(z, _unit(cross(np.array([1.0, 0.0, 0.0]), y), np.array([0.0, 0.0, 1.0])))
+    x = cross(y, z)
     return np.stack([x, y, z], axis=-1)

@@ -7,6 +7,10 @@ behind), up (+z, in front), right (-x). Its top is at ``GROUND`` (the dancer's s
 
 from __future__ import annotations
 
+import math
+from collections.abc import Mapping, Sequence
+from typing import Any
+
 import numpy as np
 
 PITCH = 0.32  # centre-to-centre distance of the mat's squares
@@ -22,6 +26,10 @@ PANEL_XZ = np.array([[PITCH, 0.0], [0.0, -PITCH], [0.0, PITCH], [-PITCH, 0.0]])
 HOME_XZ = np.array([[0.11, 0.0], [-0.11, 0.0]])
 SOLE_FORWARD = 0.045  # the sole's centre lies this far in front of the ankle
 FOOT_INSET = 0.04  # on the up/down panels a foot stands this far towards its own side of the centre
+# By default the dancer faces +z, the stage camera (as the stages' lights assume), so the mat is seen from the
+# front: its left panel is on the screen's right. 180 turns its back to the camera ("follow me": the panels
+# then sit where the track's arrows are).
+DEFAULT_FACING_DEG = 0.0
 
 
 def lateral(xz: np.ndarray) -> np.ndarray:
@@ -43,3 +51,36 @@ def panel_under(xz: np.ndarray) -> np.ndarray:
     d = np.abs(xz[..., None, :] - PANEL_XZ)  # (…, 4, 2)
     inside = (d <= PANEL_SIZE / 2).all(axis=-1)
     return np.where(inside.any(axis=-1), inside.argmax(axis=-1), -1)
+
+
+def placement_matrix(position: Sequence[float] = (0.0, 0.0, 0.0), scale: float = 1.0,
+                     facing_deg: float = DEFAULT_FACING_DEG) -> np.ndarray:
+    """Stage from dancer frame: turn ``facing_deg`` about y (0 faces +z), scale, then move to ``position``."""
+    a = math.radians(facing_deg)
+    m = np.eye(4)
+    m[:3, :3] = scale * np.array([[math.cos(a), 0.0, math.sin(a)], [0.0, 1.0, 0.0],
+                                  [-math.sin(a), 0.0, math.cos(a)]])
+    m[:3, 3] = position
+    return m
+
+
+def placement_from_table(table: Mapping[str, Any], source: str) -> np.ndarray:
+    """The placement from a stage's optional ``[dancer]`` table: ``position`` ([x, y, z] m, the mat's centre
+    on the floor), ``scale`` (> 0) and ``facing_deg``; ValueError naming ``source`` and the key when bad."""
+    unknown = sorted(set(table) - {"position", "scale", "facing_deg"})
+    if unknown:
+        raise ValueError(f"{source}: [dancer] has unknown key {unknown[0]!r} (known: position, scale, facing_deg)")
+
+    def number(key: str, value: Any) -> float:
+        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
+            raise ValueError(f"{source}: [dancer] {key} must be a finite number, got {value!r}")
+        return float(value)
+
+    position = table.get("position", (0.0, 0.0, 0.0))
+    if not isinstance(position, list | tuple) or len(position) != 3:
+        raise ValueError(f"{source}: [dancer] position must be [x, y, z], got {position!r}")
+    scale = number("scale", table.get("scale", 1.0))
+    if scale <= 0:
+        raise ValueError(f"{source}: [dancer] scale must be positive, got {scale:g}")
+    return placement_matrix([number("position", v) for v in position], scale,
+                            number("facing_deg", table.get("facing_deg", DEFAULT_FACING_DEG)))

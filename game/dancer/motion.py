@@ -43,22 +43,28 @@ REACH = ik.SOFT * (THIGH + SHIN) * 0.995  # a planted foot's ankle stays within 
 _J = {name: joint_index(name) for name in JOINTS}
 
 
-def _rot_x(a: np.ndarray) -> np.ndarray:
+def _rotation(a: np.ndarray, i: int, j: int) -> np.ndarray:
+    """Rotations (…, 3, 3) by angles ``a`` in the plane of axes i -> j (x: 1, 2; y: 2, 0; z: 0, 1)."""
+    a = np.asarray(a, np.float64)
+    m = np.zeros((*a.shape, 3, 3))
     c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([o, z, z], -1), np.stack([z, c, -s], -1), np.stack([z, s, c], -1)], -2)
+    k = 3 - i - j
+    m[..., k, k] = 1.0
+    m[..., i, i] = m[..., j, j] = c
+    m[..., j, i], m[..., i, j] = s, -s
+    return m
+
+
+def _rot_x(a: np.ndarray) -> np.ndarray:
+    return _rotation(a, 1, 2)
 
 
 def _rot_y(a: np.ndarray) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, z, s], -1), np.stack([z, o, z], -1), np.stack([-s, z, c], -1)], -2)
+    return _rotation(a, 2, 0)
 
 
 def _rot_z(a: np.ndarray) -> np.ndarray:
-    c, s = np.cos(a), np.sin(a)
-    o, z = np.ones_like(a), np.zeros_like(a)
-    return np.stack([np.stack([c, -s, z], -1), np.stack([s, c, z], -1), np.stack([z, z, o], -1)], -2)
+    return _rotation(a, 0, 1)
 
 
 def _smooth_min(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
@@ -120,9 +126,10 @@ class DancerMotion:
         panel = np.where(planted, plan.panel[k], -1)
         return sole, rotation, s, reach, planted, panel
 
-    def pressed_panels(self, t: float) -> tuple[bool, bool, bool, bool]:
-        """Which of the four panels a foot of the dancer stands on at song time ``t``."""
-        panels = self.feet(t).panel[0]
+    def pressed_panels(self, t: float, feet: Feet | None = None) -> tuple[bool, bool, bool, bool]:
+        """Which of the four panels a foot of the dancer stands on at song time ``t`` (``feet``: ``feet(t)``
+        when already at hand)."""
+        panels = (feet or self.feet(t)).panel[0]
         return tuple(bool((panels == p).any()) for p in range(4))  # type: ignore[return-value]
 
     # ---- beat --------------------------------------------------------------------------------------------
@@ -139,11 +146,12 @@ class DancerMotion:
 
     # ---- whole body --------------------------------------------------------------------------------------
 
-    def pose_batch(self, times: np.ndarray | float) -> Skeleton:
-        """The skeleton at each song time: world matrices (N, J, 4, 4) in the dancer frame."""
+    def pose_batch(self, times: np.ndarray | float, feet: Feet | None = None) -> Skeleton:
+        """The skeleton at each song time: world matrices (N, J, 4, 4) in the dancer frame (``feet``:
+        ``feet(times)`` when already at hand)."""
         t = np.atleast_1d(np.asarray(times, np.float64))
         n = t.shape[0]
-        feet = self.feet(t)
+        feet = feet or self.feet(t)
         phase = self.bounce_phase(t)
         dip = 0.5 + 0.5 * np.cos(2.0 * np.pi * phase)  # 1 on the beat
         # weight shift: a swinging foot gives its weight to the standing one (less for quick swings)
@@ -203,6 +211,6 @@ class DancerMotion:
             local[:, _J[knee]] = np.swapaxes(thigh, -1, -2) @ shin
             local[:, _J[ankle]] = np.swapaxes(shin, -1, -2) @ feet.rotation[:, f]
 
-    def pose(self, t: float) -> Skeleton:
+    def pose(self, t: float, feet: Feet | None = None) -> Skeleton:
         """The skeleton at one song time: world matrices (J, 4, 4)."""
-        return Skeleton(self.pose_batch(t).world[0])
+        return Skeleton(self.pose_batch(t, feet).world[0])

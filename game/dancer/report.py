@@ -1,6 +1,6 @@
 """GL-free dancer report: when and where the animated feet really touch the mat, measured from ``pose(t)``.
 
-For every steppable note the full pose is sampled around the note's time (every millisecond, ±60 ms),
+For every steppable note the full pose is sampled around the note's time (every 2 ms, ±60 ms),
 the soles' heights and positions are read off the skeleton, and the touchdown on the note's panel (sole
 lowest point reaching the mat top, sole centre inside the panel's square) is refined by bisection. The plan
 is never consulted: a foot that is late, short of its target or on the wrong square shows up as such.
@@ -24,7 +24,7 @@ if TYPE_CHECKING:
 __all__ = ["dancer_report", "sole_points", "measure"]
 
 WINDOW = 0.060  # s either side of a note searched for its touchdown
-STEP = 0.001  # s between samples
+STEP = 0.002  # s between samples
 CONTACT = 0.0005  # m: a sole this close to the mat top touches it
 CROSS_MARGIN = 0.02  # m: the left sole this far right of the right sole is a crossover
 # heel, sole centre and toe of a foot, in the ankle's frame
@@ -62,7 +62,7 @@ def measure(motion: DancerMotion, notes: NoteTrack) -> dict[str, np.ndarray]:
     jf = j[np.arange(len(idx)), np.maximum(foot, 0)]
     lo, hi = times + offsets[jf], times + offsets[jf + 1]
     rows = np.arange(len(idx))
-    for _ in range(10):  # bisect the touchdown to 1 µs
+    for _ in range(11):  # bisect the touchdown to 1 µs
         mid = 0.5 * (lo + hi)
         down = _touching(motion, mid, panels)[rows, np.maximum(foot, 0)]
         hi, lo = np.where(down, mid, hi), np.where(down, lo, mid)

@@ -15,19 +15,21 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-from game.render.ramps import write_presets
-from game.scenes.builders.campus import write_campus
-from game.scenes.builders.floor import write_simple_floor
-from game.scenes.builders.showcase import write_showcase
-from game.scenes.builders.stonehenge import write_stonehenge
-from game.scenes.builders.textures import write_textures
-
 ASSET_ROOT = Path(__file__).resolve().parents[2] / "assets"
 Task = tuple[str, Callable[[], list[Path]]]
 
 
 def asset_tasks(root: Path) -> list[Task]:
     """(label, build) for every generated asset under ``root``; each build returns the paths it wrote."""
+    # imported here, not at the top: the CLI imports this module for its parser, and the builders pull in
+    # trimesh and PIL, which only a build needs
+    from game.render.ramps import write_presets
+    from game.scenes.builders.campus import write_campus
+    from game.scenes.builders.floor import write_simple_floor
+    from game.scenes.builders.showcase import write_showcase
+    from game.scenes.builders.stonehenge import write_stonehenge
+    from game.scenes.builders.textures import write_textures
+
     models, textures = root / "models", root / "textures"
     for folder in (models, textures / "ramps"):
         folder.mkdir(parents=True, exist_ok=True)

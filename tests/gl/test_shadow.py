@@ -384,3 +384,19 @@ def test_release_balances_every_kind(ctx: RenderContext) -> None:
     assert stats["sampler"]["created"] == len(FILTERS) + 2
     assert all(s["created"] == s["released"] for s in stats.values()), stats
     assert not own.live_objects()
+
+
+def test_a_shader_error_leaks_no_shadow_map(ctx: RenderContext, tmp_path) -> None:
+    import shutil
+
+    from game.render.context import DEFAULT_SHADER_DIR
+    from game.render.shaders import ShaderError
+
+    shaders = tmp_path / "shaders"
+    shutil.copytree(DEFAULT_SHADER_DIR, shaders)
+    (shaders / "shadow_lit.frag").write_text("#version 330 core\nvoid main() { not glsl; }\n")
+    own = RenderContext(shader_dir=shaders, screen_size=ctx.screen.size)
+    with pytest.raises(ShaderError, match="shadow_lit.frag"):
+        ShadowEffect(own, {"map_size": 256})
+    assert own.stats()["texture"]["created"] >= 1  # the map was made before the failing compile
+    assert not own.live_objects()

@@ -9,7 +9,7 @@ import pytest
 
 from game.chart.notes import NoteKind, NoteTrack
 from game.chart.timing import TimingMap
-from game.dancer.layout import DOWN, HOME_XZ, LEFT, RIGHT, UP, lateral
+from game.dancer.layout import DOWN, HOME_XZ, LEFT, PANEL_XZ, RIGHT, UP, lateral, placement_from_table
 from game.dancer.planner import FootPlan, StepPlan, plan_steps, swing_bounds
 
 L, D, U, R = LEFT, DOWN, UP, RIGHT
@@ -138,3 +138,17 @@ def test_odd_timings_plan_cleanly(timing: TimingMap) -> None:
     # every note gets a plant unless two of them share one warped instant (on the same foot's side)
     distinct = len(np.unique(notes.time))
     assert (plan.note_foot >= 0).sum() >= min(distinct, len(notes))
+
+
+def test_stage_dancer_table_places_the_mat() -> None:
+    facing_camera = placement_from_table({}, "simple.toml")
+    np.testing.assert_allclose(facing_camera, np.eye(4))
+    follow_me = placement_from_table({"facing_deg": 180}, "simple.toml")
+    left_panel = follow_me @ np.array([PANEL_XZ[L][0], 0.0, PANEL_XZ[L][1], 1.0])
+    assert left_panel[0] < 0  # back to the camera: the dancer's left is the screen's left (-x)
+    m = placement_from_table({"position": [1, 0, -2], "scale": 1.2, "facing_deg": 0}, "simple.toml")
+    np.testing.assert_allclose(m @ np.array([0.0, 1.0, 0.0, 1.0]), [1.0, 1.2, -2.0, 1.0])
+    for bad, word in (({"size": 2}, "size"), ({"scale": 0}, "scale"), ({"position": [0, 0]}, "position"),
+                      ({"facing_deg": "north"}, "facing_deg")):
+        with pytest.raises(ValueError, match=rf"simple\.toml: \[dancer\] .*{word}"):
+            placement_from_table(bad, "simple.toml")

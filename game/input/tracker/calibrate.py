@@ -68,7 +68,9 @@ class StereoCalibration:
             data = json.loads(Path(path).read_text(encoding="utf-8"))
             arrays = {name: np.asarray(data[name], dtype=np.float64) for name in ("k1", "d1", "k2", "d2", "r", "t")}
             size = (int(data["size"][0]), int(data["size"][1]))
-        except (OSError, ValueError, KeyError, TypeError, IndexError) as exc:
+        except KeyError as exc:
+            raise CalibrationError(f"{path}: not a stereo calibration file (no {exc} entry)") from None
+        except (OSError, ValueError, TypeError, IndexError) as exc:
             raise CalibrationError(f"{path}: not a stereo calibration file ({exc})") from None
         shapes = {"k1": (3, 3), "k2": (3, 3), "r": (3, 3)}
         for name, shape in shapes.items():

@@ -57,9 +57,11 @@ def run_check(ctx: RenderContext, notes: NoteTrack, start: float, end: float, fp
     """
     rig = SyntheticRig(ctx)
     try:
-        start_calibration = time.perf_counter()
-        calibration = calibration or calibrate_rig(rig)
-        calibration_s = time.perf_counter() - start_calibration
+        calibration_s = None  # only when calibrated here
+        if calibration is None:
+            began = time.perf_counter()
+            calibration = calibrate_rig(rig)
+            calibration_s = time.perf_counter() - began
         steps = ChartSteps(notes, start, end)
         path = path or steps
         tracker = StereoTracker(calibration)
@@ -90,7 +92,8 @@ def run_check(ctx: RenderContext, notes: NoteTrack, start: float, end: float, fp
         "events": len(presses), "notes": len(steps.note_times()), "missed": missed, "extra": extra,
         "event_error_ms": {"mean": float(ms.mean()), "max_abs": float(np.abs(ms).max())},
         "calibration_rms_px": calibration.rms, "calibration_s": calibration_s,
-        "tracker_ms_per_pair": {"mean": 1000.0 * float(np.mean(seconds)), "max": 1000.0 * float(np.max(seconds))},
+        "tracker_ms_per_pair": {"mean": 1000.0 * float(np.mean(seconds)), "median": 1000.0 * float(np.median(seconds)),
+                                "max": 1000.0 * float(np.max(seconds))},
         "image_size": list(rig.cameras[0].size),
     }
 

@@ -143,11 +143,9 @@ class SyntheticRig:
         return self._render(items)
 
     def render_board(self, board_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Both cameras' images of the chessboard at a pose (4x4, board frame: first inner corner at the
-        origin, corners along +x and +y) over the floor."""
-        items = [("floor", self._white, (FLOOR_GREY,) * 3, np.eye(4)),
-                 ("board", self._board, (1, 1, 1), board_to_world)]
-        return self._render(items)
+        """Both cameras' images of the chessboard held at a pose (4x4, board frame: first inner corner at
+        the origin, corners along +x and +y); no floor, which a low board would dip into."""
+        return self._render([("board", self._board, (1, 1, 1), board_to_world)])
 
     def board_poses(self, count: int = 12, seed: int = 1) -> list[np.ndarray]:
         """Varied chessboard poses 1.1 to 2 m in front of the rig, across its view, tilted up to ~30 deg."""
@@ -155,7 +153,11 @@ class SyntheticRig:
         spec = self.chessboard
         half = np.array([(spec.cols - 1) * spec.square / 2, (spec.rows - 1) * spec.square / 2, 0.0])
         eye = np.mean([-c.r.T @ c.t for c in self.cameras], axis=0)
-        axes = np.mean([c.r for c in self.cameras], axis=0)  # rows: right, down, forward
+        forward = np.mean([c.r[2] for c in self.cameras], axis=0)
+        forward /= np.linalg.norm(forward)
+        right = np.cross(forward, (0.0, 0.0, 1.0))
+        right /= np.linalg.norm(right)
+        axes = np.array([right, np.cross(forward, right), forward])  # the rig's right, down, forward
         poses = []
         for _ in range(count):
             d = rng.uniform(1.1, 2.0)

@@ -116,7 +116,11 @@ class ShadowEffect(Effect):
         self.shadow_map = ShadowMapPass(ctx, p.map_size, slope, constant, p.dynamic_update)
         defines = {f"SHADOW_FILTER_{p.filter.upper()}": True, "POISSON_TAPS": p.poisson_taps,
                    "SHADOW_MASK": p.output == "mask"}
-        self.program = ctx.load_program("shadow_lit", defines=defines)
+        try:
+            self.program = ctx.load_program("shadow_lit", defines=defines)
+        except BaseException:  # e.g. a shader error: the map made above must not outlive the failure
+            self.shadow_map.release()
+            raise
         self.depth_sampler = DepthSampler(ctx, label="shadow:raw-depth")
         self.white = ctx.texture2d((1, 1), 4, data=np.full((1, 1, 4), 255, np.uint8), label="shadow:white")
         program = self.program

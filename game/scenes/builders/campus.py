@@ -51,7 +51,7 @@ def library() -> dict[str, Surface]:
     columns = [cylinder(0.55, 9.0, 16, (x, 1.0, -25.6)) for x in np.linspace(-10.5, 10.5, 8)]
     steps = [box((26.0 - 1.2 * i, 0.34, 3.6 - 0.8 * i), (0.0, 0.17 + 0.34 * i, -25.0 + 0.4 * i)) for i in range(3)]
     entablature = box((25.0, 1.2, 4.2), (0.0, 10.6, -25.7))
-    pediment = _ridge_along_x(25.0, 4.2, 3.0, 11.2, (0.0, -25.7))
+    pediment = gable_roof(25.0, 4.2, 3.0, 11.2, (0.0, -25.7), overhang=0.3)  # its gable end faces the quad
     drum = cylinder(7.0, 2.5, 40, (0.0, 12.0, -36.0))
     return {"library_walls": body_walls, "library_stone": merge([body_roof, entablature, pediment, *steps, *columns,
                                                                  drum]),

@@ -13,7 +13,7 @@ import numpy as np
 
 from game.scenes.builders.noise import ValueNoise3, fbm
 
-_NOISE = ValueNoise3(seed=20061)  # one lattice for every stone; each stone samples it at its own offset
+NOISE_SEED = 20061  # one lattice for every stone; each stone samples it at its own random offset
 
 
 @dataclass
@@ -94,8 +94,9 @@ def make_rock(rng: np.random.Generator, size: tuple[float, float, float], style:
     uv_offset = rng.uniform(0.0, 8.0, 2)
     uvs = np.stack([p[:, 0] + p[:, 2], p[:, 1] + 0.5 * (p[:, 0] - p[:, 2])], axis=1) / 2.0 + uv_offset
     offset = rng.uniform(-500.0, 500.0, 3)
-    broad = style.bulge * fbm(_NOISE, p / 1.8 + offset, octaves=2)
-    fine = style.roughness * fbm(_NOISE, p / 0.35 + offset, octaves=4)
+    noise = ValueNoise3(NOISE_SEED)
+    broad = style.bulge * fbm(noise, p / 1.8 + offset, octaves=2)
+    fine = style.roughness * fbm(noise, p / 0.35 + offset, octaves=4)
     p = p + n * (broad + fine)[:, None]
     p[:, 1] += half[1]  # base at y = 0
     if style.taper:

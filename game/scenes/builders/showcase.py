@@ -1,7 +1,7 @@
 """The toon showcase's model: round things where cel bands and ink read best, each on its own plinth.
 
 ``python -m game.scenes.builders.showcase`` writes ``assets/models/showcase.glb``: the Utah teapot (left),
-a trefoil knot (right) and a lumpy seeded pebble creature's shell (a noise-displaced sphere, at the back),
+a trefoil knot (right) and a lumpy seeded pebble (a noise-displaced sphere, at the back),
 on round plinths around a disc floor where the dancer stands at the origin facing +z.
 """
 
@@ -40,7 +40,7 @@ def pebble(seed: int) -> Surface:
 def build_showcase(seed: int = SEED) -> bytes:
     """The showcase scene as .glb bytes."""
     writer = GlbWriter()
-    pot = teapot().moved((TEAPOT_AT[0], PLINTH_HEIGHT, TEAPOT_AT[1]), yaw_deg=-20.0, scale=0.5)
+    pot = teapot().moved((TEAPOT_AT[0], PLINTH_HEIGHT, TEAPOT_AT[1]), yaw_deg=25.0, scale=0.5)
     knot = torus_knot().moved((KNOT_AT[0], PLINTH_HEIGHT + 0.62, KNOT_AT[1]), scale=0.62)
     blob = pebble(seed).moved((BLOB_AT[0], PLINTH_HEIGHT, BLOB_AT[1]), scale=0.7)
     floor = cylinder(5.5, 0.12, 72, (0.0, -0.12, -1.0))

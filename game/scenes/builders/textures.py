@@ -56,7 +56,7 @@ def _facade(wall: tuple[float, ...], frame: tuple[float, ...], glass: tuple[floa
     """One bay of one storey: a wall with a framed window; ``window`` is its (width, height) fraction."""
     rng = np.random.default_rng(seed)
     y, x = (np.mgrid[0:size, 0:size] + 0.5) / size
-    image = _mix(wall, wall, np.zeros((size, size))) * (0.9 + 0.2 * tileable_noise(rng, size, beta=1.0))[..., None]
+    image = np.asarray(wall)[None, None, :] * (0.9 + 0.2 * tileable_noise(rng, size, beta=1.0))[..., None]
     half_w, half_h = window[0] / 2, window[1] / 2
     dx, dy = np.abs(x - 0.5), np.abs(y - 0.52)
     outer = (dx < half_w + 0.05) & (dy < half_h + 0.05)
