@@ -7,6 +7,7 @@ from pathlib import Path
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 BUNDLED_SONGS = ASSETS / "songs"
+OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench"})  # never open a window
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -63,6 +64,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, default=(1280, 720), help="image size WxH")
     p.add_argument("--time", type=float, default=0.0, help="song time in seconds (moves the camera)")
     p.add_argument("--out", type=Path, required=True, help="the PNG to write")
+    from game.build_assets import add_build_assets_parser
+
+    add_build_assets_parser(sub)
+    from game.tracker_commands import add_tracker_parsers
+
+    add_tracker_parsers(sub)
     return parser
 
 
@@ -90,12 +97,12 @@ def main(argv: list[str] | None = None) -> int:
     if not argv or argv[0].startswith("-") and argv[0] not in ("-h", "--help"):
         argv.insert(0, "play")
     args = parser.parse_args(argv)
-    if getattr(args, "headless", False):
+    command = args.command
+    if getattr(args, "headless", False) or command in OFFSCREEN_COMMANDS:
         os.environ["SDL_VIDEODRIVER"] = "offscreen"
     if os.environ.get("SDL_VIDEODRIVER") == "offscreen":
         # SDL's offscreen driver makes EGL contexts; PyOpenGL must pick EGL before its first import.
         os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-    command = args.command
     if command == "songs":
         from game.commands import cmd_songs
 
@@ -104,6 +111,14 @@ def main(argv: list[str] | None = None) -> int:
         from game.render_commands import cmd_render, cmd_stages
 
         return (cmd_stages if command == "stages" else cmd_render)(args)
+    if command in ("calibrate", "tracker-check"):
+        from game.tracker_commands import cmd_calibrate, cmd_tracker_check
+
+        return (cmd_calibrate if command == "calibrate" else cmd_tracker_check)(args)
+    if command == "build-assets":
+        from game.build_assets import cmd_build_assets
+
+        return cmd_build_assets(args)
     if command == "demo":
         from game.demo import cmd_demo
 

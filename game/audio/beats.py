@@ -154,7 +154,8 @@ def _envelope_at(env: np.ndarray, fps: float, t: np.ndarray) -> np.ndarray:
 def _measure_grid(x: np.ndarray, sr: int, fit: TempoFit, k0: int, k1: int
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Measure the attack of every grid beat from ``k0`` to ``k1``; keep the clear ones."""
-    ks = np.arange(k0 - 4, k1 + 5)
+    reach = int(x.shape[0] / sr / (60.0 / max(fit.bpms))) + 1  # the grid may extend to the whole file
+    ks = np.arange(k0 - reach, k1 + reach + 1)
     g = grid_times(ks, fit.t0, fit.starts, 60.0 / np.array(fit.bpms))
     inside = (g >= 0) & (g <= x.shape[0] / sr)
     ks, g = ks[inside], g[inside]

@@ -103,15 +103,29 @@ def _join(ref_t: np.ndarray, ref_k: np.ndarray | None, t: np.ndarray, after: boo
         return None
     own = _run_steps(t)
     p_ref, p_own = _period_at(ref_t, ref_k, after), _period_at(t, own, not after)
+    p_own = p_own or p_ref
+    if p_ref <= 0:
+        return None
     gap = (t[0] - ref_t[-1]) if after else (ref_t[0] - t[-1])
-    # The gap is whole beats of the neighbour's tempo, of this run's, or (a change inside it) of both.
-    counts = [gap / p for p in (p_ref, p_own, (p_ref + p_own) / 2) if p > 0]
-    n = next((c for c in counts if abs(c - round(c)) <= PHASE_TOL and round(c) >= 1), None)
+    early, late = (p_ref, p_own) if after else (p_own, p_ref)
+    n = _gap_beats(gap, early, late)
     if n is None:
         return None
     if after:
-        return own + int(ref_k[-1]) + int(round(n))
-    return own - int(own[-1]) + int(ref_k[0]) - int(round(n))
+        return own + int(ref_k[-1]) + n
+    return own - int(own[-1]) + int(ref_k[0]) - n
+
+
+def _gap_beats(gap: float, early: float, late: float) -> int | None:
+    """Beats in a gap: ``a`` beats of the earlier tempo then ``b`` of the later one, ``a`` as large as
+    fits (a tempo changes where the music first shows it); None when no whole count fits."""
+    tol = PHASE_TOL * min(early, late)
+    for a in range(int(gap / early + PHASE_TOL), -1, -1):
+        rest = gap - a * early
+        b = int(round(rest / late))
+        if b >= 0 and a + b >= 1 and abs(rest - b * late) <= tol:
+            return a + b
+    return None
 
 
 def _running_median(d: np.ndarray, half: int = 4) -> np.ndarray:
@@ -173,8 +187,11 @@ def _continuous(k: np.ndarray, t: np.ndarray, seg_starts: list[int]) -> tuple[li
     for s in seg_starts[1:]:
         knots.append(int(k[s - 1]))
     for j, s in enumerate(seg_starts[1:]):
-        candidates = range(int(k[s - 1]) - 1, int(k[s]) + 1)
-        knots[j] = min(candidates, key=lambda q: _solve(k, t, knots[:j] + [q] + knots[j + 1:])[1])
+        candidates = range(int(k[s - 1]) - 1, int(k[s]))
+        sse = {q: _solve(k, t, knots[:j] + [q] + knots[j + 1:])[1] for q in candidates}
+        least = min(sse.values())
+        # Ties (no beat measured between): the tempo changes as late as the music allows.
+        knots[j] = max(q for q, e in sse.items() if e <= least * (1 + 1e-6) + 1e-12)
     coef, _ = _solve(k, t, knots)
     return knots, coef
 

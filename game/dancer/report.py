@@ -25,7 +25,7 @@ __all__ = ["dancer_report", "sole_points", "measure"]
 
 WINDOW = 0.060  # s either side of a note searched for its touchdown
 STEP = 0.002  # s between samples
-CONTACT = 0.0005  # m: a sole this close to the mat top touches it
+CONTACT = 0.0001  # m: a sole this close to the mat top touches it
 CROSS_MARGIN = 0.02  # m: the left sole this far right of the right sole is a crossover
 # heel, sole centre and toe of a foot, in the ankle's frame
 _SOLE = np.array([[0.0, -ANKLE_HEIGHT, -0.05], [0.0, -ANKLE_HEIGHT, 0.045], [0.0, -ANKLE_HEIGHT, 0.14]])

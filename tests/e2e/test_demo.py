@@ -16,7 +16,8 @@ from game.input.replay import ReplayHeader, ReplayRecorder
 from tests.e2e.conftest import ROOT, read_report
 
 BUNDLED = ROOT / "assets" / "songs"
-SMALL = ("--size", "320x180")
+# Judging does not depend on the stage (tests/e2e/test_stages.py covers it): these runs leave it out to stay quick.
+FAST = ("--size", "320x180", "--no-stage")
 
 
 def bundled_charts() -> list[tuple[str, str]]:
@@ -48,7 +49,7 @@ def test_bundled_songs_exist() -> None:
 def test_autoplay_every_bundled_chart_is_perfect(game, tmp_path: Path, song: str, difficulty: str) -> None:
     report_path = tmp_path / "report.json"
     game("demo", "--headless", "--autoplay", "--song", song, "--difficulty", difficulty, "--fps", "30",
-         *SMALL, "--report", str(report_path))
+         *FAST, "--report", str(report_path))
     report = read_report(report_path)
     assert report["chart"]["difficulty"] == difficulty
     assert_perfect(report)
@@ -62,7 +63,7 @@ def test_autoplay_from_a_stepmania_songs_folder(game, tmp_path: Path) -> None:
     listing = game("songs", "--songs-dir", str(tmp_path / "Songs")).stdout
     assert "My Pack/Copied Song" in listing
     game("demo", "--headless", "--autoplay", "--songs-dir", str(tmp_path / "Songs"), "--song", "Copied Song",
-         "--fps", "30", *SMALL, "--report", str(report_path))
+         "--fps", "30", *FAST, "--report", str(report_path))
     assert_perfect(read_report(report_path))
 
 
@@ -92,11 +93,11 @@ def test_replay_is_frame_rate_independent_and_round_trips(game, tmp_path: Path) 
         out = tmp_path / f"report_{fps}.json"
         record = tmp_path / f"recorded_{fps}.jsonl"
         game("demo", "--headless", "--replay", str(replay), "--song", song, "--difficulty", difficulty,
-             "--fps", fps, *SMALL, "--report", str(out), "--record", str(record))
+             "--fps", fps, *FAST, "--report", str(out), "--record", str(record))
         reports[fps] = read_report(out)
     again = tmp_path / "again.json"
     game("demo", "--headless", "--replay", str(tmp_path / "recorded_240.jsonl"), "--song", song,
-         "--difficulty", difficulty, "--fps", "60", *SMALL, "--report", str(again))
+         "--difficulty", difficulty, "--fps", "60", *FAST, "--report", str(again))
     reports["rerecorded"] = read_report(again)
 
     def judged(r: dict) -> dict:
@@ -111,7 +112,7 @@ def test_replay_is_frame_rate_independent_and_round_trips(game, tmp_path: Path) 
 def test_corrupt_replay_is_one_clear_message(game, tmp_path: Path) -> None:
     bad = tmp_path / "bad.jsonl"
     bad.write_text('{"format": "cam2dance-replay", "version": 1}\n{"p": 0, "panel": 9, "down": tr')
-    result = game("demo", "--headless", "--replay", str(bad), *SMALL, expect=2)
+    result = game("demo", "--headless", "--replay", str(bad), *FAST, expect=2)
     assert str(bad) in result.stdout and "Traceback" not in result.stderr
 
 
@@ -119,7 +120,7 @@ def test_headless_frames_are_written(game, tmp_path: Path) -> None:
     frames = tmp_path / "frames"
     report = tmp_path / "r.json"
     song = bundled_charts()[0][0]
-    game("demo", "--headless", "--autoplay", "--song", song, "--fps", "10", *SMALL, "--frames-dir",
+    game("demo", "--headless", "--autoplay", "--song", song, "--fps", "10", *FAST, "--frames-dir",
          str(frames), "--frame-every", "50", "--report", str(report))
     pngs = sorted(frames.glob("*.png"))
     assert len(pngs) >= 3

@@ -151,3 +151,14 @@ def test_bundled_easy_charts_meet_the_targets() -> None:
         assert report["crossovers"] == 0 and report["wrong_foot"] == 0 and report["mine_hits"] == 0
         assert np.isfinite(DancerMotion.from_chart(chart).pose(float(chart.notes.time[-1]) + 0.1).world).all()
     assert GROUND > 0.0
+
+
+def test_the_report_measures_the_motion_not_the_plan() -> None:
+    class Late(DancerMotion):
+        def pose_batch(self, times, feet=None):
+            return super().pose_batch(np.asarray(times) - 0.008)  # the animation runs 8 ms behind
+
+    motion, chart = motion_of([(b * 0.5, p) for b, p in enumerate(PATTERN)])
+    report = dancer_report(chart, Late(motion.plan, motion.timing))
+    assert report["contacts"] == len(PATTERN)
+    assert 7.5 < report["contact_error_ms"]["mean"] < 8.5

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
-ASSET_ROOT = Path(__file__).resolve().parents[2] / "assets"
+ASSET_ROOT = Path(__file__).resolve().parents[1] / "assets"
 Task = tuple[str, Callable[[], list[Path]]]
 
 
