@@ -37,15 +37,15 @@ def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Ser
 
 
 def stage_choice(args: argparse.Namespace, services: Services) -> StageChoice:
-    """The stage folders, the default stage and ``--stage``; a missing ``--stages-dir`` is a warning."""
+    """The stage folders, the default stage and ``--stage``/``--no-stage``; each broken stage is a warning."""
     from game.screens.stage_choice import StageChoice, stage_dirs
 
-    extra = list(getattr(args, "stages_dir", None) or [])
-    for d in extra:
-        if not d.is_dir():
-            services.warn(f"{d}: stages folder not found")
-    return StageChoice(dirs=stage_dirs(extra), default=services.settings.default_stage,
-                       override=getattr(args, "stage", None), off=bool(getattr(args, "no_stage", False)))
+    choice = StageChoice(dirs=stage_dirs(getattr(args, "stages_dir", None) or []),
+                         default=services.settings.default_stage, override=getattr(args, "stage", None),
+                         off=bool(getattr(args, "no_stage", False)))
+    for problem in choice.problems():
+        services.warn(problem)
+    return choice
 
 
 def _length(seconds: float) -> str:
@@ -61,8 +61,9 @@ def cmd_songs(args: argparse.Namespace) -> int:
     services = load_services(args)
     charts = 0
     for song in services.songs:
+        stage = f", stage {song.stage}" if song.stage else ""
         print(f"{song.folder.parent.name}/{song.name}: \"{song.title}\" by {song.artist or 'unknown'}, "
-              f"BPM {_bpm(*song.bpm_range)}, {_length(song.length_s)}")
+              f"BPM {_bpm(*song.bpm_range)}, {_length(song.length_s)}{stage}")
         for chart in song.charts:
             charts += 1
             extra = f"  [unsupported: {', '.join(chart.unsupported)}]" if chart.unsupported else ""

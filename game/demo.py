@@ -1,7 +1,8 @@
 """The ``demo`` command: one chart played by script (autoplay or a replay), optionally headless.
 
 Headless demos run offscreen on a manual clock that advances by exact frame steps,
-as fast as the machine allows, and write PNG frames and a JSON report.
+as fast as the machine allows, and write PNG frames and a JSON report. The song's stage (or ``--stage``)
+is drawn behind the track; the report names it with the passes of its last frame.
 """
 
 from __future__ import annotations

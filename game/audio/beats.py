@@ -7,7 +7,8 @@
    octaves in range, the one nearest librosa's usual tempo estimate), and the grid is fitted in
    segments (:mod:`tempo`).
 4. Every grid beat is measured again in a narrow window and the grid refitted, so beats librosa
-   skipped count too; whole silent beats inside the music become stops.
+   skipped count too; a tempo change the beats cannot place is placed by the notes around it
+   (:mod:`knots`); whole silent beats inside the music become stops.
 5. Beat 0 is put on a downbeat (the bar phase with the most low-frequency attack).
 """
 
@@ -18,6 +19,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from game.audio.decode import Audio, AudioError
+from game.audio.knots import settle_knots
 from game.audio.onsets import ANALYSIS_SR, attack_times, onset_envelope
 from game.audio.tempo import TempoFit, fit_tempo, grid_times, number_beats
 
@@ -25,10 +27,13 @@ __all__ = ["BPM_RANGE", "BeatGrid", "BeatSettings", "analyze_beats"]
 
 BPM_RANGE = (90.0, 220.0)  # where dance charts sit; the tempo octave is chosen into it
 MIN_BEATS = 8
+MAX_SCATTER_S = 0.006  # measured beats scattering more than this around the grid: no steady beat
+MIN_COVERAGE = 0.25  # the grid must span at least this share of the file
 REFERENCE_S = float(__import__("os").environ.get("REF", "12"))
 STEADY_S = float(__import__("os").environ.get("STEADY", "4"))
 FOLD_RATIOS = eval(__import__("os").environ.get("FOLD", "(0.5, 2 / 3, 1.0, 1.5, 2.0)"))
 SILENT_DB = -45.0  # a beat window this far below the song's RMS is silent (a stop or a break)
+FIRST_BEAT_BIAS = 1.3  # the downbeat evidence must beat the first music beat's phase by this factor
 MAX_STOP_BEATS = 4  # longer silences inside the music are left as silent beats
 
 
@@ -101,7 +106,21 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
         for _ in range(2):
             k, t, strength = _measure_grid(x, sr, fit, int(k.min()), int(k.max()))
             fit = fit_tempo(k, t)
-    return _grid(audio, fit, k, strength)
+        k, t, strength, fit = settle_knots(x, sr, fit, k, t, strength)
+    grid = _grid(audio, fit, k, strength)
+    # Unrefined beats sit on whole envelope frames: their scatter is the frame's, not the music's.
+    _check_steady(audio, grid, MAX_SCATTER_S if settings.refine else max(MAX_SCATTER_S, settings.hop / ANALYSIS_SR))
+    return grid
+
+
+def _check_steady(audio: Audio, grid: BeatGrid, max_scatter: float) -> None:
+    """Refuse a grid that does not describe the music: scattered beats, or beats over a small part of it."""
+    if grid.rms_error > max_scatter:
+        raise AudioError(f"{_name(audio)}: no steady beat found (beats scatter by {grid.rms_error * 1000:.0f} ms)")
+    covered = float(grid.beats[-1] - grid.beats[0]) if grid.beats.shape[0] > 1 else 0.0
+    if covered < MIN_COVERAGE * audio.duration:
+        raise AudioError(f"{_name(audio)}: no steady beat found (a beat only over {covered:.0f} s of "
+                         f"{audio.duration:.0f} s)")
 
 
 def _steady(local_bpm: np.ndarray, fps: float) -> np.ndarray:
@@ -162,10 +181,9 @@ def _measure_grid(x: np.ndarray, sr: int, fit: TempoFit, k0: int, k1: int
     period = 60.0 / max(fit.bpms)
     window = min(0.025, 0.12 * period)
     found = attack_times(x, sr, g, before=window, after=window)
-    clear = found.strength > 0.2 * float(np.median(found.strength[found.strength > 0])) if np.any(
-        found.strength > 0) else np.zeros(ks.shape[0], dtype=bool)
-    near = np.abs(found.times - g) < window * 0.9
-    ok = clear & near
+    positive = found.strength[found.strength > 0]
+    floor = 0.2 * float(np.median(positive)) if positive.size else np.inf
+    ok = (found.strength > floor) & (np.abs(found.times - g) < 0.9 * window)
     if np.sum(ok) < MIN_BEATS:
         return ks, g, found.strength
     return ks[ok], found.times[ok], found.strength[ok]
@@ -189,9 +207,9 @@ def _grid(audio: Audio, fit: TempoFit, k: np.ndarray, strength: np.ndarray) -> B
     stops = []
     for lo, hi in stop_beats:
         removed[hi + 1:] += hi - lo + 1
-        chart_beat = int(ks[lo - 1]) - k_zero - int(removed[lo - 1])
-        stops.append((float(chart_beat), round(float(g[hi + 1] - g[lo - 1] - periods[_segment(fit, int(ks[lo - 1]))]
-                                                     ), 3)))
+        before = int(ks[lo - 1])  # the stop sits on the last sounding beat before the silence
+        length = float(g[hi + 1] - g[lo - 1]) - periods[_segment(fit, before)]
+        stops.append((float(before - k_zero - int(removed[lo - 1])), round(length, 3)))
     chart_of = {int(q): int(q) - k_zero - int(r) for q, r in zip(ks, removed, strict=True)}
     keep = np.ones(ks.shape[0], dtype=bool)
     for lo, hi in stop_beats:
@@ -239,7 +257,8 @@ def _stop_runs(silent: np.ndarray) -> list[tuple[int, int]]:
 
 def _downbeat_phase(x: np.ndarray, sr: int, ks: np.ndarray, g: np.ndarray, strength: np.ndarray,
                     silent: np.ndarray) -> int:
-    """The beat number mod 4 that carries the most bass energy just after its attack (kicks on 1)."""
+    """The beat number mod 4 that carries the most bass energy just after its attack (kicks on 1),
+    the first music beat's phase favoured."""
     from scipy import signal
 
     sos = signal.butter(2, 150.0, btype="low", fs=sr, output="sos")
@@ -250,6 +269,7 @@ def _downbeat_phase(x: np.ndarray, sr: int, ks: np.ndarray, g: np.ndarray, stren
             continue
         low = signal.sosfilt(sos, x[a:b])
         score[q % 4] += float(np.sqrt(np.mean(low * low))) + 0.5 * s
+    score[int(ks[0]) % 4] *= FIRST_BEAT_BIAS  # music mostly starts on a downbeat
     return int(np.argmax(score))
 
 

@@ -187,7 +187,7 @@ def _continuous(k: np.ndarray, t: np.ndarray, seg_starts: list[int]) -> tuple[li
     for s in seg_starts[1:]:
         knots.append(int(k[s - 1]))
     for j, s in enumerate(seg_starts[1:]):
-        candidates = range(int(k[s - 1]) - 1, int(k[s]))
+        candidates = range(int(k[s - 1]) - 1, int(k[s]) + 1)
         sse = {q: _solve(k, t, knots[:j] + [q] + knots[j + 1:])[1] for q in candidates}
         least = min(sse.values())
         # Ties (no beat measured between): the tempo changes as late as the music allows.
@@ -237,7 +237,7 @@ def fit_tempo(k: np.ndarray, t: np.ndarray) -> TempoFit:
         knots, coef = _continuous(kk, tt, seg)
         resid = t - _design(k, knots) @ coef
         bad = np.abs(resid) > max(OUTLIER_SIGMAS * sigma, 0.004)
-        if not np.any(bad & used):
+        if not np.any(bad & used) or np.sum(used & ~bad) < 2 * MIN_SEGMENT:
             break
         used &= ~bad
     starts = [int(kk[0])] + knots

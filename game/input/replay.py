@@ -185,6 +185,8 @@ def load_replay(path: str | os.PathLike[str]) -> Replay:
             raise fail(n, "not UTF-8 text") from None
         except ValueError as e:
             raise fail(n, f"bad JSON: {e}") from None
+        except RecursionError:
+            raise fail(n, "bad JSON: nested too deeply") from None
 
     try:
         header = _parse_header(parse(1))

@@ -10,7 +10,7 @@ casters (``DrawItem.static`` False, e.g. the dancer) are added per frame in one 
 - ``"redraw"``: draw every caster into one map each frame (no cache while something moves).
 
 Which is cheaper depends on the static triangle count against the map size; see ``DEFAULT_DYNAMIC_UPDATE``
-and ``python -m game.render.shadow_bench``, which measures all three.
+and the benchmark (game/bench/dynamic.py), which measures all three.
 The light's matrices and the Poisson disk are plain numpy functions, testable without a GL context.
 """
 
@@ -33,7 +33,7 @@ if TYPE_CHECKING:
 
 MAP_SIZES = (256, 512, 1024, 2048, 4096)
 DYNAMIC_UPDATES = ("blit", "copy", "redraw")
-# Measured with game.render.shadow_bench on llvmpipe (2 shared cores; medians of 11-21 frames over two runs, a
+# Measured with game.bench.dynamic on llvmpipe (2 shared cores; medians of 11-21 frames over two runs, a
 # 5k-triangle moving caster): ~60k static vertices in 94 items, map 512/1024/2048/4096: blit 2.9/1.4/5.5/28 ms,
 # copy 1.0/1.1/8.6/25 ms, redraw 61/72/80/171 ms; a 1k-vertex stage, map 1024/2048: blit 1.2/7.8, copy 1.2/7.2,
 # redraw 4.7/14 ms. Blit and copy are equal within the noise and 4-50x cheaper than redraw; blit needs only OpenGL 3.3.

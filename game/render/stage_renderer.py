@@ -4,7 +4,7 @@
 that share a mesh share its buffers), builds the effect named by the stage (or an override) through the
 effect registry, and the sky. ``render(t, size, extra_items)`` draws into the bound framebuffer: clear,
 sky (if any), then the effect with the stage's items plus per-frame ones (the dancer), after frustum
-culling. The passes run are returned and kept in ``last_passes``. ``release()`` frees every GL object.
+culling, nearest first. The passes run are returned and kept in ``last_passes``. ``release()`` frees every GL object.
 """
 
 from __future__ import annotations
@@ -54,6 +54,22 @@ def boxes_outside(planes: np.ndarray, boxes: np.ndarray) -> np.ndarray:
     # the box corner furthest along each plane's normal: max where the normal is positive, else min
     farthest = np.where(normals[None] > 0, boxes[:, 1][:, None], boxes[:, 0][:, None])  # (K, 6, 3)
     return ((farthest * normals[None]).sum(axis=2) + offsets[None] < 0).any(axis=1)
+
+
+def front_to_back(items: Sequence[DrawItem], eye: np.ndarray) -> list[DrawItem]:
+    """``items`` ordered by the distance from ``eye`` to the far side of their bounds (stable; unbounded first).
+
+    Opaque items drawn near to far let the depth test reject hidden fragments before shading them: a ground
+    that encloses the whole stage goes last. On llvmpipe this took Stonehenge's lit pass from ~340 to ~220 ms
+    at 1280x720.
+    """
+    def far_side(item: DrawItem) -> float:
+        if item.bounds is None:
+            return 0.0
+        low, high = np.asarray(item.bounds, np.float64)
+        return float(np.linalg.norm((low + high) / 2.0 - eye) + np.linalg.norm(high - low) / 2.0)
+
+    return sorted(items, key=far_side)
 
 
 def light_view_projection(light: SpotLight) -> np.ndarray:
@@ -178,7 +194,8 @@ class StageRenderer:
         if self.sky is not None:
             self.sky.render(view)
             passes.append("sky")
-        passes += self.effect.render(self.visible_items([*self.items, *extra_items], view), view)
+        visible = self.visible_items([*self.items, *extra_items], view)
+        passes += self.effect.render(front_to_back(visible, view.camera_position), view)
         ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
         ctx.enable(GL.GL_BLEND)
         ctx.depth_mask(True)

@@ -120,6 +120,8 @@ def load_model(path: Path | str) -> ModelData:
 def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
     """Validate one trimesh mesh and convert it (identity transform); None when no triangle has area."""
     positions = np.asarray(mesh.vertices, np.float64)
+    if positions.ndim != 2 or positions.shape[1] != 3:
+        raise ModelError(f"{path}: mesh {name!r} has vertices of shape {positions.shape}, expected (N, 3)")
     faces = np.asarray(mesh.faces, np.int64).reshape(-1, 3)
     bad = ~np.isfinite(positions).all(axis=1)
     if bad.any():
@@ -215,9 +217,14 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
 def _inside(base: Path, reference: str, path: Path, what: str) -> Path:
     """``reference`` resolved against ``base``; refused if absolute or if it leaves ``base``."""
     relative = reference.replace("\\", "/")
+    if "\0" in relative:
+        raise ModelError(f"{path}: {what} {reference!r} contains a NUL character")
     if Path(relative).is_absolute():
         raise ModelError(f"{path}: {what} {reference!r} is an absolute path; use one relative to the model")
-    target = (base / relative).resolve()
+    try:
+        target = (base / relative).resolve()
+    except (OSError, RuntimeError) as exc:  # a symlink loop
+        raise ModelError(f"{path}: {what} {reference!r} cannot be resolved: {exc}") from None
     if not target.is_relative_to(base.resolve()):
         raise ModelError(f"{path}: {what} {reference!r} lies outside the model's folder")
     return target
@@ -225,7 +232,11 @@ def _inside(base: Path, reference: str, path: Path, what: str) -> Path:
 
 def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) -> None:
     target = _inside(base, reference, path, what)
-    if not target.is_file():
+    try:
+        found = target.is_file()
+    except OSError:  # e.g. a name too long for the file system
+        found = False
+    if not found:
         raise ModelError(f"{path}: {what} {reference!r} not found")
     if image:
         from PIL import Image
@@ -278,18 +289,29 @@ def _check_obj(path: Path) -> None:
         if not parts:
             continue
         head = parts[0]
+        if head == "v" and len(parts) < 4:
+            raise ModelError(f"{path}: line {number}: a vertex needs x, y and z, got {line.strip()!r}")
         if head in counts:
             counts[head] += 1
         elif head == "f":
             _check_face(path, number, parts[1:], counts)
         elif head == "mtllib":
             libraries.append(line.split(None, 1)[1].strip() if len(parts) > 1 else "")
+    # trimesh loads the library named after the first "mtllib" anywhere in the text (even in a comment),
+    # up to that line's end: refuse that one too if it leaves the folder (its own resolver falls back to the
+    # bare file name, which would load a different file than the one named)
+    first = text.find("mtllib")
+    if first >= 0:
+        line_end = text.find("\n", first)
+        loaded = text[first + 6:line_end if line_end >= 0 else len(text)].strip()
+        if loaded:
+            _inside(path.parent, loaded, path, "material library")
     for library in libraries:
         _check_file(path.parent, library, path, "material library", image=False)
         mtl = _inside(path.parent, library, path, "material library")
         for line in mtl.read_text(encoding="utf-8", errors="replace").splitlines():
             parts = line.split(None, 1)
-            if len(parts) == 2 and parts[0] == "map_Kd":
+            if len(parts) == 2 and parts[0].lower() == "map_kd":  # trimesh matches the key in any case
                 # the whole rest of the line is the file name (it may contain spaces), as trimesh reads it;
                 # options such as "-s 2 2 1" would be read as part of the name, so say so instead
                 name = parts[1].strip()

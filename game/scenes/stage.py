@@ -150,9 +150,14 @@ def resolve_inside(root: Path, relative: str, stage_file: Path) -> Path:
     """``root / relative``, refused when absolute or when it (or a symlink on the way) leaves ``root``."""
     if not isinstance(relative, str) or not relative:
         raise StageError(f"{stage_file}: a path must be a non-empty string, got {relative!r}")
+    if "\0" in relative:
+        raise StageError(f"{stage_file}: path {relative!r} contains a NUL character")
     if Path(relative).is_absolute() or re.match(r"^[A-Za-z]:[\\/]", relative):
         raise StageError(f"{stage_file}: path {relative!r} is absolute; use a path relative to {root}")
-    target = (root / relative).resolve()
+    try:
+        target = (root / relative).resolve()
+    except (OSError, RuntimeError) as exc:  # a symlink loop
+        raise StageError(f"{stage_file}: path {relative!r} cannot be resolved: {exc}") from None
     if not target.is_relative_to(root.resolve()):
         raise StageError(f"{stage_file}: path {relative!r} leads outside the stage's asset root {root}")
     return target
@@ -169,6 +174,8 @@ def load_stage(path: Path | str, root: Path | str | None = None) -> StageDescrip
         raise StageError(f"{path}: stage file not found") from None
     except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise StageError(f"{path}: not valid TOML: {exc}") from exc
+    except RecursionError:
+        raise StageError(f"{path}: not valid TOML: nested too deeply") from None
     return _Parser(path, root).stage(data)
 
 
@@ -275,7 +282,11 @@ class _Parser:
         path = resolve_inside(self.root, self.text(entry["path"], f"{where}.path"), self.path)
         if path.suffix.lower() not in FORMATS:
             raise self.fail(f"{where}.path {entry['path']!r}: unsupported format (use .glb, .gltf or .obj)")
-        if not path.is_file():
+        try:
+            found = path.is_file()
+        except OSError:  # e.g. a name too long for the file system
+            found = False
+        if not found:
             raise self.fail(f"{where}.path {entry['path']!r}: model file not found")
         scale = entry.get("scale", 1.0)
         if not isinstance(scale, list):

@@ -1,8 +1,9 @@
-"""Gameplay: feeds timestamped input to the play session and draws the arrow track.
+"""Gameplay: feeds timestamped input to the play session and draws the stage, then the arrow track.
 
 The screen never measures time itself: it asks its song clock (the audio clock in
 play, a frame-counting clock in headless demos) and judges every event at its own
-timestamp, so the frame rate cannot change a judgment.
+timestamp, so the frame rate cannot change a judgment. The screen owns the stage's
+renderer from ``on_enter`` to ``on_exit``; a stage that cannot be drawn leaves the plain background.
 """
 
 from __future__ import annotations
@@ -17,7 +18,7 @@ import pygame
 from game.play import PlaySession, TimingWindows
 from game.screens import ui
 from game.screens.base import Frame
-from game.screens.stage_choice import FALLBACK_NOTE, open_stage, stage_dirs
+from game.screens.stage_choice import FALLBACK_NOTE, first_line, open_stage, stage_dirs
 from game.screens.track_view import TrackView
 
 if TYPE_CHECKING:
@@ -29,7 +30,6 @@ if TYPE_CHECKING:
     from game.input.keyboard import KeyboardSource
     from game.input.replay import ReplayRecorder
     from game.render.stage_renderer import StageRenderer
-    from game.screens.stage_choice import StageChoice
 
 LEAD_IN_S = 1.5  # time before the first note, at least
 TAIL_S = 1.0  # time after the last judgment deadline before results
@@ -177,8 +177,9 @@ class GameplayScreen:
             passes = self.stage.render(t, (frame.width, frame.height))
         except Exception as exc:  # noqa: BLE001 - a stage that breaks mid-song must not stop the song
             if self.app is not None:
-                self.app.services.warn(f"{self.stage.descriptor.path}: stage {self.stage.descriptor.name!r} "
-                                       f"failed to draw ({str(exc).strip().splitlines()[0]}); {FALLBACK_NOTE}")
+                desc = self.stage.descriptor
+                self.app.services.warn(f"{desc.path}: stage {desc.name!r} failed to draw: {first_line(exc)}; "
+                                       f"{FALLBACK_NOTE}")
             self._drop_stage()
             self.stage_info = None
             frame.ctx.reset_state()
@@ -192,12 +193,16 @@ class GameplayScreen:
         return min(1.0, max(0.0, (self.t - self.start_s) / span))
 
 
-def start_live_play(app: App, song: Song, chart: Chart, players: int, stages: StageChoice,
-                    stage: str | None) -> None:
-    """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results."""
+def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str | None,
+                    stage_dirs: Sequence[Path]) -> None:
+    """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results.
+
+    The inputs are recorded; a play that reaches its end is saved as a replay in the user's data folder.
+    """
     from game.audio.music import AudioSongClock
     from game.config import key_bindings
     from game.input.keyboard import KeyboardSource
+    from game.input.replay import ReplayHeader, ReplayRecorder
     from game.screens.results import ResultsScreen
 
     settings = app.settings
@@ -209,11 +214,29 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stages: St
             app.services.warn(f"{song.music_path}: cannot play the music ({exc}); playing silent")
     keyboard = KeyboardSource(key_bindings(settings))
     clock = AudioSongClock(music, user_offset_ms=settings.audio_offset_ms)
-    setup = PlaySetup(song=song, charts=[chart] * players, sources=[keyboard], clock=clock,
-                      settings=settings, keyboard=keyboard, stage=stage,
-                      stage_dirs=stages.dirs)
+    played = {"players": players, "judge_preset": settings.judge_preset, "judge_scale": settings.judge_scale}
+    recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart, played))
+    setup = PlaySetup(song=song, charts=[chart] * players, sources=[keyboard], clock=clock, settings=settings,
+                      keyboard=keyboard, recorder=recorder, stage=stage, stage_dirs=stage_dirs)
 
     def show_results(reports: list[dict]) -> None:
+        save_replay(app, recorder, song, chart)
         app.replace(ResultsScreen(song.title, chart.difficulty, reports))
 
     app.push(GameplayScreen(setup, show_results))
+
+
+def save_replay(app: App, recorder: ReplayRecorder, song: Song, chart: Chart) -> Path | None:
+    """Save a finished play under ``<data dir>/replays/`` and say where; a failure is one warning."""
+    stamp = recorder.header.created.replace(":", "").replace("-", "")[:15]
+    name = f"{stamp}_{song.name}_{chart.difficulty}".replace(" ", "_")
+    path = app.services.dirs.data / "replays" / f"{name}.jsonl"
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        recorder.save(path)
+    except OSError as exc:
+        app.services.warn(f"{path}: cannot save the replay ({exc})")
+        return None
+    print(f"replay saved: {path} (play it back with: demo --replay \"{path}\" --song \"{song.name}\" "
+          f"--difficulty {chart.difficulty})")
+    return path

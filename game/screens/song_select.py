@@ -76,7 +76,7 @@ class SongSelectScreen:
 
         song = self.songs[self.index]
         start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1,
-                        self.stages, self.stage_for(song))
+                        self.stage_for(song), self.stages.dirs)
 
     def update(self, now: float) -> None:
         pass

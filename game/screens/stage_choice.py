@@ -77,14 +77,14 @@ def open_stage(ctx: RenderContext, name: str, dirs: Sequence[Path]) -> tuple[Sta
     try:
         descriptor = find_stage(name, dirs)
     except StageError as exc:
-        return None, f"stage {name!r}: {_first_line(exc)}; {FALLBACK_NOTE}"
+        return None, f"stage {name!r}: {first_line(exc)}; {FALLBACK_NOTE}"
     try:
         return StageRenderer(ctx, descriptor), None
     except Exception as exc:  # noqa: BLE001 - a broken model, shader or effect must not stop the song
-        return None, f"{descriptor.path}: stage {name!r} cannot be drawn: {_first_line(exc)}; {FALLBACK_NOTE}"
+        return None, f"{descriptor.path}: stage {name!r} cannot be drawn: {first_line(exc)}; {FALLBACK_NOTE}"
 
 
-def _first_line(exc: BaseException) -> str:
+def first_line(exc: BaseException) -> str:
     """The headline of an error (shader errors append the compiler log)."""
     text = str(exc).strip() or type(exc).__name__
     return text.splitlines()[0]

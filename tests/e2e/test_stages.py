@@ -102,6 +102,7 @@ def test_broken_stage_names_its_file_and_the_song_plays(game, tiny_songs: Path, 
     result = _demo(game, tiny_songs, out, "--stages-dir", str(stages), "--stage", "junk")
     lines = [line for line in result.stdout.splitlines() if "junk" in line]
     assert len(lines) == 1 and "plain background" in lines[0] and "junk.glb" in lines[0], result.stdout
+    assert any(str(stages / "typo.toml") in line for line in result.stdout.splitlines())  # listed once, at start
     report = read_report(out)
     assert _perfect(report) and report["stage"] is None
 
@@ -113,6 +114,18 @@ def test_stages_command_lists_good_and_broken(game, tmp_path: Path) -> None:
     assert "effect phong" in simple and "vertices" in simple and "triangles" in simple
     assert f"BROKEN {stages / 'typo.toml'}" in listing
     assert "junk.glb" in listing  # its model cannot be read
+
+
+def test_songs_command_names_each_songs_stage(game) -> None:
+    listing = game("songs").stdout
+    assert listing.count(", stage simple") >= 3  # the bundled songs' #CAM2DANCESTAGE
+
+
+def test_play_takes_the_stage_options(game, tmp_path: Path) -> None:
+    result = game("solo", "--headless", "--max-frames", "3", "--stage", "simple", "--stages-dir", str(tmp_path))
+    assert "TitleScreen" in result.stdout
+    result = game("solo", "--headless", "--stage", "simple", "--no-stage", expect=2)
+    assert "not allowed with argument" in result.stderr
 
 
 def test_render_command_writes_a_png(game, tmp_path: Path) -> None:

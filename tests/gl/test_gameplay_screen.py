@@ -16,10 +16,12 @@ from game.chart.library import scan_songs
 from game.config import Settings
 from game.input.autoplay import AutoplaySource
 from game.input.keyboard import KeyboardSource
+from game.input.replay import load_replay
 from game.render.stage_renderer import StageRenderer
 from game.scenes import BUNDLED_STAGES, find_stage
 from game.screens import ui
 from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+from game.screens.results import ResultsScreen
 from game.screens.song_select import SongSelectScreen
 from game.screens.stage_choice import StageChoice
 from game.screens.track_view import LANE_BACKDROP, TrackLayout
@@ -158,7 +160,7 @@ def test_unknown_stage_plays_on_the_plain_background(ctx, gl_window, tmp_path: P
 
 
 def test_song_select_cycles_the_stage_it_plays(ctx, gl_window, tmp_path: Path, song) -> None:
-    """Tab (Shift+Tab back) picks the highlighted song's stage; Enter plays the song on it."""
+    """Tab (Shift+Tab back) picks the highlighted song's stage; Enter plays the song on it, and saves a replay."""
     assets = tmp_path / "assets"
     (assets / "models").mkdir(parents=True)
     (assets / "stages").mkdir()
@@ -185,6 +187,46 @@ def test_song_select_cycles_the_stage_it_plays(ctx, gl_window, tmp_path: Path, s
     press(pygame.K_RETURN)
     play = app.top
     assert isinstance(play, GameplayScreen) and play.setup.stage == "twin"
-    app.run(max_frames=2)
+    play.update(0.0)
+    play.draw(app.frame)
+    assert play.stage_info == {"name": "twin", "effect": "phong", "passes": ["sky", "lit"]}
+    play.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_LEFT))
+    play.update(0.0)
+    play.finish()  # the song's end: the replay is saved, the results replace the play
+    assert isinstance(app.top, ResultsScreen) and play.stage is None
+    replays = list((tmp_path / "d" / "replays").glob("*.jsonl"))
+    assert len(replays) == 1
+    replay = load_replay(replays[0])
+    assert (replay.header.song, replay.header.difficulty) == (song.name, song.charts[0].difficulty)
+    assert [(e.panel, e.pressed) for e in replay.events] == [(0, True)]
+    app.run(max_frames=1)
     app.release()
-    assert play.stage_info is not None and play.stage_info["name"] == "twin"
+
+
+def test_stage_failing_mid_song_falls_back_to_the_plain_background(ctx, gl_window, tmp_path: Path, song) -> None:
+    chart = song.charts[0]
+    app, manual = _app(gl_window, tmp_path, 4.0)
+    setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
+                      clock=FrameSongClock(manual), settings=Settings(), stage="simple")
+    screen = GameplayScreen(setup)
+    def stage_objects() -> int:  # live GL objects other than the 2D batch's and the text cache's
+        return sum(1 for obj in ctx.live_objects() if not obj.label.startswith(("text:", "batch2d")))
+
+    app.push(screen)
+    assert screen.stage is not None and stage_objects() > 0
+
+    def broken(t: float, size: tuple[int, int]) -> list[str]:
+        raise RuntimeError("GL_OUT_OF_MEMORY\nmore detail")
+
+    screen.stage.render = broken
+    screen.update(manual.now())
+    screen.draw(app.frame)
+    assert screen.stage is None and screen.stage_info is None
+    assert stage_objects() == 0, "the broken stage's GL objects are released at once"
+    assert len(app.services.messages) == 1
+    message = app.services.messages[0]
+    assert "simple.toml" in message and "GL_OUT_OF_MEMORY" in message and "\n" not in message
+    corner = gl_window.read_rgb()[-10:, -10:].reshape(-1, 3)
+    assert (np.abs(corner - np.array(ui.BACKGROUND[:3]) * 255) <= 1).all()
+    app.pop()
+    app.release()

@@ -1,19 +1,18 @@
 """Phong effect: a sphere on a plane under the spotlight agrees with a per-pixel analytic numpy reference.
 
-The reference ray-casts the exact sphere and plane through every pixel centre and evaluates the Phong
-spotlight equation (written out below in world space, independently of lighting.glsl). The GL frame is
-rendered into a float framebuffer, so only the shading differs, not 8-bit rounding.
+The reference (game.bench.references, shared with the benchmark) ray-casts the exact sphere and plane through
+every pixel centre and evaluates the Phong spotlight equation in world space, independently of lighting.glsl.
+The GL frame is rendered into a float framebuffer, so only the shading differs, not 8-bit rounding.
 """
 
 from __future__ import annotations
-
-import math
 
 import numpy as np
 import pytest
 import trimesh
 from scipy.ndimage import binary_dilation
 
+from game.bench.references import SpherePlane, Surface, phong_reference
 from game.render.context import RenderContext
 from game.render.effects import create_effect
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
@@ -31,6 +30,7 @@ LIGHT = SpotLight(position=np.array([1.6, 4.0, 2.4]), target=np.array([0.0, 0.2,
                   ambient=np.array([0.12, 0.12, 0.15]))
 SPHERE_MAT = dict(base=np.array([0.85, 0.3, 0.2]), specular=np.array([0.6, 0.6, 0.6]), shininess=24.0)
 PLANE_MAT = dict(base=np.array([0.3, 0.6, 0.9]), specular=np.array([0.25, 0.25, 0.25]), shininess=8.0)
+SCENE = SpherePlane(CENTER, RADIUS, PLANE_HALF, Surface(**SPHERE_MAT), Surface(**PLANE_MAT))
 
 
 @pytest.fixture(scope="module")
@@ -75,69 +75,9 @@ def render(ctx: RenderContext, items, view, dtype: str) -> np.ndarray:
             obj.release()
 
 
-# ---- the analytic reference --------------------------------------------------------------------------------
-
-
-def pixel_rays(view: SceneView) -> tuple[np.ndarray, np.ndarray]:
-    """World-space origin and unit direction of the ray through each pixel centre, (H, W, 3), top row first."""
-    w, h = SIZE
-    x = (np.arange(w) + 0.5) / w * 2.0 - 1.0
-    y = 1.0 - (np.arange(h) + 0.5) / h * 2.0
-    ndc_x, ndc_y = np.meshgrid(x, y)
-    inverse = np.linalg.inv(view.proj @ view.view)
-    points = []
-    for z in (-1.0, 1.0):
-        clip = np.stack([ndc_x, ndc_y, np.full_like(ndc_x, z), np.ones_like(ndc_x)], axis=-1) @ inverse.T
-        points.append(clip[..., :3] / clip[..., 3:])
-    direction = points[1] - points[0]
-    return points[0], direction / np.linalg.norm(direction, axis=-1, keepdims=True)
-
-
 def reference(view: SceneView) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """(RGB in 0..1, covered mask, sphere mask) from ray-casting the exact sphere and plane, shaded with Phong."""
-    origin, d = pixel_rays(view)
-    # sphere: |o + t d - c|^2 = r^2, nearest positive root
-    oc = origin - CENTER
-    b = (oc * d).sum(-1)
-    disc = b * b - ((oc * oc).sum(-1) - RADIUS**2)
-    t_sphere = np.where(disc >= 0, -b - np.sqrt(np.maximum(disc, 0)), np.inf)
-    t_sphere = np.where(t_sphere > 0, t_sphere, np.inf)
-    # plane y = 0 inside the square
-    with np.errstate(divide="ignore", invalid="ignore"):
-        t_plane = np.where(np.abs(d[..., 1]) > 1e-12, -origin[..., 1] / d[..., 1], np.inf)
-    hit = origin + np.where(np.isfinite(t_plane), t_plane, 0)[..., None] * d
-    inside = (np.abs(hit[..., 0]) <= PLANE_HALF) & (np.abs(hit[..., 2]) <= PLANE_HALF) & (t_plane > 0)
-    t_plane = np.where(inside, t_plane, np.inf)
-    on_sphere = t_sphere < t_plane
-    t = np.minimum(t_sphere, t_plane)
-    covered = np.isfinite(t)
-    p = origin + np.where(covered, t, 0)[..., None] * d
-    normal = np.where(on_sphere[..., None], (p - CENTER) / RADIUS, np.array([0.0, 1.0, 0.0]))
-    color = np.zeros(p.shape)
-    for mask, mat in ((on_sphere & covered, SPHERE_MAT), (~on_sphere & covered, PLANE_MAT)):
-        color[mask] = shade(p[mask], normal[mask], view.camera_position, mat)
-    return color, covered, on_sphere & covered
-
-
-def shade(p: np.ndarray, n: np.ndarray, eye: np.ndarray, mat: dict) -> np.ndarray:
-    """Phong with one spotlight: ambient*base + spot*light*(base*max(N.L,0) + ks*max(R.V,0)^shininess)."""
-    def unit(v):
-        return v / np.linalg.norm(v, axis=-1, keepdims=True)
-
-    to_light = unit(LIGHT.position - p)
-    to_eye = unit(eye - p)
-    n_dot_l = (n * to_light).sum(-1)
-    mirrored = 2.0 * n_dot_l[:, None] * n - to_light  # the light direction reflected about the normal
-    r_dot_v = np.where(n_dot_l > 0, np.maximum((mirrored * to_eye).sum(-1), 0.0), 0.0)
-    axis = unit(LIGHT.target - LIGHT.position)
-    cos_angle = (unit(p - LIGHT.position) * axis).sum(-1)
-    cos_inner, cos_outer = math.cos(math.radians(LIGHT.inner_deg)), math.cos(math.radians(LIGHT.outer_deg))
-    x = np.clip((cos_angle - cos_outer) / (cos_inner - cos_outer), 0.0, 1.0)
-    spot = x * x * (3.0 - 2.0 * x)  # soft cone edge (smoothstep)
-    highlight = np.where(r_dot_v > 0, r_dot_v ** mat["shininess"], 0.0)
-    direct = (mat["base"] * np.maximum(n_dot_l, 0.0)[:, None] + mat["specular"] * highlight[:, None])
-    rgb = LIGHT.ambient * mat["base"] + LIGHT.color * direct * spot[:, None]
-    return np.clip(rgb, 0.0, 1.0)
+    """(RGB in 0..1, covered mask, sphere mask) of the exact scene (game.bench.references)."""
+    return phong_reference(view, SCENE)
 
 
 # ---- tests ---------------------------------------------------------------------------------------------------

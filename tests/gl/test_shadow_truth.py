@@ -1,5 +1,7 @@
 """Shadow masks from the renderer against shadow rays cast by trimesh from the same surface points.
 
+The mask rendering and the rays live in game.bench.shadow_truth (shared with the benchmark).
+
 Scene: a 10x10 ground quad, a box and a sphere floating above it, a spotlight from the side. The shadow
 effect renders its mask variant (``output="mask"``): per pixel the visibility, the world position and
 the world normal. From each such point trimesh casts a ray toward the light (embree when installed, else
@@ -30,19 +32,17 @@ from typing import NamedTuple
 import numpy as np
 import pytest
 import trimesh
-from scipy import ndimage
 
+from game.bench.shadow_truth import Mask, Truth, misclassified, render_mask, shadow_truth
 from game.render import math3d
 from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
-from game.render.effects.shadow import ShadowEffect
 from game.render.window import Window
 
 MASK_SIZE = (160, 120)
 LIGHT = SpotLight(position=np.array([6.0, 7.0, 2.5]), target=np.zeros(3), inner_deg=35.0, outer_deg=45.0,
                   near=1.0, far=30.0)
 EYE = np.array([3.0, 6.0, 9.5])
-RAY_EPS = 1e-3  # ray origins leave the surface along its normal by this much (world units)
 # misclassified-pixel bound at 256 (halving per doubling) and its floor, per filter
 BOUND_AT_256 = {"none": 42, "bilinear": 50, "gauss3": 58, "poisson": 66, "pcss": 44}
 FLOOR = 4
@@ -54,14 +54,6 @@ class TruthScene(NamedTuple):
     items: list[DrawItem]
     view: SceneView
     rays: trimesh.Trimesh  # every surface in one mesh, for the shadow rays
-
-
-class Mask(NamedTuple):
-    visibility: np.ndarray  # (h, w)
-    spot: np.ndarray  # (h, w) the spot cone factor
-    world: np.ndarray  # (h, w, 3)
-    normal: np.ndarray  # (h, w, 3)
-    covered: np.ndarray  # (h, w) bool
 
 
 def _ground(half: float) -> trimesh.Trimesh:
@@ -88,62 +80,10 @@ def scene(gl_window: Window) -> Iterator[TruthScene]:
         mesh.release()
 
 
-def render_mask(ctx: RenderContext, items: list[DrawItem], view: SceneView, **params: object) -> Mask:
-    """The effect's mask variant at the view's size: visibility, world position and normal per pixel."""
-    planes = [ctx.texture2d(view.size, 4, "f4", filter="nearest") for _ in range(3)]
-    target = ctx.framebuffer(planes, ctx.renderbuffer(view.size, "depth24"))
-    effect = ShadowEffect(ctx, {"output": "mask", **params})
-    try:
-        target.clear((0.0, 0.0, 0.0, 0.0))
-        effect.render(items, view)
-        data, world, normal = (plane.read()[::-1] for plane in planes)  # textures are bottom row first
-    finally:
-        effect.release()
-        for obj in (target, target.depth, *planes):
-            obj.release()
-    return Mask(data[..., 0], data[..., 2], world[..., :3], normal[..., :3], data[..., 3] > 0.5)
-
-
-class Truth(NamedTuple):
-    counted: np.ndarray  # pixels compared
-    shadowed: np.ndarray  # ray hit something on the way to the light
-    boundary: np.ndarray  # a 4-neighbour (counted) has the other truth
-    distance: np.ndarray  # pixels from the nearest boundary pixel
-    facing_away: int
-    outside_cone: int
-
-
-def shadow_truth(mask: Mask, rays: trimesh.Trimesh, light: SpotLight) -> Truth:
-    """Shadow rays from the mask's surface points toward the light."""
-    to_light = np.asarray(light.position, float) - mask.world
-    dist = np.linalg.norm(to_light, axis=-1, keepdims=True)
-    direction = to_light / np.maximum(dist, 1e-12)
-    n = mask.normal / np.maximum(np.linalg.norm(mask.normal, axis=-1, keepdims=True), 1e-12)
-    facing = np.einsum("hwc,hwc->hw", n, direction) > 0.0
-    cone = np.einsum("hwc,c->hw", -direction, light.direction) > np.cos(np.radians(light.outer_deg))
-    counted = mask.covered & facing & cone
-    shadowed = np.zeros(counted.shape, bool)
-    origins = mask.world[counted] + n[counted] * RAY_EPS
-    shadowed[counted] = rays.ray.intersects_any(origins, direction[counted])
-    boundary = np.zeros(counted.shape, bool)
-    for axis in (0, 1):
-        for step in (1, -1):
-            differs = np.roll(shadowed, step, axis) != shadowed
-            boundary |= counted & np.roll(counted, step, axis) & differs
-    distance = ndimage.distance_transform_edt(~boundary)
-    return Truth(counted, shadowed, boundary, distance, int((mask.covered & ~facing).sum()),
-                 int((mask.covered & facing & ~cone).sum()))
-
-
 @pytest.fixture(scope="module")
 def truth(gl_window: Window, scene: TruthScene) -> tuple[Mask, Truth]:
     mask = render_mask(gl_window.ctx, scene.items, scene.view, filter="none", map_size=1024)
     return mask, shadow_truth(mask, scene.rays, LIGHT)
-
-
-def misclassified(mask: Mask, truth: Truth) -> np.ndarray:
-    """Counted pixels whose shadowed/lit call disagrees with the rays."""
-    return truth.counted & ((mask.visibility < 0.5) != truth.shadowed)
 
 
 def bound(filter_name: str, size: int) -> int:

@@ -18,11 +18,12 @@ import pytest
 import trimesh
 from OpenGL import GL
 
+from game.bench.references import Surface, hit_plane, hit_sphere, reference_light, toon_agreement
 from game.render import math3d
 from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
 from game.render.effects.toon import ToonEffect, hull_normals, light_uniforms
-from game.render.ramps import RampError, band_ramp, diffuse_ramp, ramp_lookup, save_ramp, specular_ramp
+from game.render.ramps import RampError, band_ramp, diffuse_ramp, save_ramp, specular_ramp
 from game.render.textures import Framebuffer
 from tests.gl.golden import assert_matches_golden
 
@@ -33,6 +34,7 @@ BAND_EPS = 0.005  # on N.L, R.V and the spot factor (with 0 the spheres still ma
 BASE = np.array([0.9, 0.45, 0.2, 1.0])
 SPECULAR = np.array([0.5, 0.5, 0.5])
 SHININESS = 24.0
+FOV = 40.0  # every view here
 
 
 class Scene(NamedTuple):
@@ -57,7 +59,7 @@ def _quad(ctx: RenderContext, half: float):
     return ctx.mesh({"in_position": corners, "in_normal": normals}, np.array([[0, 2, 1], [0, 3, 2]]), label="quad")
 
 
-def _view(eye, target, light: SpotLight, size=SIZE, fov: float = 40.0) -> SceneView:
+def _view(eye, target, light: SpotLight, size=SIZE, fov: float = FOV) -> SceneView:
     eye = np.asarray(eye, float)
     return SceneView(view=math3d.look_at(eye, np.asarray(target, float)),
                      proj=math3d.perspective(fov, size[0] / size[1], 0.5, 50.0),
@@ -71,103 +73,28 @@ def _render(ctx: RenderContext, effect: ToonEffect, scene: Scene, target: Frameb
     return target.read(components, dtype), passes
 
 
-# ---- the numpy reference -----------------------------------------------------------------------------
+# ---- the numpy reference (game.bench.references) ------------------------------------------------------
 
-def _eye_rays(view: SceneView, fov: float = 40.0) -> np.ndarray:
-    """Unnormalised eye-space directions through each pixel centre, (h, w, 3), top row first."""
-    width, height = view.size
-    t = math.tan(math.radians(fov) / 2.0)
-    x = ((np.arange(width) + 0.5) / width * 2.0 - 1.0) * t * width / height
-    y = (1.0 - (np.arange(height) + 0.5) / height * 2.0) * t
-    xx, yy = np.meshgrid(x, y)
-    return np.stack([xx, yy, -np.ones_like(xx)], axis=-1)
+SURFACE = Surface(BASE[:3], SPECULAR, SHININESS)
 
 
 def _hit_sphere(view: SceneView, center, radius: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eye-space hit points, normals and the hit mask of a sphere."""
-    d = _eye_rays(view)
-    d /= np.linalg.norm(d, axis=-1, keepdims=True)
-    c = (view.view @ np.append(center, 1.0))[:3]
-    b = d @ c
-    disc = b * b - (c @ c - radius * radius)
-    hit = disc > 0
-    t = b - np.sqrt(np.where(hit, disc, 0.0))
-    p = d * t[..., None]
-    return p, (p - c) / radius, hit
+    return hit_sphere(view, np.asarray(center, float), radius, FOV)
 
 
 def _hit_plane(view: SceneView, half: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Eye-space hit points, normals and the hit mask of the y = 0 square of half size ``half``."""
-    d = _eye_rays(view)
-    origin = (view.view @ [0.0, 0.0, 0.0, 1.0])[:3]
-    normal = view.view[:3, :3] @ [0.0, 1.0, 0.0]
-    denom = d @ normal
-    t = (origin @ normal) / np.where(np.abs(denom) > 1e-12, denom, 1e-12)
-    p = d * t[..., None]
-    world = (np.linalg.inv(view.view) @ np.concatenate([p, np.ones_like(t)[..., None]], -1)[..., None])[..., 0]
-    hit = (t > 0) & (np.abs(world[..., 0]) <= half) & (np.abs(world[..., 2]) <= half)
-    return p, np.broadcast_to(normal, p.shape), hit
-
-
-def _terms(p: np.ndarray, n: np.ndarray, uniforms: dict) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """max(N.L, 0), max(R.V, 0) (0 where N.L <= 0) and the spot factor, as in lighting.glsl."""
-    def unit(v):
-        return v / np.maximum(np.linalg.norm(v, axis=-1, keepdims=True), 1e-12)
-    n = unit(n)
-    to_light = unit(uniforms["u_light_pos_eye"] - p)
-    v = unit(-p)
-    nl = np.sum(n * to_light, -1)
-    r = 2.0 * nl[..., None] * n - to_light
-    rv = np.where(nl > 0, np.maximum(np.sum(r * v, -1), 0.0), 0.0)
-    c = np.sum(unit(p - uniforms["u_light_pos_eye"]) * uniforms["u_light_dir_eye"], -1)
-    span = max(uniforms["u_light_cos_inner"] - uniforms["u_light_cos_outer"], 1e-6)
-    x = np.clip((c - uniforms["u_light_cos_outer"]) / span, 0.0, 1.0)
-    return np.maximum(nl, 0.0), rv, x * x * (3.0 - 2.0 * x)
-
-
-def _shade(nl, rv, spot, ramps, uniforms) -> np.ndarray:
-    """The toon colour (toon.frag's equations) for given light terms."""
-    diffuse, specular = ramps
-    u_d = nl * spot
-    spec = np.where(rv > 0, np.power(np.maximum(rv, 0.0), max(SHININESS, 1.0)), 0.0)
-    band_d = ramp_lookup(diffuse, u_d)
-    band_s = ramp_lookup(specular, spec * spot)
-    lit = ((u_d > 0) & (band_d.max(-1) > 0))[..., None]
-    direct = uniforms["u_light_color"] * (BASE[:3] * band_d + SPECULAR * band_s * lit)
-    return np.clip(uniforms["u_ambient"] * BASE[:3] + direct, 0.0, 1.0)
-
-
-def _reference_light(light: SpotLight, view: np.ndarray) -> dict:
-    """The spotlight in eye space, computed here rather than by the effect under test."""
-    direction = view[:3, :3] @ (light.target - light.position)
-    return {"u_light_pos_eye": (view @ np.append(light.position, 1.0))[:3],
-            "u_light_dir_eye": direction / np.linalg.norm(direction),
-            "u_light_color": light.color, "u_ambient": light.ambient,
-            "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
-            "u_light_cos_outer": math.cos(math.radians(light.outer_deg))}
+    return hit_plane(view, half, FOV)
 
 
 def _compare(image: np.ndarray, p, n, hit, view: SceneView, ramps) -> tuple[float, int, int]:
     """(fraction of covered pixels that match, covered count, band-edge count)."""
-    uniforms = _reference_light(view.light, view.view)
-    nl, rv, spot = _terms(p[hit], n[hit], uniforms)
-    got = image[hit].astype(float) / 255.0
-    candidates = []
-    for dn in (-BAND_EPS, 0.0, BAND_EPS):
-        for dr in (-BAND_EPS, 0.0, BAND_EPS):
-            for ds in (-BAND_EPS, 0.0, BAND_EPS):
-                candidates.append(_shade(np.clip(nl + dn, 0, 1) * (nl > 0), np.clip(rv + dr, 0, 1) * (rv > 0),
-                                         np.clip(spot + ds, 0, 1), ramps, uniforms))
-    candidates = np.stack(candidates)
-    errors = np.abs(candidates - got[None]).max(-1)
-    match = errors.min(0) <= TOLERANCE
-    ambiguous = np.abs(candidates - candidates[13:14]).max(-1).max(0) > TOLERANCE  # 13 = the exact terms
-    return float(match.mean()), int(hit.sum()), int(ambiguous.sum())
+    agreement = toon_agreement(image, p, n, hit, view, ramps, SURFACE, TOLERANCE, BAND_EPS)
+    return agreement.fraction, agreement.covered, agreement.band_edge
 
 
 def test_light_uniforms_are_in_eye_space() -> None:
     view = math3d.look_at(np.array([1.0, 2.0, 5.0]), np.zeros(3))
-    got, expected = light_uniforms(LIGHT, view), _reference_light(LIGHT, view)
+    got, expected = light_uniforms(LIGHT, view), reference_light(LIGHT, view)
     assert got.keys() == expected.keys()
     for key, value in expected.items():
         assert np.allclose(got[key], value), key

@@ -251,3 +251,61 @@ def test_mtl_texture_names_with_spaces_and_options(tmp_path: Path) -> None:
     (tmp_path / "m.mtl").write_text("newmtl a\nmap_Kd -s 2 2 1 my tex.png\n")
     with pytest.raises(ModelError, match=r"ok\.obj: texture options are not supported in m\.mtl"):
         load_model(tmp_path / "ok.obj")
+
+
+def _outside_setup(tmp_path: Path) -> tuple[Path, Path]:
+    """A model folder and a texture next to it (outside it), also linked from inside."""
+    folder = tmp_path / "model"
+    folder.mkdir()
+    outside = tmp_path / "secret.png"
+    two_tone().save(outside)
+    (folder / "linked.png").symlink_to(outside)
+    return folder, outside
+
+
+@pytest.mark.parametrize("uri", ["../secret.png", "ABSOLUTE", "linked.png", "sub/../../secret.png"])
+def test_gltf_texture_uris_stay_inside(tmp_path: Path, uri: str) -> None:
+    folder, outside = _outside_setup(tmp_path)
+    gltf = folder / "quad.gltf"
+    trimesh.Scene(textured_quad()).export(str(gltf))
+    document = json.loads(gltf.read_text())
+    document["images"] = [{"uri": str(outside) if uri == "ABSOLUTE" else uri}]
+    gltf.write_text(json.dumps(document))
+    with pytest.raises(ModelError, match=r"quad\.gltf: texture .* (outside the model's folder|absolute path)"):
+        load_model(gltf)
+
+
+@pytest.mark.parametrize("mtl_line, obj_head", [
+    ("map_Kd ../secret.png", ""),
+    ("MAP_KD ../secret.png", ""),  # trimesh reads the key in any case
+    ("map_Kd ABSOLUTE", ""),
+    ("map_Kd linked.png", ""),
+    ("map_Kd skin.png", "# mtllib ../elsewhere.mtl\n"),  # trimesh takes the first "mtllib" even in a comment
+])
+def test_obj_material_and_texture_paths_stay_inside(tmp_path: Path, mtl_line: str, obj_head: str) -> None:
+    folder, outside = _outside_setup(tmp_path)
+    two_tone().save(folder / "skin.png")
+    (tmp_path / "elsewhere.mtl").write_text("newmtl a\nmap_Kd secret.png\n")
+    (folder / "m.mtl").write_text(f"newmtl a\nKd 1 1 1\n{mtl_line.replace('ABSOLUTE', str(outside))}\n")
+    obj = folder / "quad.obj"
+    obj.write_text(obj_head + "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1 0\nvt 0 1\nusemtl a\n"
+                   "f 1/1 2/2 3/3\n")
+    with pytest.raises(ModelError, match=r"quad\.obj: .* (outside the model's folder|absolute path)"):
+        load_model(obj)
+
+
+def test_obj_references_that_break_the_file_system(tmp_path: Path) -> None:
+    """A name too long for the file system, a NUL byte and a symlink loop are refused, not raised as OSError."""
+    base = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"
+    (tmp_path / "loop.mtl").symlink_to(tmp_path / "loop.mtl")
+    for library, message in ((f"{'m' * 5000}.mtl", "not found"), ("a\0b.mtl", "NUL"),
+                             ("loop.mtl", "cannot be resolved")):
+        (tmp_path / "x.obj").write_text(f"mtllib {library}\n{base}")
+        with pytest.raises(ModelError, match=rf"x\.obj: material library .*{message}"):
+            load_model(tmp_path / "x.obj")
+
+
+def test_short_vertex_lines_are_refused(tmp_path: Path) -> None:
+    (tmp_path / "short.obj").write_text("v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
+    with pytest.raises(ModelError, match=r"short\.obj: line 1: a vertex needs x, y and z"):
+        load_model(tmp_path / "short.obj")

@@ -1,9 +1,9 @@
-"""Measure how moving casters are best added to a cached static shadow map: blit, copy or redraw.
+"""How moving casters are best added to a cached static shadow map: blit, copy or redraw (the bench's "dynamic").
 
 A synthetic stage of about ``static_vertices`` static vertices (icospheres on a ground plane) and one
 moving caster (a 5k-triangle sphere standing in for the dancer, moved every frame) is rendered from a
 spotlight; each strategy's per-frame shadow-map update is timed with ``glFinish`` around it, so the
-figure is the GPU's work as well as the CPU's. Run ``python -m game.render.shadow_bench [--sizes ...]``.
+figure is the GPU's work as well as the CPU's. ``python run_game.py bench`` runs it (``"dynamic_update"``).
 A third way, a separate dynamic map sampled beside the static one, is not built: it saves the copy but
 doubles the filter's taps in every lit fragment: on llvmpipe, this stage's 1280x720 lit pass took 341 ms with
 4 Poisson taps and 500 ms with 8, against at most ~9 ms for the copy.
@@ -11,14 +11,12 @@ doubles the filter's taps in every lit fragment: on llvmpipe, this stage's 1280x
 
 from __future__ import annotations
 
-import argparse
 import statistics
 import time
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
 import numpy as np
-from OpenGL import GL
 
 from game.render import math3d
 from game.render.effects.base import DrawItem, Material, SpotLight
@@ -63,10 +61,10 @@ def time_updates(shadow: ShadowMapPass, static: Sequence[DrawItem], moving: Draw
     times = []
     for frame in range(frames + 1):
         moving.model = math3d.translate(np.sin(frame * 0.3), 1.5, np.cos(frame * 0.3))
-        GL.glFinish()
+        shadow.ctx.gl.glFinish()
         start = time.perf_counter()
         shadow.update(static, [moving], light_vp, key)
-        GL.glFinish()
+        shadow.ctx.gl.glFinish()
         if frame:
             times.append((time.perf_counter() - start) * 1000.0)
     return times
@@ -91,27 +89,3 @@ def measure(ctx: RenderContext, sizes: Sequence[int] = (1024, 2048), frames: int
         for mesh in meshes:
             mesh.release()
     return results
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Print the table of median update times."""
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sizes", type=int, nargs="+", default=[1024, 2048])
-    parser.add_argument("--frames", type=int, default=15)
-    parser.add_argument("--static-vertices", type=int, default=60_000)
-    args = parser.parse_args(argv)
-    from game.render.window import Window
-
-    window = Window.create(size=(64, 64), title="shadow-bench", headless=True, vsync=False)
-    try:
-        print(f"renderer: {window.ctx.info['renderer']}; static vertices ~{args.static_vertices}")
-        results = measure(window.ctx, args.sizes, args.frames, args.static_vertices)
-        for (update, size), ms in sorted(results.items(), key=lambda kv: (kv[0][1], kv[1])):
-            print(f"map {size:5d}  {update:7s} {ms:8.2f} ms per frame")
-    finally:
-        window.close()
-    return 0
-
-
-if __name__ == "__main__":
-    raise SystemExit(main())

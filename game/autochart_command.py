@@ -1,0 +1,76 @@
+"""``autochart``: turn music files into StepMania song folders the game lists at once.
+
+Exit codes: 0 every file charted; 1 some files could not be charted (one line each on stderr,
+naming the file); 2 bad arguments (an unknown difficulty).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import TextIO
+
+__all__ = ["DEFAULT_OUT", "add_autochart_parser", "cmd_autochart"]
+
+DEFAULT_OUT = Path(__file__).resolve().parent.parent / "assets" / "songs" / "Autochart"
+BAR_WIDTH = 24
+
+
+def add_autochart_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
+    """Add the ``autochart`` sub-command to ``subparsers``."""
+    p = subparsers.add_parser("autochart", help="make step charts for music files (OGG, MP3, WAV, FLAC)")
+    p.add_argument("audio", nargs="+", type=Path, help="music files to chart")
+    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"songs folder to write into (default {DEFAULT_OUT})")
+    p.add_argument("--difficulties", nargs="+", default=None,
+                   help="Beginner Easy Medium Hard Challenge (default: all five)")
+    p.add_argument("--hop", type=int, default=256, help="onset-envelope hop at 22050 Hz (default 256)")
+    return p
+
+
+def _bar(out: TextIO, index: int, total: int, name: str, done: float, what: str) -> None:
+    filled = int(round(done * BAR_WIDTH))
+    line = f"\r[{index}/{total}] {name[:32]:<32} [{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {what:<16}"
+    out.write(line)
+    out.flush()
+
+
+def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: TextIO | None = None) -> int:
+    """Chart every file in ``args.audio`` into ``args.out``; see the module docstring for exit codes."""
+    from game.audio.beats import BeatSettings
+    from game.audio.decode import AudioError
+    from game.chart.autochart import LEVELS
+    from game.chart.autochart_song import autochart_file
+
+    out = out or sys.stdout
+    err = err or sys.stderr
+    names = {lv.name.lower(): lv.name for lv in LEVELS}
+    wanted = None
+    if args.difficulties:
+        bad = [d for d in args.difficulties if d.lower() not in names]
+        if bad:
+            err.write(f"autochart: unknown difficulty {bad[0]!r}; choose from {', '.join(names.values())}\n")
+            return 2
+        wanted = tuple(names[d.lower()] for d in args.difficulties)
+    if getattr(args, "hop", 256) not in (64, 128, 256, 512, 1024):
+        err.write(f"autochart: --hop must be one of 64, 128, 256, 512, 1024, not {args.hop}\n")
+        return 2
+    settings = BeatSettings(hop=getattr(args, "hop", 256))
+    failed = 0
+    total = len(args.audio)
+    for i, path in enumerate(args.audio, 1):
+        try:
+            ssc = autochart_file(path, args.out, wanted, settings,
+                                 progress=lambda done, what, i=i, path=path: _bar(out, i, total, path.name, done, what))
+        except AudioError as exc:
+            out.write("\n")
+            err.write(f"autochart: {exc}\n")
+            failed += 1
+            continue
+        except OSError as exc:  # the output folder cannot be written, the file vanished
+            out.write("\n")
+            err.write(f"autochart: {path}: {exc.strerror or exc}\n")
+            failed += 1
+            continue
+        out.write(f"\n  wrote {ssc}\n")
+    return 1 if failed else 0

@@ -1,0 +1,88 @@
+"""The ``bench`` command: ``python run_game.py bench [--quick] [--gpu-timers] [--size WxH] --out DIR``.
+
+Writes DIR/bench.json, DIR/bench.md and PNG plots (matplotlib). ``--quick`` runs a subset (under two
+minutes on a 2-core llvmpipe machine); ``--size``, ``--map-size`` and ``--filter`` set the resolution of the
+frame sections and the shadow setting of the target check's stage (the GPU run uses 1920x1080, 2048, gauss3).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+# game.render.effects.shadow.FILTERS, written out: this module must not import OpenGL (the CLI builds its parser
+# before the headless platform is chosen); a unit test keeps the two equal
+FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
+
+
+def _size(text: str) -> tuple[int, int]:
+    try:
+        w, h = (int(v) for v in text.lower().split("x"))
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"size must look like 1280x720, not {text!r}") from None
+    return w, h
+
+
+def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
+    """Add the ``bench`` sub-command to an argparse sub-parser set; its handler is ``cmd_bench``."""
+    p = subparsers.add_parser("bench", help="benchmark run time against error; write bench.json/.md and plots")
+    p.add_argument("--out", type=Path, required=True, help="folder for bench.json, bench.md and the plots")
+    p.add_argument("--quick", action="store_true", help="a subset that finishes in about two minutes")
+    p.add_argument("--gpu-timers", action="store_true", help="GL_TIME_ELAPSED timer queries per frame and pass")
+    p.add_argument("--size", type=_size, default=None, help="frame size WxH of the frame sections")
+    p.add_argument("--section", action="append", default=None,
+                   help="run only this section (repeatable): shadow, bias, shading, dynamic_update, frames, target, "
+                        "timing, loading")
+    p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
+    p.add_argument("--map-size", type=int, default=None, help="shadow map size of the frame sections' stages")
+    p.set_defaults(handler=cmd_bench)
+    return p
+
+
+def config_from_args(args: argparse.Namespace) -> Any:
+    """The BenchConfig the arguments ask for."""
+    from game.bench.run import QUICK, BenchConfig
+
+    config = QUICK if args.quick else BenchConfig()
+    changes: dict[str, Any] = {"gpu_timers": bool(args.gpu_timers)}
+    if args.size is not None:
+        changes.update(frame_size=args.size, target_size=args.size)
+    if args.section:
+        changes["sections"] = tuple(args.section)
+    params = {k: v for k, v in (("filter", args.filter), ("map_size", args.map_size)) if v is not None}
+    if params:
+        changes["stage_params"] = params
+    return dataclasses.replace(config, **changes)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Run the benchmark and write its files; 1 when no GL context can be made."""
+    from game.bench.plots import bias_plot, pareto_plot, passes_plot
+    from game.bench.report import summarise, write_reports
+    from game.bench.run import run_bench
+    from game.render.window import GLUnavailableError
+
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    try:
+        results = summarise(run_bench(config_from_args(args)))
+    except GLUnavailableError as exc:
+        print(exc)
+        return 1
+    plots = []
+    shadow = results.get("shadow")
+    if isinstance(shadow, list):
+        for scene in sorted({r["scene"] for r in shadow}):
+            plots.append(pareto_plot([r for r in shadow if r["scene"] == scene], out / f"pareto_{scene}.png"))
+    if isinstance(results.get("bias"), list):
+        plots.append(bias_plot(results["bias"], out / "bias.png"))
+    if isinstance(results.get("frames"), list):
+        plots.append(passes_plot(results["frames"], out / "passes.png"))
+    json_path, md_path = write_reports(results, out, [str(p) for p in plots])
+    print(f"{json_path}, {md_path} and {len(plots)} plots written")
+    failed = [name for name, section in results.items() if isinstance(section, dict) and "error" in section]
+    for name in failed:
+        print(f"bench section {name} failed: {results[name]['error']}")
+    return 0

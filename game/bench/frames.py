@@ -1,0 +1,173 @@
+"""Whole frames per stage: milliseconds split by pass, with and without the static shadow-map cache and the
+dancer, the passes run and the GL calls made; and the issue's target check on Stonehenge.
+
+The target check draws Stonehenge, the arrow track and the dancer two ways: as the game does (static map
+cached, moving casters blitted in, frustum culling) and from scratch (every caster redrawn into the map each
+frame, ``dynamic_update = "redraw"``, and culling off); the ratio of their frame times is the speed-up.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+from game.bench.scenes import offscreen_target, release_target
+from game.bench.timers import FrameTimer, median_ms, pass_timing
+
+if TYPE_CHECKING:
+    from game.chart.song import Chart
+    from game.render.context import RenderContext
+    from game.render.stage_renderer import StageRenderer
+    from game.scenes.stage import StageDescriptor
+
+SONGS = Path(__file__).resolve().parents[2] / "assets" / "songs"
+FRAME_STEP_S = 1.0 / 60.0
+START_S = 12.0  # song time of the first timed frame: notes on screen, the dancer mid-song
+
+
+def bench_chart(songs_dir: Path = SONGS) -> Chart | None:
+    """A chart of the first bundled song (Medium where there is one), or None without songs."""
+    from game.chart.library import scan_songs
+
+    songs, _ = scan_songs([songs_dir])
+    for song in sorted(songs, key=lambda s: s.name):
+        if song.charts:
+            return next((c for c in song.charts if c.difficulty == "Medium"), song.charts[0])
+    return None
+
+
+class Extras:
+    """The per-frame additions to a stage: the dancer (``game.dancer``) and the arrow track, either optional."""
+
+    def __init__(self, ctx: RenderContext, chart: Chart | None, dancer: bool, track: bool) -> None:
+        self.ctx = ctx
+        self.dancer = self.track = self.frame = self.session = None
+        self.notes: list[str] = []
+        if chart is None:
+            self.notes.append("no bundled chart: no dancer and no track")
+            return
+        if dancer:
+            try:
+                from game.dancer.figure import DancerView
+                from game.dancer.motion import DancerMotion
+            except ImportError as exc:
+                self.notes.append(f"dancer not importable ({exc}); frames without it")
+            else:
+                self.dancer = DancerView(ctx, DancerMotion.from_chart(chart))
+        if track:
+            self._open_track(chart)
+
+    def _open_track(self, chart: Chart) -> None:
+        from game.play import PlaySession, TimingWindows
+        from game.render.batch2d import Batch2D
+        from game.render.text import TextRenderer
+        from game.screens.base import Frame
+        from game.screens.track_view import TrackView
+
+        batch = Batch2D(self.ctx)
+        self.frame = Frame(ctx=self.ctx, batch=batch, text=TextRenderer(self.ctx, batch=batch), width=0, height=0)
+        self.track = TrackView([chart], speed=2.0)
+        self.session = PlaySession(chart.notes, TimingWindows.stepmania())
+
+    def items(self, t: float) -> list:
+        """The dancer's draw items at song time ``t`` (none without a dancer)."""
+        return self.dancer.items(t) if self.dancer is not None else []
+
+    def draw_track(self, t: float, size: tuple[int, int]) -> None:
+        """The track over the bound framebuffer, as gameplay draws it."""
+        if self.track is None:
+            return
+        self.frame.width, self.frame.height = size
+        self.session.advance(t)
+        self.track.draw(self.frame, self.session, t, t, 0.5)
+
+    def release(self) -> None:
+        """Free the dancer's meshes and the track's batch and text."""
+        if self.dancer is not None:
+            self.dancer.release()
+        if self.frame is not None:
+            self.frame.text.release()
+            self.frame.batch.release()
+
+
+def _drawer(renderer: StageRenderer, extras: Extras, target: Any, size: tuple[int, int],
+            fresh_map: bool) -> Callable[[int], None]:
+    def draw(k: int) -> None:
+        t = START_S + k * FRAME_STEP_S
+        if fresh_map and renderer.effect is not None:
+            renderer.effect.invalidate_static()
+        target.use()
+        renderer.render(t, size, extras.items(t))
+        extras.draw_track(t, size)
+    return draw
+
+
+def stage_frames(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int], frames: int,
+                 timer: FrameTimer, chart: Chart | None, gpu: bool,
+                 shadow_params: dict | None = None) -> dict[str, Any]:
+    """Frame figures of one stage for each of: cache on/off (shadow stages) x dancer on/off.
+
+    ``shadow_params`` override the effect's parameters of shadow stages (e.g. map size and filter).
+    """
+    from game.render.stage_renderer import StageRenderer
+
+    renderer = StageRenderer(ctx, descriptor, None, shadow_params if descriptor.effect == "shadow" else None)
+    target = offscreen_target(ctx, size, "bench:frames")
+    extras = {flag: Extras(ctx, chart, dancer=flag, track=False) for flag in (False, True)}
+    shadowed = any("shadow" in name for name in renderer.effect.passes)
+    runs = []
+    try:
+        for fresh in ((False, True) if shadowed else (False,)):
+            for with_dancer in (False, True):
+                draw = _drawer(renderer, extras[with_dancer], target, size, fresh)
+                record = {"static_cache": not fresh, "dancer": with_dancer and extras[True].dancer is not None}
+                record.update(timer.measure(draw, frames))
+                record["passes"] = list(renderer.last_passes)
+                with pass_timing(renderer, gpu) as spent:
+                    for k in range(max(1, frames // 2)):
+                        draw(k)
+                record["pass_ms"] = {name: median_ms(values) for name, values in spent.items()}
+                runs.append(record)
+    finally:
+        for extra in extras.values():
+            extra.release()
+        release_target(target)
+        renderer.release()
+    return {"stage": descriptor.name, "effect": renderer.effect_name, "size": list(size),
+            "passes": runs[0]["passes"], "may_run": list(_may_run(descriptor)), "runs": runs,
+            "notes": extras[True].notes}
+
+
+def _may_run(descriptor: StageDescriptor) -> Sequence[str]:
+    from game.render.effects import effect_class
+
+    return effect_class(descriptor.effect).passes
+
+
+def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int], frames: int,
+                 timer: FrameTimer, chart: Chart | None, shadow_params: dict | None = None) -> dict[str, Any]:
+    """Stonehenge + track + dancer as the game draws it against from scratch; ratio of frame rates."""
+    from game.render.stage_renderer import StageRenderer
+
+    extras = Extras(ctx, chart, dancer=True, track=True)
+    target = offscreen_target(ctx, size, "bench:target")
+    results = {}
+    try:
+        for name, update, culling in (("game", {}, True), ("from_scratch", {"dynamic_update": "redraw"}, False)):
+            renderer = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update})
+            try:
+                if not culling:
+                    renderer.visible_items = lambda items, view: list(items)  # bench only: no culling
+                results[name] = timer.measure(_drawer(renderer, extras, target, size, False), frames)
+                results[name]["passes"] = list(renderer.last_passes)
+            finally:
+                renderer.release()
+    finally:
+        release_target(target)
+        extras.release()
+    ratio = results["from_scratch"]["frame_ms"] / results["game"]["frame_ms"]
+    return {"stage": descriptor.name, "size": list(size), "params": shadow_params or {},
+            "dancer": extras.dancer is not None,
+            "track": extras.track is not None, **results, "speedup": ratio, "target": 2.0, "met": ratio >= 2.0,
+            "notes": extras.notes}

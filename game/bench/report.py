@@ -1,0 +1,127 @@
+"""bench.json and bench.md from a run's results, and the summaries both carry (passes per stage, Pareto)."""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from game.atomic import write_text_atomic
+from game.bench.shadow_sweep import DEFAULT_SETTING, pareto_front, recommend
+
+
+def summarise(results: dict[str, Any]) -> dict[str, Any]:
+    """Add ``"passes"`` (stage -> passes run) and ``"pareto"`` (scene -> front, knee, default) to results."""
+    frames = results.get("frames")
+    if isinstance(frames, list):
+        results["passes"] = {stage["stage"]: stage["passes"] for stage in frames}
+    shadow = results.get("shadow")
+    if isinstance(shadow, list) and shadow:
+        pareto = {}
+        for scene in sorted({r["scene"] for r in shadow}):
+            rows = [r for r in shadow if r["scene"] == scene]
+            front = pareto_front(rows)
+            knee = recommend(front)
+            on_front = any((r["filter"], r["size"]) == DEFAULT_SETTING for r in front)
+            pareto[scene] = {"front": [[r["filter"], r["size"]] for r in front], "knee": [knee["filter"], knee["size"]],
+                             "default": list(DEFAULT_SETTING), "default_on_front": on_front}
+        results["pareto"] = pareto
+    return results
+
+
+def _fmt(value: Any, digits: int = 2) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, float):
+        return f"{value:.{digits}f}"
+    return str(value)
+
+
+def _table(rows: Sequence[dict[str, Any]], columns: Sequence[str]) -> list[str]:
+    lines = ["| " + " | ".join(columns) + " |", "|" + "---|" * len(columns)]
+    lines += ["| " + " | ".join(_fmt(row.get(c)) for c in columns) + " |" for row in rows]
+    return lines
+
+
+def _error_or(section: Any) -> str | None:
+    return section["error"] if isinstance(section, dict) and "error" in section else None
+
+
+def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
+    """The readable report."""
+    meta = results["meta"]
+    out = ["# Cam2Dance benchmark", "",
+           f"Run {meta['date']} on **{meta['renderer']['renderer']}** ({meta['renderer']['vendor']}, "
+           f"OpenGL {meta['renderer']['version']}), Python {meta['python']}, {meta['machine']}.", ""]
+    out += [f"- note: {note}" for note in meta["notes"]]
+    out += ["", "Times: `cpu_ms` = the draw calls' return (Python + driver), `frame_ms` = with glFinish, "
+            "`gpu_ms` = GL_TIME_ELAPSED (only with --gpu-timers). Medians.", ""]
+    target = results.get("target")
+    if isinstance(target, dict) and "speedup" in target:
+        out += ["## Target check", "",
+                f"{target['stage']} + track + dancer at {target['size'][0]}x{target['size'][1]}: "
+                f"game {target['game']['frame_ms']:.1f} ms/frame ({target['game']['gl_calls']} GL calls), "
+                f"from scratch (map redrawn every frame, no culling) {target['from_scratch']['frame_ms']:.1f} ms: "
+                f"**{target['speedup']:.2f}x** (target >= 2x: {'met' if target['met'] else 'NOT met'}).", ""]
+    shadow = results.get("shadow")
+    if isinstance(shadow, list):
+        out += ["## Shadows", "", "Errors against shadow rays (misclassified: centre ray; leak: fully shadowed "
+                "pixels shown lit; edge error: mean |visibility - 4x4 lit fraction| on partly lit pixels).", ""]
+        out += _table(shadow, ("scene", "size", "filter", "cpu_ms", "frame_ms", "gpu_ms", "map_frame_ms", "gl_calls",
+                               "misclassified_pct", "light_leak_pct", "acne_pct", "edge_error"))
+        for scene, info in results.get("pareto", {}).items():
+            out += ["", f"Pareto front ({scene}): " + ", ".join(f"{f} {s}" for f, s in info["front"])
+                    + f"; knee {info['knee'][0]} {info['knee'][1]}; default {info['default'][0]} "
+                    f"{info['default'][1]} {'is' if info['default_on_front'] else 'is NOT'} on the front."]
+    elif _error_or(shadow):
+        out += ["## Shadows", "", f"failed: {_error_or(shadow)}"]
+    for name, title, columns in (
+            ("bias", "Bias sweep", ("knob", "scale", "bias_slope", "bias_constant", "normal_offset", "acne_pct",
+                                    "light_leak_pct", "misclassified_pct", "edge_error")),
+            ("shading", "Shading accuracy", ("effect", "pixels", "max_error_255", "within_2_pct")),
+            ("dynamic_update", "Moving casters into the cached map", ("update", "size", "ms")),
+            ("loading", "Loading (disk to first frame)", ("stage", "seconds_to_first_frame", "parse_s", "build_s",
+                                                          "first_frame_s", "vertices", "triangles",
+                                                          "stage_file_bytes"))):
+        section = results.get(name)
+        out += ["", f"## {title}", ""]
+        out += _table(section, columns) if isinstance(section, list) else [f"failed: {_error_or(section)}"]
+    frames = results.get("frames")
+    out += ["", "## Frames per stage", ""]
+    if isinstance(frames, list):
+        for stage in frames:
+            out += [f"**{stage['stage']}** ({stage['effect']}, {stage['size'][0]}x{stage['size'][1]}): passes "
+                    f"{', '.join(stage['passes'])} (effect may run {', '.join(stage['may_run'])})"]
+            rows = [{**run, "pass_ms": ", ".join(f"{k} {_fmt(v)}" for k, v in run["pass_ms"].items())}
+                    for run in stage["runs"]]
+            out += [""] + _table(rows, ("static_cache", "dancer", "cpu_ms", "frame_ms", "gpu_ms", "gl_calls",
+                                        "draw_calls", "uniform_calls", "pass_ms")) + [""]
+            out += [f"- note: {note}" for note in stage["notes"]]
+    else:
+        out += [f"failed: {_error_or(frames)}"]
+    timing = results.get("timing")
+    out += ["", "## Timing", ""]
+    if isinstance(timing, dict) and "judgment" in timing:
+        j, c = timing["judgment"], timing["audio_clock"]
+        out += [f"- scripted input: {j['taps']} taps over {len(j['charts'])} charts, max |offset| "
+                f"{j['max_abs_offset_s']:.3g} s; same judgments at {j['frame_rates']} fps: "
+                f"{j['frame_rate_independent']}",
+                f"- audio clock over {c['duration_s']:.0f} s: max |deviation| {c['max_abs_ms']:.3f} ms, p99 "
+                f"{c['p99_abs_ms']:.3f} ms, mean {c['mean_ms']:.3f} ms, monotonic {c['monotonic']}"]
+    else:
+        out += [f"failed: {_error_or(timing)}"]
+    if plots:
+        out += ["", "## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots]
+    out += ["", "Section seconds: " + ", ".join(f"{k} {v}" for k, v in results.get("seconds", {}).items()), ""]
+    return "\n".join(out)
+
+
+def write_reports(results: dict[str, Any], out_dir: Path, plots: Sequence[str] = ()) -> tuple[Path, Path]:
+    """Write DIR/bench.json and DIR/bench.md atomically."""
+    out_dir.mkdir(parents=True, exist_ok=True)
+    json_path, md_path = out_dir / "bench.json", out_dir / "bench.md"
+    write_text_atomic(json_path, json.dumps(results, indent=1, default=str) + "\n")
+    write_text_atomic(md_path, markdown(results, plots))
+    return json_path, md_path
+

@@ -1,0 +1,151 @@
+"""The benchmark run: every section in turn on one offscreen GL context, collected into one dict.
+
+A section that fails records its error (one line) and the run goes on; the report shows it. Stonehenge is
+benchmarked when its stage file exists, else skipped with a note.
+"""
+
+from __future__ import annotations
+
+import datetime
+import platform
+import time
+from collections.abc import Callable
+from dataclasses import asdict, dataclass, field
+from typing import TYPE_CHECKING, Any
+
+from game.bench.shadow_sweep import SweepConfig
+
+if TYPE_CHECKING:
+    from game.render.context import RenderContext
+
+STONEHENGE = "stonehenge"
+
+
+@dataclass(frozen=True)
+class BenchConfig:
+    """What one run measures, and how much."""
+
+    synthetic: SweepConfig = SweepConfig()
+    stage: SweepConfig = SweepConfig(mask_size=(192, 108))
+    frame_size: tuple[int, int] = (1280, 720)
+    frames: int = 5
+    target_size: tuple[int, int] = (1280, 720)
+    target_frames: int = 5
+    gpu_timers: bool = False
+    judgment_charts: int = 6
+    clock_s: float = 600.0
+    dynamic_sizes: tuple[int, ...] = (512, 1024, 2048, 4096)
+    stages: tuple[str, ...] = ()  # empty: every bundled stage
+    stage_params: dict = field(default_factory=dict)  # shadow effect overrides of the frame sections' stages
+    sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "frames", "target",
+                                               "timing", "loading"))
+
+
+QUICK = BenchConfig(
+    synthetic=SweepConfig(sizes=(256, 1024, 2048), mask_size=(128, 96), frame_size=(320, 180), frames=2),
+    stage=SweepConfig(sizes=(1024, 2048), filters=("none", "gauss3", "pcss"), mask_size=(128, 72),
+                      frame_size=(320, 180), frames=2),
+    frame_size=(480, 270), frames=2, target_frames=3, judgment_charts=2, dynamic_sizes=(1024,),
+    stages=("simple", "stonehenge"))
+
+
+def _section(results: dict, name: str, log: Callable[[str], None], work: Callable[[], Any]) -> None:
+    start = time.perf_counter()
+    try:
+        results[name] = work()
+    except Exception as exc:  # noqa: BLE001 - one broken section must not lose the others' figures
+        results[name] = {"error": f"{type(exc).__name__}: {str(exc).strip().splitlines()[0] if str(exc) else ''}"}
+    results.setdefault("seconds", {})[name] = round(time.perf_counter() - start, 2)
+    log(f"bench: {name} done in {results['seconds'][name]:.1f} s")
+
+
+def _stage_descriptors(names: tuple[str, ...]) -> list:
+    from game.scenes import BUNDLED_STAGES, find_stage, scan_stages
+
+    if names:
+        found = []
+        for name in names:
+            if (BUNDLED_STAGES / f"{name}.toml").exists():
+                found.append(find_stage(name))
+        return found
+    stages, _ = scan_stages([BUNDLED_STAGES])
+    return stages
+
+
+def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Run the configured sections; returns the results (see bench.md for what each holds)."""
+    from game.render.window import Window
+
+    window = Window.create(size=(64, 64), title="cam2dance bench", headless=True, vsync=False)
+    try:
+        return _run(window.ctx, config, log)
+    finally:
+        window.close()
+
+
+def _run(ctx: RenderContext, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
+    from game.bench import dynamic, frames, loading, shading, shadow_sweep, timing
+    from game.bench.frames import bench_chart
+    from game.bench.scenes import stage_scene, synthetic_scene
+    from game.bench.timers import FrameTimer
+    from game.scenes import BUNDLED_STAGES, find_stage
+
+    has_stonehenge = (BUNDLED_STAGES / f"{STONEHENGE}.toml").exists()
+    results: dict[str, Any] = {"meta": {
+        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "renderer": ctx.info,
+        "gl_version": list(ctx.version), "python": platform.python_version(), "machine": platform.machine(),
+        "processor": platform.processor(), "config": asdict(config),
+        "notes": [] if has_stonehenge else [f"{STONEHENGE}: assets/stages/{STONEHENGE}.toml is missing; skipped"]}}
+    timer = FrameTimer(ctx, gpu=config.gpu_timers)
+    chart = bench_chart()
+    sections = set(config.sections)
+
+    def sweep_all() -> list[dict]:
+        records = []
+        scene = synthetic_scene(ctx, config.synthetic.mask_size)
+        try:
+            records += shadow_sweep.sweep(ctx, scene, config.synthetic, timer)
+        finally:
+            scene.release()
+        if has_stonehenge:
+            scene = stage_scene(ctx, find_stage(STONEHENGE), config.stage.mask_size)
+            try:
+                records += shadow_sweep.sweep(ctx, scene, config.stage, timer)
+            finally:
+                scene.release()
+        return records
+
+    def bias() -> list[dict]:
+        scene = synthetic_scene(ctx, config.synthetic.mask_size)
+        try:
+            return shadow_sweep.bias_sweep(ctx, scene, config.synthetic)
+        finally:
+            scene.release()
+
+    def dynamic_update() -> list[dict]:
+        measured = dynamic.measure(ctx, config.dynamic_sizes, frames=max(3, config.frames))
+        return [{"update": update, "size": size, "ms": ms} for (update, size), ms in sorted(measured.items())]
+
+    descriptors = _stage_descriptors(config.stages)
+    work = {
+        "shadow": sweep_all,
+        "bias": bias,
+        "shading": lambda: [shading.phong_accuracy(ctx), shading.toon_accuracy(ctx)],
+        "dynamic_update": dynamic_update,
+        "frames": lambda: [frames.stage_frames(ctx, d, config.frame_size, config.frames, timer, chart,
+                                               config.gpu_timers, config.stage_params) for d in descriptors],
+        "target": lambda: frames.target_check(ctx, find_stage(STONEHENGE), config.target_size,
+                                              config.target_frames, timer, chart, config.stage_params)
+        if has_stonehenge else
+        {"skipped": f"assets/stages/{STONEHENGE}.toml is missing"},
+        "timing": lambda: {"judgment": timing.judgment_error(limit=config.judgment_charts),
+                           "audio_clock": timing.audio_clock(config.clock_s)},
+        "loading": lambda: [loading.stage_loading(ctx, d, config.frame_size) for d in descriptors],
+    }
+    try:
+        for name, job in work.items():
+            if name in sections:
+                _section(results, name, log, job)
+    finally:
+        timer.release()
+    return results

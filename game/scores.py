@@ -1,0 +1,223 @@
+"""High scores: the best plays of each chart, kept in the user data folder with the replay of each.
+
+``<data>/scores.json`` holds one table per chart, keyed by the song folder, the chart's difficulty and
+description and a hash of its notes (an edited chart starts a new table). Each entry names its replay file
+in ``<data>/replays/``; ``demo --replay`` plays it back. Every write is atomic. A scores file that cannot be
+read is renamed ``scores.json.corrupt-<timestamp>`` (never deleted), one warning names it, and the book
+starts empty. Pure data: no GL, no pygame.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import re
+from collections.abc import Iterable, Mapping
+from dataclasses import asdict, dataclass
+from datetime import UTC, datetime
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from game.atomic import write_text_atomic
+from game.chart.song import Chart, Song
+from game.input.events import PanelEvent
+from game.input.replay import ReplayHeader, ReplayRecorder
+from game.services import UserDirs
+
+__all__ = ["ScoreBook", "ScoreEntry", "chart_key", "notes_hash", "SCORES_FILE", "REPLAY_DIR", "TOP_N"]
+
+FORMAT = "cam2dance-scores"
+VERSION = 1
+SCORES_FILE = "scores.json"
+REPLAY_DIR = "replays"
+TOP_N = 10
+_REPLAY_NAME = re.compile(r"^[A-Za-z0-9_.-]+\.jsonl$")
+
+
+class _Corrupt(Exception):
+    """Internal: the scores file does not hold what this module writes."""
+
+
+@dataclass(frozen=True)
+class ScoreEntry:
+    """One saved play: its grade, percent, judgment counts, best combo, date and replay file name."""
+
+    grade: str
+    percent: float
+    judgments: dict[str, int]
+    max_combo: int
+    date: str  # ISO 8601, UTC
+    replay: str  # file name inside <data>/replays/
+
+    @staticmethod
+    def from_json(obj: Any) -> ScoreEntry:
+        """Parse and check one entry (raises _Corrupt)."""
+        if not isinstance(obj, dict) or set(obj) != set(ScoreEntry.__dataclass_fields__):
+            raise _Corrupt(f"an entry must have exactly the keys {sorted(ScoreEntry.__dataclass_fields__)}")
+        percent, combo, judgments = obj["percent"], obj["max_combo"], obj["judgments"]
+        if isinstance(percent, bool) or not isinstance(percent, int | float) or not math.isfinite(percent):
+            raise _Corrupt(f"percent {percent!r} is not a finite number")
+        if isinstance(combo, bool) or not isinstance(combo, int) or combo < 0:
+            raise _Corrupt(f"max_combo {combo!r} is not a count")
+        if not isinstance(judgments, dict) or not all(
+                isinstance(k, str) and isinstance(v, int) and not isinstance(v, bool) and v >= 0
+                for k, v in judgments.items()):
+            raise _Corrupt("judgments must map names to counts")
+        if not isinstance(obj["grade"], str) or not isinstance(obj["date"], str):
+            raise _Corrupt("grade and date must be strings")
+        try:
+            datetime.fromisoformat(obj["date"])
+        except ValueError:
+            raise _Corrupt(f"date {obj['date']!r} is not an ISO date") from None
+        if not isinstance(obj["replay"], str) or not _REPLAY_NAME.match(obj["replay"]):
+            raise _Corrupt(f"replay {obj['replay']!r} is not a plain replay file name")
+        return ScoreEntry(obj["grade"], float(percent), dict(judgments), combo, obj["date"], obj["replay"])
+
+
+def notes_hash(chart: Chart) -> str:
+    """Hex SHA-1 of a chart's notes (times, beats, panels, kinds): it changes whenever the steps change."""
+    h = hashlib.sha1()
+    n = chart.notes
+    for array, dtype in ((n.time, np.float64), (n.end_time, np.float64), (n.beat, np.float64),
+                         (n.end_beat, np.float64), (n.panel, np.int8), (n.kind, np.int8)):
+        h.update(np.ascontiguousarray(array, dtype).tobytes())
+    return h.hexdigest()
+
+
+def chart_key(song: Song, chart: Chart) -> str:
+    """``"<pack>/<song folder>|<difficulty>|<description>|<notes hash>"``: the table a play goes to."""
+    return f"{song.folder.parent.name}/{song.folder.name}|{chart.difficulty}|{chart.description}|" \
+           f"{notes_hash(chart)[:16]}"
+
+
+class ScoreBook:
+    """The score tables of every chart, loaded from and saved to one user data folder."""
+
+    def __init__(self, data_dir: Path, tables: dict[str, list[ScoreEntry]] | None = None,
+                 top_n: int = TOP_N) -> None:
+        self.data_dir = Path(data_dir)
+        self.tables: dict[str, list[ScoreEntry]] = tables or {}
+        self.top_n = top_n
+        self.warnings: list[str] = []  # one line per problem met (corrupt file, failed save)
+        self.read_only = False  # set when the file exists but could not be read: it must not be replaced
+
+    @property
+    def path(self) -> Path:
+        return self.data_dir / SCORES_FILE
+
+    @staticmethod
+    def load(dirs: UserDirs, top_n: int = TOP_N) -> ScoreBook:
+        """The saved scores; a missing file is an empty book, a corrupt one is set aside with a warning."""
+        book = ScoreBook(dirs.data, top_n=top_n)
+        try:
+            text = book.path.read_text(encoding="utf-8")
+        except (FileNotFoundError, NotADirectoryError):
+            return book
+        except OSError as exc:  # unreadable but maybe fine: never overwrite it this session
+            book.read_only = True
+            book.warnings.append(f"{book.path}: cannot read scores ({exc.strerror or exc}); "
+                                 f"scores of this session will not be saved")
+            return book
+        except UnicodeDecodeError as exc:
+            return book._set_aside(f"not UTF-8 text ({exc})")
+        try:
+            book.tables = _parse(text)
+        except _Corrupt as exc:
+            return book._set_aside(str(exc))
+        return book
+
+    def top(self, song: Song, chart: Chart) -> list[ScoreEntry]:
+        """The chart's table, best first."""
+        return list(self.tables.get(chart_key(song, chart), []))
+
+    def replay_path(self, entry: ScoreEntry) -> Path:
+        """Where the entry's replay file lives (for ``demo --replay``)."""
+        return self.data_dir / REPLAY_DIR / entry.replay
+
+    def add(self, song: Song, chart: Chart, report: Mapping[str, Any],
+            replay_events: Iterable[PanelEvent]) -> int | None:
+        """Enter a play (a PlaySession report); its 1-based rank, or None when it misses the table.
+
+        A play that makes the table has its replay written first, then the table; replays of entries that
+        drop out are removed. A failed save is a warning (the score stays in memory), never an exception.
+        """
+        key = chart_key(song, chart)
+        now = datetime.now(UTC)
+        entry = ScoreEntry(
+            grade=str(report["grade"]),
+            percent=float(report["score_percent"]),
+            judgments={str(k): int(v) for k, v in report["judgments"].items()},
+            max_combo=int(report["max_combo"]),
+            date=now.isoformat(timespec="microseconds"),
+            replay=f"{hashlib.sha1(key.encode()).hexdigest()[:12]}-{now.strftime('%Y%m%dT%H%M%S%f')}.jsonl",
+        )
+        table = self.tables.get(key, [])
+        # Best percent first; an equal score ranks below the older one (the earlier player keeps the place).
+        rank = next((i for i, e in enumerate(table) if entry.percent > e.percent), len(table))
+        if rank >= self.top_n:
+            return None
+        new_table = table[:rank] + [entry] + table[rank:]
+        dropped, new_table = new_table[self.top_n:], new_table[:self.top_n]
+        self.tables[key] = new_table
+        if self.read_only:
+            return rank + 1
+        try:
+            (self.data_dir / REPLAY_DIR).mkdir(parents=True, exist_ok=True)
+            recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart))
+            recorder.extend(replay_events)
+            recorder.save(self.replay_path(entry))
+            self.save()
+        except OSError as exc:
+            self.warnings.append(f"{self.path}: cannot save the score ({exc.strerror or exc}); "
+                                 f"it is kept for this session only")
+            return rank + 1
+        for old in dropped:
+            self.replay_path(old).unlink(missing_ok=True)
+        return rank + 1
+
+    def save(self) -> None:
+        """Write every table atomically (raises OSError when the folder cannot be written)."""
+        self.data_dir.mkdir(parents=True, exist_ok=True)
+        document = {"format": FORMAT, "version": VERSION,
+                    "charts": {key: [asdict(e) for e in table] for key, table in sorted(self.tables.items())}}
+        write_text_atomic(self.path, json.dumps(document, indent=1, ensure_ascii=False, allow_nan=False) + "\n")
+
+    def _set_aside(self, problem: str) -> ScoreBook:
+        """Rename the unreadable file out of the way (never delete it) and warn once."""
+        stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%f")
+        aside = self.path.with_name(f"{SCORES_FILE}.corrupt-{stamp}")
+        try:
+            self.path.rename(aside)
+            kept = f"kept as {aside.name}"
+        except OSError as exc:
+            kept = f"could not be renamed ({exc.strerror or exc}), left in place"
+        self.warnings.append(f"{self.path}: scores file is corrupt ({problem}); {kept}; starting an empty table")
+        return self
+
+
+def _parse(text: str) -> dict[str, list[ScoreEntry]]:
+    """The tables of a scores file (raises _Corrupt with the reason)."""
+    try:
+        document = json.loads(text, parse_constant=_reject_constant)
+    except (ValueError, RecursionError) as exc:
+        raise _Corrupt(f"bad JSON: {exc}") from None
+    if not isinstance(document, dict) or document.get("format") != FORMAT:
+        raise _Corrupt(f"not a {FORMAT} file")
+    if document.get("version") != VERSION:
+        raise _Corrupt(f"unsupported version {document.get('version')!r}")
+    charts = document.get("charts")
+    if not isinstance(charts, dict):
+        raise _Corrupt("'charts' must be an object")
+    tables = {}
+    for key, entries in charts.items():
+        if not isinstance(entries, list):
+            raise _Corrupt(f"chart {key!r}: its table must be a list")
+        tables[key] = sorted((ScoreEntry.from_json(e) for e in entries), key=lambda e: -e.percent)
+    return tables
+
+
+def _reject_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a finite number")

@@ -1,0 +1,84 @@
+"""Kill a process mid-save, many times: the scores and settings files are always the old or the new one."""
+
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from game.config import load_settings
+from game.scores import SCORES_FILE, ScoreBook, ScoreEntry
+from game.services import UserDirs
+
+ROOT = Path(__file__).resolve().parents[2]
+KILLS = 25
+CHARTS = 600  # about 370 kB of scores JSON per write
+
+# The writer: saves generation after generation of a large score book and a settings file until killed.
+WRITER = """
+import sys
+from pathlib import Path
+from game.config import Settings, save_settings
+from game.scores import ScoreBook
+from game.services import UserDirs
+from tests.unit.test_atomic_kill import generation, tables
+dirs = UserDirs(Path(sys.argv[1]), Path(sys.argv[2]))
+gen = generation(dirs)
+book = ScoreBook(dirs.data)
+print("ready", flush=True)
+while True:
+    gen += 1
+    book.tables = tables(gen)
+    book.save()
+    save_settings(Settings(scroll_speed=1.0 + gen % 19, volume=(gen % 10) / 10), dirs.settings_file)
+"""
+
+
+def tables(gen: int) -> dict[str, list[ScoreEntry]]:
+    """The score tables of generation ``gen``: every entry carries it, so a mixed file would show."""
+    entry = ScoreEntry("A", float(gen), {"W1": gen, "Miss": 0}, gen, "2024-01-01T00:00:00+00:00",
+                       f"r{gen}.jsonl")
+    return {f"Pack/Song{i:05d}|Hard||{gen:016x}": [entry] * 3 for i in range(CHARTS)}
+
+
+def generation(dirs: UserDirs) -> int:
+    """The generation in the saved scores (0 when there are none); asserts the file is whole."""
+    book = ScoreBook.load(dirs)
+    assert not book.warnings, book.warnings
+    if not book.tables:
+        return 0
+    gen = int(next(iter(book.tables.values()))[0].percent)
+    assert book.tables == tables(gen), "scores file mixes generations"
+    return gen
+
+
+def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
+    dirs = UserDirs(tmp_path / "config", tmp_path / "data")
+    dirs.config.mkdir()
+    dirs.data.mkdir()
+    rng = random.Random(9)
+    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    last = 0
+    for _ in range(KILLS):
+        child = subprocess.Popen([sys.executable, "-c", WRITER, str(dirs.config), str(dirs.data)], cwd=ROOT,
+                                 env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        assert child.stdout.readline().strip() == "ready", child.stderr.read()
+        time.sleep(rng.uniform(0.0, 0.5))
+        os.kill(child.pid, signal.SIGKILL)
+        child.wait()
+        child.stdout.close()
+        child.stderr.close()
+        gen = generation(dirs)  # the next load: intact, never a mix, whatever temporary files are left
+        assert gen >= last, "the file went back to an older generation"
+        settings, warnings = load_settings(dirs.settings_file)
+        assert not warnings, warnings
+        if gen:
+            assert settings.scroll_speed in {1.0 + g % 19 for g in (gen - 1, gen)}
+        last = gen
+    leftovers = len(list(dirs.data.glob(f".{SCORES_FILE}.*.tmp")))  # each one is a kill in mid-write
+    assert last >= 3 and leftovers >= 1, "no save finished or none was interrupted: nothing was exercised"
+    print(f"{KILLS} kills, final generation {last}, {leftovers} temporary files left by kills mid-write")
