@@ -262,6 +262,8 @@ def _gltf_json(path: Path) -> dict:
         document = json.loads(data)
     except (ValueError, UnicodeDecodeError, struct.error) as exc:
         raise ModelError(f"{path}: cannot be read as glTF: {exc}") from exc
+    except RecursionError:
+        raise ModelError(f"{path}: cannot be read as glTF: the JSON is nested too deeply") from None
     if not isinstance(document, dict):
         raise ModelError(f"{path}: cannot be read as glTF: the JSON is not an object")
     return document

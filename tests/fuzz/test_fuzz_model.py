@@ -6,13 +6,14 @@ from pathlib import Path
 
 import numpy as np
 import trimesh
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, example, given, settings
 from PIL import Image
 
 from game.scenes.model import ModelData, ModelError, load_model
 from tests.fuzz.mutations import damaged
 
-CASES = 1500  # per format: 3000 in all
+CASES = 1500  # per binary format (.obj, .glb); .gltf gets GLTF_CASES
+GLTF_CASES = 1000
 OBJ = b"""mtllib box.mtl
 o box
 v 0 0 0
@@ -75,6 +76,23 @@ def test_damaged_glb_files(tmp_path: Path) -> None:
 
     @settings(max_examples=CASES, deadline=None, database=None, suppress_health_check=list(HealthCheck))
     @given(data=damaged(base, max_edits=3))
+    def check(data: bytes) -> None:
+        _check(path, data)
+
+    check()
+
+
+def test_damaged_gltf_files(tmp_path: Path) -> None:
+    """A .gltf (JSON) with its buffer in a separate file: the JSON is what gets damaged."""
+    files = trimesh.Scene(trimesh.creation.box()).export(file_type="gltf")
+    for name, data in files.items():
+        (tmp_path / name).write_bytes(data)
+    path = tmp_path / "model.gltf"
+    assert len(load_model(path).meshes) == 1  # the base case is valid
+
+    @settings(max_examples=GLTF_CASES, deadline=None, database=None, suppress_health_check=list(HealthCheck))
+    @given(data=damaged(files["model.gltf"], max_edits=4))
+    @example(data=b"[" * 100000)  # found by the fuzzer: RecursionError escaped json.loads
     def check(data: bytes) -> None:
         _check(path, data)
 
