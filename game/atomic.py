@@ -2,19 +2,25 @@
 
 The data goes to a temporary file in the target's own directory (so the final
 rename never crosses a file system), is flushed and fsynced, then moved over
-the target with ``os.replace``, which is atomic on POSIX and Windows.
+the target with ``os.replace``, which is atomic on POSIX and Windows. A process
+killed mid-write leaves its temporary file behind; the next successful write of
+the same target removes such leftovers once they are an hour old.
 """
 
 from __future__ import annotations
 
 import contextlib
+import glob
 import os
 import tempfile
+import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
 __all__ = ["atomic_open", "write_bytes_atomic", "write_text_atomic"]
+
+STALE_TEMP_S = 3600.0  # a temporary file this old belongs to no write in progress
 
 
 @contextlib.contextmanager
@@ -39,6 +45,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", encoding: str = "
             os.unlink(tmp_name)
         raise
     _fsync_dir(target.parent)
+    _remove_stale_temps(target)
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str, encoding: str = "utf-8") -> None:
@@ -51,6 +58,15 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
     """Write ``data`` to ``path`` atomically."""
     with atomic_open(path, "wb") as f:
         f.write(data)
+
+
+def _remove_stale_temps(target: Path) -> None:
+    """Delete the temporary files of interrupted writes of ``target`` (named as ``atomic_open`` names them)."""
+    now = time.time()
+    for leftover in target.parent.glob(f".{glob.escape(target.name)}.*.tmp"):
+        with contextlib.suppress(OSError):
+            if now - leftover.stat().st_mtime > STALE_TEMP_S:
+                leftover.unlink()
 
 
 def _default_mode() -> int:

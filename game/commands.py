@@ -86,7 +86,11 @@ def cmd_play(args: argparse.Namespace, solo: bool) -> int:
     headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"
     services = load_services(args)
     if not solo:
-        services.warn("No camera tracker yet: playing with the keyboard.")
+        from game.input.tracker.stereo import probe_cameras
+
+        services.cameras = probe_cameras()
+        if not services.cameras:
+            services.warn("no stereo cameras found: playing with the keyboard simulation (solo)")
     size = args.size or (services.settings.width, services.settings.height)
     try:
         window = Window.create(size=size, title="Cam2Dance", headless=headless,

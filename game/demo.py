@@ -92,6 +92,7 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
     """Run the gameplay screen to the end of the chart and return the report."""
     from game.app import App, WallClock
     from game.audio.clock import ManualClock
+    from game.dancer import dancer_report
     from game.render.window import GLUnavailableError, Window
     from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
 
@@ -147,6 +148,7 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
         "chart": {"difficulty": chart.difficulty, "meter": chart.meter, "notes": chart.notes.judged_count()},
         **reports[0],
         "stage": screen.stage_info,
+        "dancer": dancer_report(chart),
         "frames": app.frames,
         "wall_s": round(time.perf_counter() - started, 3),
     }

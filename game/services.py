@@ -45,6 +45,7 @@ class Services:
     broken: list[BrokenSong] = field(default_factory=list)
     music: MusicPlayer | None = None
     messages: list[str] = field(default_factory=list)
+    cameras: bool = False  # two cameras were found at start-up: play with the stereo foot tracker
 
     def warn(self, message: str) -> None:
         """Record and print one clear line for the player."""

@@ -27,6 +27,7 @@ __all__ = ["BPM_RANGE", "BeatGrid", "BeatSettings", "analyze_beats"]
 
 BPM_RANGE = (90.0, 220.0)  # where dance charts sit; the tempo octave is chosen into it
 MIN_BEATS = 8
+GROW_ROUNDS = 8  # grid measurements at most (they stop once no beat is added)
 MAX_SCATTER_S = 0.006  # measured beats scattering more than this around the grid: no steady beat
 MIN_COVERAGE = 0.25  # the grid must span at least this share of the file
 REFERENCE_S = float(__import__("os").environ.get("REF", "12"))
@@ -103,9 +104,13 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
     k, t, fit = _octave(k, t, fit, typical, env, fps)
     strength = _envelope_at(env, fps, t)
     if settings.refine:
-        for _ in range(2):
+        count = -1
+        for _ in range(GROW_ROUNDS):  # each round the grid reaches a little further into the music
             k, t, strength = _measure_grid(x, sr, fit, int(k.min()), int(k.max()))
             fit = fit_tempo(k, t)
+            if k.shape[0] == count:
+                break
+            count = k.shape[0]
         k, t, strength, fit = settle_knots(x, sr, fit, k, t, strength)
     grid = _grid(audio, fit, k, strength)
     # Unrefined beats sit on whole envelope frames: their scatter is the frame's, not the music's.

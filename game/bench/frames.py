@@ -8,6 +8,7 @@ frame, ``dynamic_update = "redraw"``, and culling off); the ratio of their frame
 
 from __future__ import annotations
 
+import statistics
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -147,27 +148,44 @@ def _may_run(descriptor: StageDescriptor) -> Sequence[str]:
 
 def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int], frames: int,
                  timer: FrameTimer, chart: Chart | None, shadow_params: dict | None = None) -> dict[str, Any]:
-    """Stonehenge + track + dancer as the game draws it against from scratch; ratio of frame rates."""
+    """Stonehenge + track + dancer as the game draws it against from scratch; ratio of frame rates.
+
+    The two renderers draw alternate frames, so a load that comes and goes on the machine hits both alike.
+    """
     from game.render.stage_renderer import StageRenderer
 
     extras = Extras(ctx, chart, dancer=True, track=True)
     target = offscreen_target(ctx, size, "bench:target")
-    results = {}
+    renderers: dict[str, StageRenderer] = {}
+    samples: dict[str, list[dict[str, Any]]] = {}
     try:
         for name, update, culling in (("game", {}, True), ("from_scratch", {"dynamic_update": "redraw"}, False)):
-            renderer = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update})
-            try:
-                if not culling:
-                    renderer.visible_items = lambda items, view: list(items)  # bench only: no culling
-                results[name] = timer.measure(_drawer(renderer, extras, target, size, False), frames)
-                results[name]["passes"] = list(renderer.last_passes)
-            finally:
-                renderer.release()
+            renderer = renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update})
+            if not culling:
+                renderer.visible_items = lambda items, view: list(items)  # bench only: no culling
+        for k in range(frames + 1):
+            for name, renderer in renderers.items():
+                draw = _drawer(renderer, extras, target, size, False)
+                figures = timer.measure(lambda _, _draw=draw, _k=k: _draw(_k), 1, warmup=0)
+                if k:  # the first frame of each renders the static map and compiles: not timed
+                    samples.setdefault(name, []).append(figures)
+        results = {name: _medians(rows) | {"passes": list(renderers[name].last_passes)}
+                   for name, rows in samples.items()}
     finally:
+        for renderer in renderers.values():
+            renderer.release()
         release_target(target)
         extras.release()
     ratio = results["from_scratch"]["frame_ms"] / results["game"]["frame_ms"]
     return {"stage": descriptor.name, "size": list(size), "params": shadow_params or {},
-            "dancer": extras.dancer is not None,
-            "track": extras.track is not None, **results, "speedup": ratio, "target": 2.0, "met": ratio >= 2.0,
-            "notes": extras.notes}
+            "dancer": extras.dancer is not None, "track": extras.track is not None, **results, "speedup": ratio,
+            "target": 2.0, "met": ratio >= 2.0, "notes": extras.notes}
+
+
+def _medians(rows: list[dict[str, Any]]) -> dict[str, Any]:
+    """Per key, the median of the rows' numbers (None where a row has none)."""
+    out = {}
+    for key in rows[0]:
+        values = [row[key] for row in rows if row[key] is not None]
+        out[key] = float(statistics.median(values)) if values else None
+    return out

@@ -145,21 +145,19 @@ def _chart(slots: SlotFeatures, level: Level, rows: set[int], seed: int) -> list
     hold_end = -1  # slot where the current hold ends
     for n, i in enumerate(ordered):
         beat = Fraction(int(round(slots.beat[i] * SLOTS_PER_BEAT)), SLOTS_PER_BEAT)
-        if i <= hold_end:
-            if level.exclusive_holds:
-                continue
-        elif feet.held is not None:
-            feet.held = None
+        if feet.held is not None and i > hold_end:
+            feet.held = None  # the hold is over: both feet are free again
         if feet.held is None and slots.strength[i] >= accent and i % SLOTS_PER_BEAT == 0:
             for panel in feet.jump():
                 notes.append(AutoNote(beat, panel, NoteKind.TAP, beat))
             continue
         foot, panel = feet.step()
-        nxt = ordered[n + 1] if n + 1 < len(ordered) else len(slots.beat) - 1
+        nxt = ordered[n + 1] if n + 1 < len(ordered) else len(slots.beat)
         length = int(slots.sustain[i] * SLOTS_PER_BEAT)
         end = min(i + length, len(slots.beat) - 1)
+        # A hold: on a beat, two beats or longer; at exclusive levels only when no row falls inside it.
         if (level.holds and feet.held is None and length >= 2 * SLOTS_PER_BEAT and i % SLOTS_PER_BEAT == 0
-                and end < len(slots.beat) and (not level.exclusive_holds or nxt > end)):
+                and (not level.exclusive_holds or nxt > end)):
             end_beat = Fraction(int(round(slots.beat[end] * SLOTS_PER_BEAT)), SLOTS_PER_BEAT)
             notes.append(AutoNote(beat, panel, NoteKind.HOLD, end_beat))
             feet.held, hold_end = foot, end

@@ -36,11 +36,11 @@ class FootModel:
         self.last = 1  # the first step is the left foot's
         self.held: int | None = None  # the foot holding a panel down
 
-    def step(self, trend: int = 0) -> tuple[int, int]:
-        """``(foot, panel)`` of the next step; ``trend`` > 0 favours up, < 0 down (a rising melody)."""
+    def step(self) -> tuple[int, int]:
+        """``(foot, panel)`` of the next step: the foot that did not step last (the free one during a hold)."""
         foot = 1 - self.last if self.held is None else 1 - self.held
         home, cross = (LEFT, RIGHT) if foot == 0 else (RIGHT, LEFT)
-        weights = {home: 2.0, DOWN: 1.0 + (trend < 0), UP: 1.0 + (trend > 0), cross: self.rules.crossover}
+        weights = {home: 2.0, DOWN: 1.0, UP: 1.0, cross: self.rules.crossover}
         here = self.on[foot]
         if here in (DOWN, UP):  # a candle: the same foot from down to up or back, past the other foot
             swing = UP if here == DOWN else DOWN

@@ -22,7 +22,8 @@ class BrokenStage(NamedTuple):
 def scan_stages(dirs: Iterable[Path | str]) -> tuple[list[StageDescriptor], list[BrokenStage]]:
     """Parse every ``*.toml`` directly in each folder (sorted by name); a missing folder is broken too.
 
-    A name used twice keeps the first stage found and reports the later file as broken.
+    A name used twice keeps the first stage found and reports the later file as broken; so is a stage file
+    that is a symlink to a file outside its folder (its paths would resolve against a different root).
     """
     stages: list[StageDescriptor] = []
     broken: list[BrokenStage] = []
@@ -32,6 +33,10 @@ def scan_stages(dirs: Iterable[Path | str]) -> tuple[list[StageDescriptor], list
             broken.append(BrokenStage(folder, "stage folder not found"))
             continue
         for file in sorted(folder.glob("*.toml")):
+            problem = _link_problem(file, folder)
+            if problem is not None:
+                broken.append(BrokenStage(file, problem))
+                continue
             try:
                 stage = load_stage(file)
             except StageError as exc:
@@ -70,6 +75,17 @@ def stage_counts(stage: StageDescriptor) -> tuple[int, int]:
         vertices += loaded[ref.path].vertex_count
         triangles += loaded[ref.path].triangle_count
     return vertices, triangles
+
+
+def _link_problem(file: Path, folder: Path) -> str | None:
+    """Why a stage file that is a symlink cannot be used (it leads out of its folder, or loops), or None."""
+    try:
+        target = file.resolve()
+    except (OSError, RuntimeError) as exc:  # a symlink loop
+        return f"stage file cannot be resolved ({exc})"
+    if target.parent != folder.resolve():
+        return f"stage file is a link out of its folder (to {target})"
+    return None
 
 
 def _reason(exc: StageError, file: Path) -> str:

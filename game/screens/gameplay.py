@@ -3,11 +3,13 @@
 The screen never measures time itself: it asks its song clock (the audio clock in
 play, a frame-counting clock in headless demos) and judges every event at its own
 timestamp, so the frame rate cannot change a judgment. The screen owns the stage's
-renderer from ``on_enter`` to ``on_exit``; a stage that cannot be drawn leaves the plain background.
+renderer and the dancer from ``on_enter`` to ``on_exit``; a stage that cannot be drawn leaves the plain
+background. A live play whose stage is too slow for the machine falls back to the simple stage.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -26,13 +28,24 @@ if TYPE_CHECKING:
     from game.audio.clock import ManualClock
     from game.chart.song import Chart, Song
     from game.config import Settings
+    from game.dancer.figure import DancerView
     from game.input.events import InputSource, PanelEvent
-    from game.input.keyboard import KeyboardSource
     from game.input.replay import ReplayRecorder
     from game.render.stage_renderer import StageRenderer
 
 LEAD_IN_S = 1.5  # time before the first note, at least
 TAIL_S = 1.0  # time after the last judgment deadline before results
+
+
+FALLBACK_STAGE = "simple"  # the fastest stage, for machines too slow for the chosen one
+SLOW_FRAME_S = 1.0 / 20.0  # a live frame slower than this (median) is too slow to dance to
+SLOW_FRAME_SAMPLE = 30  # frames measured before deciding
+
+
+class KeyFeeder(Protocol):
+    """Turns key presses into panel input (the keyboard source, or the keyboard's simulated feet)."""
+
+    def feed(self, key: int, pressed: bool, t: float) -> None: ...
 
 
 class StartableClock(Protocol):
@@ -79,11 +92,13 @@ class PlaySetup:
     sources: Sequence[InputSource]
     clock: StartableClock
     settings: Settings
-    keyboard: KeyboardSource | None = None
+    keyboard: KeyFeeder | None = None
     recorder: ReplayRecorder | None = None
     events: list[PanelEvent] = field(default_factory=list)  # every event judged, in order
     stage: str | None = None  # the stage drawn behind the track (None: the plain background)
     stage_dirs: Sequence[Path] = field(default_factory=stage_dirs)
+    dancer: bool = True  # a dancer performs player 1's chart on the stage
+    frame_timer: Callable[[], float] | None = None  # wall clock of a live play, to spot a too-slow stage
 
 
 class GameplayScreen:
@@ -106,23 +121,40 @@ class GameplayScreen:
         self.done = False
         self.stage: StageRenderer | None = None
         self.stage_info: dict | None = None  # {"name", "effect", "passes"} of the last frame's stage
+        self.dancer: DancerView | None = None
+        self.frame_times: list[float] = []
 
     def on_enter(self, app: App) -> None:
         self.app = app
         if self.setup.stage:
-            self.stage, problem = open_stage(app.window.ctx, self.setup.stage, self.setup.stage_dirs)
-            if problem is not None:
-                app.services.warn(problem)
-            else:
-                self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name,
-                                   "passes": []}
+            self._open_stage(self.setup.stage)
         self.setup.clock.start(self.start_s)
+
+    def _open_stage(self, name: str) -> None:
+        """Open stage ``name`` (and the dancer on it); a failure is one warning and the plain background."""
+        app = self.app
+        self.stage, problem = open_stage(app.window.ctx, name, self.setup.stage_dirs)
+        if problem is not None:
+            app.services.warn(problem)
+            return
+        self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name, "passes": []}
+        if self.setup.dancer and len(self.setup.charts[0].notes):
+            from game.dancer.figure import DancerView
+            from game.dancer.motion import DancerMotion
+
+            try:
+                self.dancer = DancerView(app.window.ctx, DancerMotion.from_chart(self.setup.charts[0]))
+            except Exception as exc:  # noqa: BLE001 - the song plays on without its dancer
+                app.services.warn(f"{self.setup.song.path}: no dancer for this chart: {first_line(exc)}")
 
     def on_exit(self) -> None:
         self.setup.clock.stop()
         self._drop_stage()
 
     def _drop_stage(self) -> None:
+        if self.dancer is not None:
+            self.dancer.release()
+            self.dancer = None
         if self.stage is not None:
             self.stage.release()
             self.stage = None
@@ -174,7 +206,8 @@ class GameplayScreen:
             return False
         frame.ctx.screen.use()
         try:
-            passes = self.stage.render(t, (frame.width, frame.height))
+            extra = self.dancer.items(t, self._panels_down()) if self.dancer is not None else ()
+            passes = self.stage.render(t, (frame.width, frame.height), extra)
         except Exception as exc:  # noqa: BLE001 - a stage that breaks mid-song must not stop the song
             if self.app is not None:
                 desc = self.stage.descriptor
@@ -185,7 +218,32 @@ class GameplayScreen:
             frame.ctx.reset_state()
             return False
         self.stage_info["passes"] = list(passes)
+        self._watch_frame_rate()
         return True
+
+    def _panels_down(self) -> list[bool]:
+        """The panels any player holds down now: they light on the stage's dance mat."""
+        judges = self.session.judges
+        return [any(bool(j.panels_down[p]) for j in judges) for p in range(4)]
+
+    def _watch_frame_rate(self) -> None:
+        """In live play, swap a stage the machine cannot draw fast enough for the simple one (once)."""
+        timer = self.setup.frame_timer
+        if timer is None or self.stage is None or self.stage.descriptor.name == FALLBACK_STAGE:
+            return
+        self.frame_times.append(timer())
+        if len(self.frame_times) <= SLOW_FRAME_SAMPLE:
+            return
+        steps = sorted(b - a for a, b in zip(self.frame_times, self.frame_times[1:], strict=False))
+        self.frame_times.clear()
+        self.setup.frame_timer = None  # decide once per song
+        median = steps[len(steps) // 2]
+        if median > SLOW_FRAME_S:
+            name = self.stage.descriptor.name
+            self._drop_stage()
+            self.app.services.warn(f"stage {name!r} draws at {1 / median:.0f} fps on this machine: "
+                                   f"switching to the {FALLBACK_STAGE!r} stage")
+            self._open_stage(FALLBACK_STAGE)
 
     def progress(self) -> float:
         """How far through the song we are, 0..1."""
@@ -201,8 +259,8 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str
     """
     from game.audio.music import AudioSongClock
     from game.config import key_bindings
-    from game.input.keyboard import KeyboardSource
     from game.input.replay import ReplayHeader, ReplayRecorder
+    from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
     from game.screens.results import ResultsScreen
 
     settings = app.settings
@@ -212,12 +270,18 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str
             music.load(song.music_path)
         except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
             app.services.warn(f"{song.music_path}: cannot play the music ({exc}); playing silent")
-    keyboard = KeyboardSource(key_bindings(settings))
     clock = AudioSongClock(music, user_offset_ms=settings.audio_offset_ms)
+    cameras = app.services.cameras
+    feet, source, note = open_feet_input(not cameras, key_bindings(settings), clock.now,
+                                         app.services.dirs.config / CALIBRATION_FILE, players,
+                                         probe=lambda: cameras)
+    if note:
+        app.services.warn(note)
     played = {"players": players, "judge_preset": settings.judge_preset, "judge_scale": settings.judge_scale}
     recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart, played))
-    setup = PlaySetup(song=song, charts=[chart] * players, sources=[keyboard], clock=clock, settings=settings,
-                      keyboard=keyboard, recorder=recorder, stage=stage, stage_dirs=stage_dirs)
+    setup = PlaySetup(song=song, charts=[chart] * players, sources=[source], clock=clock, settings=settings,
+                      keyboard=feet, recorder=recorder, stage=stage, stage_dirs=stage_dirs,
+                      frame_timer=time.perf_counter)
 
     def show_results(reports: list[dict]) -> None:
         save_replay(app, recorder, song, chart)

@@ -66,6 +66,9 @@ def test_demo_draws_the_stage_behind_the_track(game, tiny_songs: Path, tmp_path:
     report = read_report(out)
     assert _perfect(report)
     assert report["stage"] == {"name": "simple", "effect": "phong", "passes": ["sky", "lit"]}
+    dancer = report["dancer"]  # measured from the dancer's motion: every note a contact on its panel
+    assert dancer["contacts"] == report["chart"]["notes"] and dancer["contact_error_ms"]["max_abs"] <= 5.0
+    assert dancer["wrong_foot"] == 0 and dancer["crossovers"] == 0
     pngs = sorted(frames.glob("*.png"))
     assert len(pngs) >= 3
     image = np.asarray(Image.open(pngs[len(pngs) // 2]).convert("RGB")).astype(float)

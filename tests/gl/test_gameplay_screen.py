@@ -215,7 +215,7 @@ def test_stage_failing_mid_song_falls_back_to_the_plain_background(ctx, gl_windo
     app.push(screen)
     assert screen.stage is not None and stage_objects() > 0
 
-    def broken(t: float, size: tuple[int, int]) -> list[str]:
+    def broken(t: float, size: tuple[int, int], extra: object = ()) -> list[str]:
         raise RuntimeError("GL_OUT_OF_MEMORY\nmore detail")
 
     screen.stage.render = broken
@@ -229,4 +229,27 @@ def test_stage_failing_mid_song_falls_back_to_the_plain_background(ctx, gl_windo
     corner = gl_window.read_rgb()[-10:, -10:].reshape(-1, 3)
     assert (np.abs(corner - np.array(ui.BACKGROUND[:3]) * 255) <= 1).all()
     app.pop()
+    app.release()
+
+
+def test_dancer_on_the_stage_and_a_too_slow_stage_falls_back_to_simple(ctx, gl_window, tmp_path: Path,
+                                                                       song) -> None:
+    """Live play measures its frame rate: a stage slower than 20 fps gives way to the simple one, once."""
+    chart = song.charts[0]
+    app, manual = _app(gl_window, tmp_path, 30.0)
+    wall = iter(np.arange(0.0, 100.0, 0.1))  # every frame takes 100 ms: 10 fps
+    setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
+                      clock=FrameSongClock(manual), settings=Settings(), stage="showcase",
+                      frame_timer=lambda: float(next(wall)))
+    screen = GameplayScreen(setup)
+    app.push(screen)
+    assert screen.dancer is not None, "the dancer stands on the stage"
+    for _ in range(40):
+        screen.update(manual.now())
+        screen.draw(app.frame)
+        manual.step()
+    assert screen.stage.descriptor.name == "simple" and screen.dancer is not None
+    assert len(app.services.messages) == 1 and "'showcase'" in app.services.messages[0]
+    app.pop()
+    assert screen.stage is None and screen.dancer is None
     app.release()

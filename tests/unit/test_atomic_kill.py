@@ -10,6 +10,7 @@ import sys
 import time
 from pathlib import Path
 
+from game.atomic import STALE_TEMP_S
 from game.config import load_settings
 from game.scores import SCORES_FILE, ScoreBook, ScoreEntry
 from game.services import UserDirs
@@ -79,6 +80,11 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
         if gen:
             assert settings.scroll_speed in {1.0 + g % 19 for g in (gen - 1, gen)}
         last = gen
-    leftovers = len(list(dirs.data.glob(f".{SCORES_FILE}.*.tmp")))  # each one is a kill in mid-write
-    assert last >= 3 and leftovers >= 1, "no save finished or none was interrupted: nothing was exercised"
-    print(f"{KILLS} kills, final generation {last}, {leftovers} temporary files left by kills mid-write")
+    leftovers = sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp"))  # each one is a kill in mid-write
+    assert last >= 3 and leftovers, "no save finished or none was interrupted: nothing was exercised"
+    print(f"{KILLS} kills, final generation {last}, {len(leftovers)} temporary files left by kills mid-write")
+    # the next save removes leftovers once they are old enough to belong to no write in progress
+    old = time.time() - STALE_TEMP_S - 60
+    os.utime(leftovers[0], (old, old))
+    ScoreBook(dirs.data, tables(last + 1)).save()
+    assert sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp")) == leftovers[1:]

@@ -250,3 +250,29 @@ def test_pose_stays_finite_for_long_songs(assets: Path) -> None:
     position, _ = camera.pose(3600.0)
     assert np.isfinite(position).all()
     assert math.dist(position, camera.target) == pytest.approx(math.dist(camera.position, camera.target))
+
+
+def test_registry_refuses_stage_files_linked_from_outside(assets: Path, tmp_path_factory) -> None:
+    elsewhere = tmp_path_factory.mktemp("elsewhere")
+    (elsewhere / "stages").mkdir()
+    (elsewhere / "stages" / "far.toml").write_text(MINIMAL)
+    (assets / "stages" / "far.toml").symlink_to(elsewhere / "stages" / "far.toml")
+    (assets / "stages" / "loop.toml").symlink_to(assets / "stages" / "loop.toml")
+    write(assets, MINIMAL, "alpha")
+    (assets / "stages" / "beta.toml").symlink_to(assets / "stages" / "alpha.toml")  # a link inside: fine
+    stages, broken = scan_stages([assets / "stages"])
+    assert [s.name for s in stages] == ["alpha", "beta"]  # the name comes from the link's own file name
+    reasons = {item.path.name: item.reason for item in broken}
+    assert reasons["far.toml"].startswith("stage file is a link out of its folder")
+    assert reasons["loop.toml"].startswith("stage file cannot be resolved")
+
+
+@pytest.mark.parametrize("path, message", [
+    ("models/\\u0000box.glb", "contains a NUL character"),
+    ("models/" + "a" * 5000 + ".glb", "model file not found"),
+    ("models/loop.glb", "cannot be resolved"),
+])
+def test_paths_that_break_the_file_system_are_refused(assets: Path, path: str, message: str) -> None:
+    (assets / "models" / "loop.glb").symlink_to(assets / "models" / "loop.glb")
+    with pytest.raises(StageError, match=message):
+        load_stage(write(assets, f'[[models]]\npath = "{path}"\n'))

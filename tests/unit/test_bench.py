@@ -1,0 +1,91 @@
+"""The benchmark's GL-free parts on tiny inputs: Pareto front and knee, the report, plots, parser, timing."""
+
+from __future__ import annotations
+
+import argparse
+import json
+
+import pytest
+
+from game.bench import add_bench_parser
+from game.bench.command import FILTERS, config_from_args
+from game.bench.plots import bias_plot, pareto_plot, passes_plot
+from game.bench.report import markdown, summarise, write_reports
+from game.bench.run import QUICK, BenchConfig
+from game.bench.shadow_sweep import DEFAULT_SETTING, pareto_front, recommend
+from game.bench.timing import audio_clock, judgment_error
+
+
+def _record(filter_name: str, size: int, ms: float, error: float) -> dict:
+    return {"scene": "tiny", "size": size, "filter": filter_name, "cpu_ms": ms / 3, "frame_ms": ms, "gpu_ms": None,
+            "map_frame_ms": 2 * ms, "gl_calls": 30, "misclassified_pct": error, "light_leak_pct": 0.0,
+            "acne_pct": 0.0, "edge_error": 0.2}
+
+
+RECORDS = [_record("none", 256, 1.0, 4.0), _record("gauss3", 256, 1.5, 3.0), _record("none", 2048, 2.0, 1.0),
+           _record("gauss3", 2048, 2.5, 0.5), _record("pcss", 2048, 9.0, 0.6), _record("poisson", 512, 3.0, 2.0)]
+
+
+def test_pareto_front_keeps_only_undominated_settings_and_the_knee_is_on_it() -> None:
+    front = pareto_front(RECORDS)
+    assert [(r["filter"], r["size"]) for r in front] == [("none", 256), ("gauss3", 256), ("none", 2048),
+                                                         ("gauss3", 2048)]
+    assert recommend(front) in front
+    assert (recommend(front)["filter"], recommend(front)["size"]) == ("none", 2048)  # least normalised sum
+
+
+def test_pareto_ranks_by_gpu_time_when_measured() -> None:
+    records = [dict(r, gpu_ms=10.0 - r["frame_ms"]) for r in RECORDS]  # reverses the order of the times
+    assert pareto_front(records)[0]["filter"] == "pcss"
+
+
+def test_summary_report_and_plots_are_written(tmp_path) -> None:
+    results = {"meta": {"date": "now", "renderer": {"renderer": "tiny GL", "vendor": "v", "version": "4.5"},
+                        "python": "3.11", "machine": "x86_64", "notes": ["stonehenge: skipped"]},
+               "shadow": RECORDS, "frames": [{"stage": "s", "effect": "toon", "size": [64, 48], "passes": ["toon"],
+                                              "may_run": ["toon", "outline"], "notes": [], "runs": [
+                                                  {"static_cache": True, "dancer": False, "cpu_ms": 1.0,
+                                                   "frame_ms": 2.0, "gpu_ms": None, "gl_calls": 9, "draw_calls": 1,
+                                                   "uniform_calls": 5, "pass_ms": {"toon": 1.5}}]}],
+               "bias": [{"knob": knob, "scale": s, "acne_pct": 1.0 / (1 + s), "light_leak_pct": s,
+                         "misclassified_pct": 0.1} for knob in ("polygon_offset", "normal_offset") for s in (0, 1, 2)],
+               "timing": {"error": "RuntimeError: no songs"}, "seconds": {"shadow": 1.0}}
+    summarise(results)
+    assert results["passes"] == {"s": ["toon"]}
+    tiny = results["pareto"]["tiny"]
+    assert tiny["default"] == list(DEFAULT_SETTING) and tiny["default_on_front"]
+    plots = [pareto_plot(RECORDS, tmp_path / "pareto.png"), bias_plot(results["bias"], tmp_path / "bias.png"),
+             passes_plot(results["frames"], tmp_path / "passes.png")]
+    assert all(p.stat().st_size > 5000 and p.read_bytes()[:4] == b"\x89PNG" for p in plots)
+    json_path, md_path = write_reports(results, tmp_path, [str(p) for p in plots])
+    assert json.loads(json_path.read_text())["pareto"]["tiny"]["knee"] == ["none", 2048]
+    text = md_path.read_text()
+    assert "tiny GL" in text and "stonehenge: skipped" in text and "failed: RuntimeError: no songs" in text
+    assert "![pareto](pareto.png)" in text and markdown(results) in text + "\n"
+
+
+def test_parser_and_config() -> None:
+    from game.render.effects.shadow import FILTERS as EFFECT_FILTERS
+
+    assert FILTERS == EFFECT_FILTERS
+    parser = argparse.ArgumentParser()
+    add_bench_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["bench", "--quick", "--gpu-timers", "--out", "x", "--size", "1920x1080",
+                              "--map-size", "2048", "--filter", "gauss3", "--section", "timing"])
+    config = config_from_args(args)
+    assert config.gpu_timers and config.frame_size == (1920, 1080) == config.target_size
+    assert config.stage_params == {"map_size": 2048, "filter": "gauss3"} and config.sections == ("timing",)
+    assert config.synthetic == QUICK.synthetic and BenchConfig().synthetic.sizes == (256, 512, 1024, 2048, 4096)
+    with pytest.raises(SystemExit):
+        parser.parse_args(["bench", "--out", "x", "--filter", "blurry"])
+
+
+def test_scripted_judgment_error_is_zero_and_frame_rate_independent() -> None:
+    result = judgment_error(limit=1)
+    assert result["taps"] > 20
+    assert result["max_abs_offset_s"] < 1e-9 and result["frame_rate_independent"]
+
+
+def test_audio_clock_follows_the_sample_position() -> None:
+    result = audio_clock(30.0)
+    assert result["monotonic"] and result["max_abs_ms"] < 5.0 and result["samples"] > 1000
