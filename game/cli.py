@@ -1,4 +1,4 @@
-"""Command line: play (default), solo, songs, demo, stages, render. ``run_game.py`` only calls :func:`main`."""
+"""Command line: play (default), solo, songs, demo and the tool commands. ``run_game.py`` only calls :func:`main`."""
 
 from __future__ import annotations
 
@@ -72,6 +72,9 @@ def build_parser() -> argparse.ArgumentParser:
     from game.tracker_commands import add_tracker_parsers
 
     add_tracker_parsers(sub)
+    from game.autochart_command import add_autochart_parser
+
+    add_autochart_parser(sub)
     return parser
 
 
@@ -123,6 +126,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         from game.tracker_commands import cmd_calibrate, cmd_tracker_check
 
         return (cmd_calibrate if command == "calibrate" else cmd_tracker_check)(args)
+    if command == "autochart":
+        from game.autochart_command import cmd_autochart
+
+        return cmd_autochart(args)
     if command == "build-assets":
         from game.build_assets import cmd_build_assets
 

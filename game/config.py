@@ -9,6 +9,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import tomllib
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -19,6 +20,11 @@ from game.atomic import write_text_atomic
 from game.input.keyboard import BindingError, KeyBindings
 
 JUDGE_PRESETS = ("stepmania", "itg")
+# Shadow quality presets: (map size, filter) given to stages with the shadow effect; "stage" keeps the stage's own.
+SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium": (1024, "gauss3"),
+                                              "high": (2048, "poisson")}
+SHADOW_QUALITIES = ("stage", *SHADOW_PRESETS)
+RESOLUTIONS = ((800, 600), (1024, 768), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
 
 
 @dataclass
@@ -37,6 +43,8 @@ class Settings:
     fullscreen: bool = False
     vsync: bool = True
     default_stage: str = "simple"  # shown for songs that name no stage of their own (#CAM2DANCESTAGE)
+    shadow_quality: str = "stage"  # one of SHADOW_QUALITIES
+    outlines: bool = True  # toon stages draw their ink outlines
     bindings: dict[str, Any] = field(default_factory=dict)  # {"p1": {"left": "a"}}: overrides only
 
 
@@ -50,6 +58,7 @@ _CHECKS = {
     "audio_offset_ms": lambda v: abs(v) <= 2000,
     "visual_delay_ms": lambda v: abs(v) <= 2000,
     "default_stage": lambda v: bool(v.strip()),
+    "shadow_quality": lambda v: v in SHADOW_QUALITIES,
 }
 
 
@@ -127,5 +136,41 @@ def settings_diff(settings: Settings) -> dict[str, Any]:
 
 
 def save_settings(settings: Settings, path: Path) -> None:
-    """Write the non-default settings atomically (the old file survives a crash mid-write)."""
+    """Write the non-default settings atomically (the old file survives a crash mid-write); raises OSError."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomic(path, tomli_w.dumps(settings_diff(settings)))
+
+
+def effect_overrides(settings: Settings) -> dict[str, dict[str, Any]]:
+    """Effect parameters the graphics settings impose, by effect name (none for a stage's own look)."""
+    overrides: dict[str, dict[str, Any]] = {}
+    if settings.shadow_quality in SHADOW_PRESETS:
+        size, kind = SHADOW_PRESETS[settings.shadow_quality]
+        overrides["shadow"] = {"map_size": size, "filter": kind}
+    if not settings.outlines:
+        overrides["toon"] = {"outline_width_px": 0.0}
+    return overrides
+
+
+def bind_key(bindings: Mapping[str, Any], player: int, panel: int, code: int) -> tuple[dict[str, Any],
+                                                                                       tuple[int, int] | None]:
+    """Bind key ``code`` alone to (player, panel); returns the new overrides and the action it was taken from.
+
+    A key already bound elsewhere is swapped: that action gets the keys this one had, so no key is bound twice
+    and no action loses its keys silently.
+    """
+    keys = dict(KeyBindings.from_dict(bindings).keys)
+    target = (player, panel)
+    old = [k for k, v in keys.items() if v == target]
+    other = keys.get(code)
+    moved = other if other is not None and other != target else None
+    for k in old:
+        if moved is not None:
+            keys[k] = moved
+        else:
+            del keys[k]
+    keys[code] = target
+    full = KeyBindings(keys).to_dict()
+    defaults = KeyBindings.default().to_dict()
+    overrides = {p: {name: v for name, v in row.items() if defaults[p][name] != v} for p, row in full.items()}
+    return {p: row for p, row in overrides.items() if row}, moved

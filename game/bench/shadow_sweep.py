@@ -35,7 +35,7 @@ class SweepConfig:
     frame_size: tuple[int, int] = (1280, 720)
     frames: int = 5
     supersample: int = 4
-    bias_size: int = 2048
+    bias_sizes: tuple[int, ...] = (512, 2048)
 
 
 class ScoredScene:
@@ -100,9 +100,10 @@ def bias_sweep(ctx: RenderContext, scene: ShadowScene, config: SweepConfig) -> l
     scored = ScoredScene(ctx, scene, config)
     defaults = ShadowParams()
     records = []
-    for knob in ("polygon_offset", "normal_offset"):
-        for scale in BIAS_SCALES:
-            params = {"map_size": config.bias_size, "filter": DEFAULT_SETTING[0]}
+    for knob, size, scale in ((k, n, s) for k in ("polygon_offset", "normal_offset") for n in config.bias_sizes
+                              for s in BIAS_SCALES):
+        if True:
+            params = {"map_size": size, "filter": DEFAULT_SETTING[0]}
             if knob == "polygon_offset":
                 params.update(bias_slope=defaults.bias_slope * scale, bias_constant=defaults.bias_constant * scale)
             else:

@@ -63,13 +63,13 @@ def front_to_back(items: Sequence[DrawItem], eye: np.ndarray) -> list[DrawItem]:
     that encloses the whole stage goes last. On llvmpipe this took Stonehenge's lit pass from ~340 to ~220 ms
     at 1280x720.
     """
-    def far_side(item: DrawItem) -> float:
-        if item.bounds is None:
-            return 0.0
-        low, high = np.asarray(item.bounds, np.float64)
-        return float(np.linalg.norm((low + high) / 2.0 - eye) + np.linalg.norm(high - low) / 2.0)
-
-    return sorted(items, key=far_side)
+    bounded = [i for i, item in enumerate(items) if item.bounds is not None]
+    far_side = np.zeros(len(items))
+    if bounded:
+        boxes = np.stack([items[i].bounds for i in bounded]).astype(np.float64)  # (K, 2, 3)
+        far_side[bounded] = (np.linalg.norm(boxes.mean(axis=1) - np.asarray(eye, np.float64), axis=1)
+                             + np.linalg.norm(boxes[:, 1] - boxes[:, 0], axis=1) / 2.0)
+    return [items[i] for i in np.argsort(far_side, kind="stable")]
 
 
 def light_view_projection(light: SpotLight) -> np.ndarray:

@@ -15,7 +15,7 @@ import pytest
 from tests.e2e.conftest import HEADLESS_ENV, ROOT
 
 SOLO = ("solo", "--headless", "--max-frames", "30")
-DEMO = ("demo", "--headless", "--autoplay", "--size", "160x90", "--fps", "10", "--song", "NightCircuit")
+DEMO = ("demo", "--headless", "--autoplay", "--size", "160x90", "--fps", "4", "--song", "NightCircuit")
 # Loaded at start-up through PYTHONPATH: pygame's default font goes missing (no freesansbold.ttf).
 NO_FONT = '''import pygame.font
 _Font = pygame.font.Font

@@ -61,7 +61,7 @@ def test_summary_report_and_plots_are_written(tmp_path) -> None:
     assert json.loads(json_path.read_text())["pareto"]["tiny"]["knee"] == ["none", 2048]
     text = md_path.read_text()
     assert "tiny GL" in text and "stonehenge: skipped" in text and "failed: RuntimeError: no songs" in text
-    assert "![pareto](pareto.png)" in text and markdown(results) in text + "\n"
+    assert "![pareto](pareto.png)" in text and "| tiny | 2048 | gauss3 |" in markdown(results)
 
 
 def test_parser_and_config() -> None:

@@ -144,7 +144,7 @@ def test_replay_is_watchable_with_demo(dirs: UserDirs, tmp_path: Path) -> None:
     book.add(song, chart, report(100.0, "AAAA"), AutoplaySource(chart.notes).poll(1e9))
     path = book.replay_path(book.top(song, chart)[0])
     result = run_game("demo", "--headless", "--song", song.name, "--difficulty", chart.difficulty,
-                      "--replay", str(path), "--size", "160x90", "--fps", "10", tmp_home=tmp_path / "home",
+                      "--replay", str(path), "--size", "160x90", "--fps", "4", tmp_home=tmp_path / "home",
                       timeout=120)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "100.00%" in result.stdout

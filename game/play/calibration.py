@@ -1,0 +1,82 @@
+"""Sync calibration: tap along to a steady beat; the mean tap error proposes the audio offset.
+
+As StepMania's autosync does, the proposal is trusted only when the taps agree: at least ``MIN_TAPS`` taps
+(after outliers beyond ``OUTLIER_SIGMA`` robust standard deviations are dropped) whose spread is below
+``MAX_STD_MS``. Offsets follow the clock's convention: positive = notes later, so a player who taps late
+(hears the music late) needs a larger offset. Plain data, no GL.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+MIN_TAPS = 16
+MAX_STD_MS = 15.0
+OUTLIER_SIGMA = 3.0
+MAD_TO_SIGMA = 1.4826  # the median absolute deviation of a normal distribution, times this, is its sigma
+MIN_SCALE_MS = 1.0  # the outlier test never gets narrower than this (identical taps have no spread)
+
+
+@dataclass(frozen=True)
+class BeatTrack:
+    """A steady beat: ``first_s`` is the first beat's time in the song, ``bpm`` its tempo."""
+
+    bpm: float
+    first_s: float
+    length_s: float
+
+    @property
+    def period_s(self) -> float:
+        return 60.0 / self.bpm
+
+    def beats(self) -> np.ndarray:
+        """Every beat time in the song."""
+        count = int(np.floor((self.length_s - self.first_s) / self.period_s)) + 1
+        return self.first_s + np.arange(max(count, 0)) * self.period_s
+
+
+def tap_errors_ms(taps_s: Sequence[float], beats_s: np.ndarray) -> np.ndarray:
+    """Each tap's signed distance (ms) to the nearest beat: positive = the tap came after the beat."""
+    taps = np.asarray(taps_s, dtype=np.float64)
+    if taps.size == 0 or beats_s.size == 0:
+        return np.zeros(0)
+    nearest = beats_s[np.abs(taps[:, None] - beats_s[None, :]).argmin(axis=1)]
+    return (taps - nearest) * 1000.0
+
+
+@dataclass(frozen=True)
+class Proposal:
+    """What the taps say: the offset to add, how much they agree, and whether to trust them."""
+
+    accepted: bool
+    change_ms: float  # add this to the current audio offset
+    mean_ms: float
+    std_ms: float
+    used: int  # taps kept
+    outliers: int  # taps dropped as outliers
+    reason: str  # one line for the player
+
+
+def propose_offset(errors_ms: Sequence[float], min_taps: int = MIN_TAPS, max_std_ms: float = MAX_STD_MS,
+                   sigma: float = OUTLIER_SIGMA) -> Proposal:
+    """The offset change the tap errors propose; accepted only for enough taps with a small spread."""
+    errors = np.asarray(errors_ms, dtype=np.float64)
+    if errors.size == 0:
+        return Proposal(False, 0.0, 0.0, 0.0, 0, 0, f"tap along: {min_taps} taps needed")
+    center = float(np.median(errors))
+    scale = max(MAD_TO_SIGMA * float(np.median(np.abs(errors - center))), MIN_SCALE_MS)
+    kept = errors[np.abs(errors - center) <= sigma * scale]
+    mean = float(kept.mean())
+    std = float(kept.std(ddof=1)) if kept.size > 1 else 0.0
+    outliers = int(errors.size - kept.size)
+    if kept.size < min_taps:
+        reason = f"{kept.size} of {min_taps} steady taps so far"
+        return Proposal(False, mean, mean, std, int(kept.size), outliers, reason)
+    if std >= max_std_ms:
+        reason = f"taps too uneven (spread {std:.1f} ms, needs < {max_std_ms:g} ms): keep tapping steadily"
+        return Proposal(False, mean, mean, std, int(kept.size), outliers, reason)
+    reason = f"{kept.size} taps, mean {mean:+.1f} ms, spread {std:.1f} ms"
+    return Proposal(True, mean, mean, std, int(kept.size), outliers, reason)
