@@ -2,7 +2,8 @@
 
 Screens never loop themselves; the app polls the window, hands events to the top
 screen, updates it with the clock's time and draws it. Headless runs use a manual
-clock, so every frame's time is exact and runs are deterministic.
+clock, so every frame's time is exact and runs are deterministic. The app itself answers F12 (a
+screenshot into the user's data folder) and F3 (the frame-time overlay) on every screen.
 """
 
 from __future__ import annotations
@@ -10,17 +11,23 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
 from game.screens.base import Frame, Screen
+from game.screens.overlay import FrameStats, draw_messages, draw_overlay, save_screenshot
 
 if TYPE_CHECKING:
     from game.audio.music import MusicPlayer
     from game.config import Settings
     from game.render.window import Window
+    from game.scores import ScoreBook
     from game.services import Services
+
+SCREENSHOT_KEY = pygame.K_F12
+OVERLAY_KEY = pygame.K_F3
 
 
 class Clock(Protocol):
@@ -52,6 +59,13 @@ class App:
     frames: int = 0
     running: bool = True
     log: list[str] = field(default_factory=list)
+    timer: Callable[[], float] = time.perf_counter  # wall time, for the frame-time overlay and messages
+    overlay: bool = False  # F3: the frame-time overlay is drawn
+    stats: FrameStats = field(default_factory=FrameStats)
+    notes: list[tuple[str, float]] = field(default_factory=list)  # (message, wall time) shown over the screen
+    screenshots: list[Path] = field(default_factory=list)  # every screenshot taken this run
+    _shot_wanted: bool = field(default=False, init=False)
+    _scores: ScoreBook | None = field(default=None, init=False)
 
     def __post_init__(self) -> None:
         from game.render.batch2d import Batch2D
@@ -69,6 +83,28 @@ class App:
     @property
     def music(self) -> MusicPlayer | None:
         return self.services.music
+
+    @property
+    def scores(self) -> ScoreBook:
+        """The player's high scores, read on first use; problems reading them are warnings."""
+        if self._scores is None:
+            from game.scores import ScoreBook
+
+            self._scores = ScoreBook.load(self.services.dirs)
+            self.take_warnings(self._scores.warnings)
+        return self._scores
+
+    def take_warnings(self, warnings: list[str]) -> None:
+        """Pass the lines in ``warnings`` on to the player (on screen and in the log) and empty the list."""
+        for line in warnings:
+            self.notify(line)
+        warnings.clear()
+
+    def notify(self, message: str) -> None:
+        """One line for the player: printed, kept with the run's messages and shown over the screen a while."""
+        self.services.warn(message)
+        self.notes.append((message, self.timer()))
+        del self.notes[:-4]
 
     @property
     def top(self) -> Screen | None:
@@ -103,6 +139,10 @@ class App:
             for event in self.window.events():
                 if event.type == pygame.QUIT:
                     self.running = False
+                elif event.type == pygame.KEYDOWN and event.key == SCREENSHOT_KEY:
+                    self._shot_wanted = True
+                elif event.type == pygame.KEYDOWN and event.key == OVERLAY_KEY:
+                    self.overlay = not self.overlay
                 elif self.top is not None:
                     self.top.handle(event)
             top = self.top
@@ -112,6 +152,7 @@ class App:
             if self.top is top:
                 self.window.ctx.begin_frame()
                 top.draw(self.frame)
+                self._draw_over(top)
                 if self.frame_hook is not None:
                     self.frame_hook(self, self.frames)
                 self.window.swap()
@@ -121,6 +162,31 @@ class App:
         while self.stack:
             self.stack.pop().on_exit()
         return self.frames
+
+    def _draw_over(self, top: Screen) -> None:
+        """The overlay and messages over the screen's frame, then the screenshot of it all, if asked for."""
+        wall = self.timer()
+        self.stats.tick(wall)
+        if self.overlay:
+            info = getattr(top, "stage_info", None)
+            draw_overlay(self.frame, self.stats.refresh(wall, info["passes"] if info else None))
+        if self.notes:
+            draw_messages(self.frame, self.notes, wall)
+        if self._shot_wanted:
+            self._shot_wanted = False
+            self.screenshot()
+
+    def screenshot(self) -> Path | None:
+        """Save the frame drawn so far as a PNG under ``<data dir>/screenshots/``; say where (or why not)."""
+        folder = self.services.dirs.data / "screenshots"
+        try:
+            path = save_screenshot(self.window.read_rgb(), folder)
+        except OSError as exc:
+            self.notify(f"{folder}: cannot save the screenshot ({exc.strerror or exc})")
+            return None
+        self.screenshots.append(path)
+        self.notify(f"screenshot saved: {path}")
+        return path
 
     def release(self) -> None:
         """Release the GL objects the app made (the screens release their own on exit)."""

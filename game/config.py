@@ -118,7 +118,7 @@ def load_settings(path: Path) -> tuple[Settings, list[str]]:
         return Settings(), []
     try:
         data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError) as exc:
         return Settings(), [f"{path}: cannot read settings ({exc}); using defaults"]
     settings, warnings = settings_from_dict(data)
     return settings, [f"{path}: {w}" for w in warnings]

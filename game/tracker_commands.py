@@ -105,7 +105,7 @@ def cmd_tracker_check(args: argparse.Namespace) -> int:
     if window is None:
         return 1
     try:
-        report = run_check(window.ctx, charts[0].notes, args.start, args.start + args.duration, args.fps,
+        report = run_check(window.ctx, charts[0], args.start, args.start + args.duration, args.fps,
                            calibration=calibration, frames_dir=args.frames_dir)
     finally:
         window.close()

@@ -19,7 +19,7 @@ def _pyplot() -> Any:
     return plt
 
 
-def pareto_plot(records: Sequence[dict[str, Any]], out: Path, error: str = "misclassified_pct") -> Path:
+def pareto_plot(records: Sequence[dict[str, Any]], out: Path, error: str = "coverage_error_pct") -> Path:
     """Error against time for each setting of one scene; the front drawn, the default and the knee marked."""
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(7.5, 5.0), dpi=110)
@@ -38,8 +38,8 @@ def pareto_plot(records: Sequence[dict[str, Any]], out: Path, error: str = "misc
         ax.scatter([time_key(default[0])], [default[0][error]], marker="*", s=220, c="red", zorder=5,
                    label=f"default {DEFAULT_SETTING[0]} {DEFAULT_SETTING[1]}")
     unit = "GPU ms" if records[0].get("gpu_ms") is not None else "frame ms (glFinish)"
-    ax.set_xlabel(f"{unit} per frame, static map cached")
-    ax.set_ylabel(error.replace("_", " "))
+    ax.set_xlabel(f"{unit} per frame (cached map + one moving caster)")
+    ax.set_ylabel(error.replace("_pct", " %").replace("_", " "))
     ax.set_title(f"shadow settings, scene {records[0]['scene']}")
     ax.set_xscale("log")
     ax.grid(alpha=0.3)
@@ -55,13 +55,17 @@ def bias_plot(records: Sequence[dict[str, Any]], out: Path) -> Path:
     plt = _pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(9.0, 3.8), dpi=110, sharey=True)
     for ax, knob in zip(axes, ("polygon_offset", "normal_offset"), strict=True):
-        rows = [r for r in records if r["knob"] == knob]
-        scales = [r["scale"] for r in rows]
-        for key, label in (("acne_pct", "acne % (lit shown dark)"), ("light_leak_pct", "leak % (peter-panning)"),
-                           ("misclassified_pct", "misclassified %")):
-            ax.plot(scales, [r[key] for r in rows], marker="o", label=label)
+        for size, style in zip(sorted({r.get("map_size", 0) for r in records}), ("--", "-", ":"), strict=False):
+            rows = [r for r in records if r["knob"] == knob and r.get("map_size", 0) == size]
+            scales = [r["scale"] for r in rows]
+            for key, label, color in (("acne_pct", "acne % (lit shown dark)", "C0"),
+                                      ("light_leak_pct", "leak % (peter-panning)", "C1"),
+                                      ("misclassified_pct", "misclassified %", "C2")):
+                ax.plot(scales, [r[key] for r in rows], style, color=color, marker="o", ms=3,
+                        label=f"{label}, map {size}")
         ax.axvline(1.0, color="grey", lw=0.8, ls=":")
         ax.set_xscale("symlog", linthresh=0.25)
+        ax.set_xlim(left=0.0)
         ax.set_xlabel(f"{knob} x default")
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("% of pixels")

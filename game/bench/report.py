@@ -66,10 +66,14 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                 f"**{target['speedup']:.2f}x** (target >= 2x: {'met' if target['met'] else 'NOT met'}).", ""]
     shadow = results.get("shadow")
     if isinstance(shadow, list):
-        out += ["## Shadows", "", "Errors against shadow rays (misclassified: centre ray; leak: fully shadowed "
-                "pixels shown lit; edge error: mean |visibility - 4x4 lit fraction| on partly lit pixels).", ""]
-        out += _table(shadow, ("scene", "size", "filter", "cpu_ms", "frame_ms", "gpu_ms", "map_frame_ms", "gl_calls",
-                               "misclassified_pct", "light_leak_pct", "acne_pct", "edge_error"))
+        out += ["## Shadows", "", "Times of the shadow effect alone with one moving caster blitted into the cached "
+                "map (static_frame_ms: none; map_frame_ms: the static map redrawn each frame). Errors against "
+                "shadow rays (misclassified: centre ray; leak: fully shadowed pixels shown lit; acne: fully lit "
+                "shown dark; edge error: mean |visibility - 4x4 lit fraction| on partly lit pixels; coverage error: "
+                "the same over all pixels, the Pareto front's error).", ""]
+        out += _table(shadow, ("scene", "size", "filter", "cpu_ms", "frame_ms", "gpu_ms", "static_frame_ms",
+                               "map_frame_ms", "gl_calls", "coverage_error_pct", "misclassified_pct",
+                               "light_leak_pct", "acne_pct", "edge_error"))
         for scene, info in results.get("pareto", {}).items():
             out += ["", f"Pareto front ({scene}): " + ", ".join(f"{f} {s}" for f, s in info["front"])
                     + f"; knee {info['knee'][0]} {info['knee'][1]}; default {info['default'][0]} "
@@ -77,8 +81,8 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
     elif _error_or(shadow):
         out += ["## Shadows", "", f"failed: {_error_or(shadow)}"]
     for name, title, columns in (
-            ("bias", "Bias sweep", ("knob", "scale", "bias_slope", "bias_constant", "normal_offset", "acne_pct",
-                                    "light_leak_pct", "misclassified_pct", "edge_error")),
+            ("bias", "Bias sweep", ("knob", "map_size", "scale", "bias_slope", "bias_constant", "normal_offset",
+                                    "acne_pct", "light_leak_pct", "misclassified_pct", "edge_error")),
             ("shading", "Shading accuracy", ("effect", "pixels", "max_error_255", "within_2_pct")),
             ("dynamic_update", "Moving casters into the cached map", ("update", "size", "ms")),
             ("loading", "Loading (disk to first frame)", ("stage", "seconds_to_first_frame", "parse_s", "build_s",

@@ -40,6 +40,7 @@ class ShadowScene:
     ray_eps: float
     fov: float = 50.0
     near_far: tuple[float, float] = (0.5, 50.0)
+    mover: tuple[tuple[float, float, float], float] = ((0.0, 1.0, 0.0), 0.5)  # a moving caster's centre, radius
     releases: list[Callable[[], None]] = field(default_factory=list)
 
     def at_size(self, size: tuple[int, int]) -> SceneView:
@@ -76,7 +77,8 @@ def synthetic_scene(ctx: RenderContext, size: tuple[int, int]) -> ShadowScene:
     view = SceneView(math3d.look_at(SYNTHETIC_EYE, (0.0, 0.5, 0.0)),
                      math3d.perspective(50.0, size[0] / size[1], 0.5, 50.0), SYNTHETIC_EYE, size, 0.0,
                      SYNTHETIC_LIGHT)
-    scene = ShadowScene("synthetic", items, view, trimesh.util.concatenate(shapes), 1e-3)
+    scene = ShadowScene("synthetic", items, view, trimesh.util.concatenate(shapes), 1e-3,
+                        mover=((0.0, 0.6, -1.8), 0.3))
     scene.releases += [mesh.release for mesh in meshes]
     return scene
 

@@ -2,9 +2,9 @@
 
 For each scene the rays are cast once: from a mask at ``mask_size`` (the pixel centres) and from one
 ``supersample`` times larger (the coverage truth). Each setting then costs one mask (its errors) and a few
-timed frames of the shadow effect at ``frame_size`` with the static map cached (``frame_ms``, ``cpu_ms``,
-``gpu_ms``) and one with the map re-rendered (``map_frame_ms``). The Pareto front is over (time, misclassified
-pixels); the recommended setting is the front's knee (least normalised time + error).
+timed frames of the shadow effect at ``frame_size`` (see ``time_setting``). The Pareto front is over (time,
+coverage error: mean |visibility - 4x4 lit fraction|), the time being that of a game-like frame (a moving
+caster blitted into the cached map); the recommended setting is the front's knee (least normalised sum).
 """
 
 from __future__ import annotations
@@ -13,9 +13,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+import trimesh
+
 from game.bench.scenes import ShadowScene, offscreen_target, release_target
 from game.bench.shadow_truth import coverage_truth, render_mask, shadow_errors, shadow_truth
 from game.bench.timers import FrameTimer
+from game.render import math3d
+from game.render.effects.base import DrawItem, Material
 from game.render.effects.shadow import FILTERS, ShadowEffect, ShadowParams
 
 if TYPE_CHECKING:
@@ -56,26 +61,39 @@ class ScoredScene:
 
 def time_setting(ctx: RenderContext, scene: ShadowScene, params: dict, size: tuple[int, int], frames: int,
                  timer: FrameTimer) -> dict[str, Any]:
-    """Frame figures of the shadow effect with ``params``: map cached, then re-rendered every frame."""
+    """Frame figures of the shadow effect with ``params``, as the game draws it: static map cached, one moving
+    caster (the dancer's stand-in, ``scene.mover``) added to it every frame. Also ``static_frame_ms`` (no
+    moving caster) and ``map_frame_ms`` (the static map re-rendered every frame)."""
+    center, radius = scene.mover
+    ball = trimesh.creation.icosphere(subdivisions=3, radius=radius)
+    mesh = ctx.mesh({"in_position": ball.vertices, "in_normal": ball.vertex_normals}, ball.faces,
+                    label="bench:mover")
+    mover = DrawItem(mesh, np.eye(4), Material(), static=False, name="mover")
     effect = ShadowEffect(ctx, params)
     target = offscreen_target(ctx, size, "bench:shadow")
     view = scene.at_size(size)
     try:
-        def cached(_: int) -> None:
+        def draw(items: list[DrawItem]) -> None:
             target.use()
             target.clear((0.0, 0.0, 0.0, 1.0))
-            effect.render(scene.items, view)
+            effect.render(items, view)
 
-        def fresh(k: int) -> None:
+        def moving(k: int) -> None:
+            mover.model = math3d.translate(center[0] + 0.2 * radius * np.sin(k), center[1], center[2])
+            draw([*scene.items, mover])
+
+        def fresh(_: int) -> None:
             effect.invalidate_static()
-            cached(k)
+            draw(scene.items)
 
-        figures = timer.measure(cached, frames)
+        figures = timer.measure(moving, frames)
+        figures["static_frame_ms"] = timer.measure(lambda _: draw(scene.items), frames)["frame_ms"]
         figures["map_frame_ms"] = timer.measure(fresh, max(1, frames // 2))["frame_ms"]
         return figures
     finally:
         effect.release()
         release_target(target)
+        mesh.release()
 
 
 def sweep(ctx: RenderContext, scene: ShadowScene, config: SweepConfig, timer: FrameTimer) -> list[dict[str, Any]]:
@@ -102,14 +120,12 @@ def bias_sweep(ctx: RenderContext, scene: ShadowScene, config: SweepConfig) -> l
     records = []
     for knob, size, scale in ((k, n, s) for k in ("polygon_offset", "normal_offset") for n in config.bias_sizes
                               for s in BIAS_SCALES):
-        if True:
-            params = {"map_size": size, "filter": DEFAULT_SETTING[0]}
-            if knob == "polygon_offset":
-                params.update(bias_slope=defaults.bias_slope * scale, bias_constant=defaults.bias_constant * scale)
-            else:
-                params["normal_offset"] = defaults.normal_offset * scale
-            errors = scored.errors(**params)
-            records.append({"scene": scene.name, "knob": knob, "scale": scale, **params, **errors})
+        params = {"map_size": size, "filter": DEFAULT_SETTING[0]}
+        if knob == "polygon_offset":
+            params.update(bias_slope=defaults.bias_slope * scale, bias_constant=defaults.bias_constant * scale)
+        else:
+            params["normal_offset"] = defaults.normal_offset * scale
+        records.append({"scene": scene.name, "knob": knob, "scale": scale, **params, **scored.errors(**params)})
     return records
 
 
@@ -118,7 +134,7 @@ def time_key(record: dict[str, Any]) -> float:
     return record["gpu_ms"] if record.get("gpu_ms") is not None else record["frame_ms"]
 
 
-def pareto_front(records: Sequence[dict[str, Any]], error: str = "misclassified_pct") -> list[dict[str, Any]]:
+def pareto_front(records: Sequence[dict[str, Any]], error: str = "coverage_error_pct") -> list[dict[str, Any]]:
     """The records no other beats in both time and ``error`` (sorted by time)."""
     ordered = sorted(records, key=lambda r: (time_key(r), r[error]))
     front, best = [], float("inf")
@@ -129,7 +145,7 @@ def pareto_front(records: Sequence[dict[str, Any]], error: str = "misclassified_
     return front
 
 
-def recommend(front: Sequence[dict[str, Any]], error: str = "misclassified_pct") -> dict[str, Any]:
+def recommend(front: Sequence[dict[str, Any]], error: str = "coverage_error_pct") -> dict[str, Any]:
     """The front's knee: least time + error, each normalised to its range over the front."""
     times = [time_key(r) for r in front]
     errors = [r[error] for r in front]

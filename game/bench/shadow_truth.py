@@ -131,9 +131,12 @@ def shadow_errors(mask: Mask, truth: Truth, coverage: Coverage) -> dict[str, flo
     misclassified_pct: counted pixels whose call (visibility < 0.5) disagrees with the centre ray;
     light_leak_pct: of the pixels the coverage truth has fully shadowed, those rendered lit;
     acne_pct: of the fully lit pixels, those rendered shadowed;
-    edge_error: mean |visibility - lit fraction| over the pixels the coverage truth has partly lit.
+    edge_error: mean |visibility - lit fraction| over the pixels the coverage truth has partly lit;
+    coverage_error_pct: mean |visibility - lit fraction| over every counted pixel, in percent: one figure for
+    wrong calls, leaks and soft edges alike (the Pareto front's error).
     """
     counted = truth.counted
+    valid = counted & coverage.valid
     dark = counted & coverage.valid & (coverage.lit == 0.0)
     bright = counted & coverage.valid & (coverage.lit == 1.0)
     edge = counted & coverage.valid & (coverage.lit > 0.0) & (coverage.lit < 1.0)
@@ -147,6 +150,8 @@ def shadow_errors(mask: Mask, truth: Truth, coverage: Coverage) -> dict[str, flo
         "light_leak_pct": pct(dark & ~shadowed_call, dark),
         "acne_pct": pct(bright & shadowed_call, bright),
         "edge_error": float(np.abs(mask.visibility - coverage.lit)[edge].mean()) if edge.any() else 0.0,
+        "coverage_error_pct": 100.0 * float(np.abs(mask.visibility - coverage.lit)[valid].mean()) if valid.any()
+        else 0.0,
         "counted": int(counted.sum()),
         "edge_pixels": int(edge.sum()),
     }

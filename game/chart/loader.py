@@ -335,18 +335,42 @@ def _changes(text: str | None) -> bool:
     return False
 
 
+def _outside(folder: Path, name: str) -> bool:
+    """Whether ``name`` leaves the song folder: an absolute path, or ``..`` or a symlink that leads out."""
+    if Path(name).is_absolute() or re.match(r"^[A-Za-z]:[\\/]", name):
+        return True
+    try:
+        return not (folder / name).resolve().is_relative_to(folder.resolve())
+    except (OSError, RuntimeError):  # a symlink loop
+        return True
+
+
+def _song_file(folder: Path, name: str) -> Path | None:
+    """``folder / name`` when it is a file inside the song folder."""
+    try:
+        return folder / name if not _outside(folder, name) and (folder / name).is_file() else None
+    except OSError:  # a name too long for the file system
+        return None
+
+
 def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
-    """#MUSIC (matched case-insensitively, as on Windows), else the folder's only audio file."""
+    """#MUSIC (matched case-insensitively, as on Windows), else the folder's only audio file; never outside."""
+    try:
+        listing = sorted(p for p in folder.iterdir() if _song_file(folder, p.name) is not None)
+    except OSError:
+        listing = []
     if name:
-        exact = folder / name
-        if exact.is_file():
-            return exact
-        wanted = Path(name).name.lower()
-        for p in sorted(folder.iterdir()):
-            if p.name.lower() == wanted and p.is_file():
-                return p
-    audio = sorted(p for p in folder.iterdir()
-                   if p.suffix.lower() in AUDIO_SUFFIXES and p.is_file() and not p.name.startswith("."))
+        if _outside(folder, name):
+            warnings.append(f"#MUSIC '{name}' points outside the song folder; refused")
+        else:
+            exact = _song_file(folder, name)
+            if exact is not None:
+                return exact
+            wanted = name.replace("\\", "/").rsplit("/", 1)[-1].lower()
+            for p in listing:
+                if p.name.lower() == wanted:
+                    return p
+    audio = [p for p in listing if p.suffix.lower() in AUDIO_SUFFIXES and not p.name.startswith(".")]
     if len(audio) == 1:
         if name:
             warnings.append(f"#MUSIC '{name}' not found; using {audio[0].name}")

@@ -33,8 +33,8 @@ class BeatTrack:
         return 60.0 / self.bpm
 
     def beats(self) -> np.ndarray:
-        """Every beat time in the song."""
-        count = int(np.floor((self.length_s - self.first_s) / self.period_s)) + 1
+        """Every beat time before the song's end."""
+        count = int(np.ceil((self.length_s - self.first_s) / self.period_s - 1e-9))
         return self.first_s + np.arange(max(count, 0)) * self.period_s
 
 

@@ -133,7 +133,10 @@ class GameplayScreen:
     def _open_stage(self, name: str) -> None:
         """Open stage ``name`` (and the dancer on it); a failure is one warning and the plain background."""
         app = self.app
-        self.stage, problem = open_stage(app.window.ctx, name, self.setup.stage_dirs)
+        from game.config import effect_overrides
+
+        self.stage, problem = open_stage(app.window.ctx, name, self.setup.stage_dirs,
+                                         effect_overrides(self.setup.settings))
         if problem is not None:
             app.services.warn(problem)
             return
@@ -255,21 +258,17 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str
                     stage_dirs: Sequence[Path]) -> None:
     """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results.
 
-    The inputs are recorded; a play that reaches its end is saved as a replay in the user's data folder.
+    A play that reaches its end is entered in the score book: each player's score that makes the chart's
+    table is kept with its replay in the user's data folder.
     """
     from game.audio.music import AudioSongClock
     from game.config import key_bindings
-    from game.input.replay import ReplayHeader, ReplayRecorder
     from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
+    from game.screens.replays import keep_scores, load_song_music
     from game.screens.results import ResultsScreen
 
     settings = app.settings
-    music = app.music
-    if music is not None and music.available and song.music_path is not None:
-        try:
-            music.load(song.music_path)
-        except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
-            app.services.warn(f"{song.music_path}: cannot play the music ({exc}); playing silent")
+    music = load_song_music(app, song)
     clock = AudioSongClock(music, user_offset_ms=settings.audio_offset_ms)
     cameras = app.services.cameras
     feet, source, note = open_feet_input(not cameras, key_bindings(settings), clock.now,
@@ -277,30 +276,12 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str
                                          probe=lambda: cameras)
     if note:
         app.services.warn(note)
-    played = {"players": players, "judge_preset": settings.judge_preset, "judge_scale": settings.judge_scale}
-    recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart, played))
     setup = PlaySetup(song=song, charts=[chart] * players, sources=[source], clock=clock, settings=settings,
-                      keyboard=feet, recorder=recorder, stage=stage, stage_dirs=stage_dirs,
-                      frame_timer=time.perf_counter)
+                      keyboard=feet, stage=stage, stage_dirs=stage_dirs, frame_timer=time.perf_counter)
 
     def show_results(reports: list[dict]) -> None:
-        save_replay(app, recorder, song, chart)
-        app.replace(ResultsScreen(song.title, chart.difficulty, reports))
+        ranks = keep_scores(app, song, chart, reports, setup.events)
+        app.replace(ResultsScreen(song.title, chart.difficulty, reports, song=song, chart=chart, ranks=ranks,
+                                  stage=stage, stage_dirs=stage_dirs))
 
     app.push(GameplayScreen(setup, show_results))
-
-
-def save_replay(app: App, recorder: ReplayRecorder, song: Song, chart: Chart) -> Path | None:
-    """Save a finished play under ``<data dir>/replays/`` and say where; a failure is one warning."""
-    stamp = recorder.header.created.replace(":", "").replace("-", "")[:15]
-    name = f"{stamp}_{song.name}_{chart.difficulty}".replace(" ", "_")
-    path = app.services.dirs.data / "replays" / f"{name}.jsonl"
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        recorder.save(path)
-    except OSError as exc:
-        app.services.warn(f"{path}: cannot save the replay ({exc})")
-        return None
-    print(f"replay saved: {path} (play it back with: demo --replay \"{path}\" --song \"{song.name}\" "
-          f"--difficulty {chart.difficulty})")
-    return path

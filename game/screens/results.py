@@ -2,40 +2,61 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pygame
 
 from game.screens import ui
 from game.screens.base import Frame
+from game.screens.score_table import draw_score_table
 
 if TYPE_CHECKING:
     from game.app import App
+    from game.chart.song import Chart, Song
+    from game.scores import ScoreEntry
 
 ROWS = (("W1", "Marvelous"), ("W2", "Perfect"), ("W3", "Great"), ("W4", "Good"), ("W5", "Boo"),
         ("Miss", "Miss"), ("HoldOK", "OK"), ("HoldNG", "NG"), ("MinesHit", "Mines hit"))
 
 
 class ResultsScreen:
-    """Shows each player's report; Enter or Escape returns to song select."""
+    """Shows each player's report and the chart's score table (new entries highlighted).
 
-    def __init__(self, title: str, difficulty: str, reports: list[dict]) -> None:
+    Enter or Escape returns to song select; R watches the replay of the new best entry.
+    """
+
+    def __init__(self, title: str, difficulty: str, reports: list[dict], song: Song | None = None,
+                 chart: Chart | None = None, ranks: Sequence[int | None] = (), stage: str | None = None,
+                 stage_dirs: Sequence[Path] = ()) -> None:
         self.title = title
         self.difficulty = difficulty
         self.reports = reports
+        self.song, self.chart = song, chart
+        self.ranks = list(ranks)  # each player's 1-based place in the table (None: not in it)
+        self.stage, self.stage_dirs = stage, stage_dirs
+        self.table: list[ScoreEntry] | None = None  # None: no table to show (no song given)
         self.app: App | None = None
 
     def on_enter(self, app: App) -> None:
         self.app = app
+        if self.song is not None and self.chart is not None:
+            self.table = app.scores.top(self.song, self.chart)
 
     def on_exit(self) -> None:
         pass
 
     def handle(self, event: object) -> None:
-        if getattr(event, "type", None) == pygame.KEYDOWN and self.app is not None and event.key in (
-            pygame.K_RETURN, pygame.K_KP_ENTER, pygame.K_ESCAPE
-        ):
+        if getattr(event, "type", None) != pygame.KEYDOWN or self.app is None:
+            return
+        if event.key in (pygame.K_RETURN, pygame.K_KP_ENTER, pygame.K_ESCAPE):
             self.app.pop()
+        elif event.key == pygame.K_r and self.table:
+            from game.screens.replays import watch_replay
+
+            rank = next((r for r in self.ranks if r is not None), None)
+            watch_replay(self.app, self.song, self.chart, self.table[(rank or 1) - 1], self.stage, self.stage_dirs)
 
     def update(self, now: float) -> None:
         pass
@@ -46,15 +67,17 @@ class ResultsScreen:
         text = frame.text
         text.draw(f"{self.title}  ({self.difficulty})", w / 2, h * 0.06, int(h * 0.05), ui.TEXT, anchor="center")
         columns = len(self.reports)
+        share = 0.55 if self.table is not None else 1.0  # the score table takes the right of the screen
         for i, report in enumerate(self.reports):
-            cx = w * (i + 0.5) / columns
+            cx = w * share * (i + 0.5) / columns
+            dx = w * min(0.12, 0.4 * share / columns)  # label to the left, count to the right
             grade = "FAILED" if report["failed"] else report["grade"]
             text.draw(grade, cx, h * 0.2, int(h * 0.12), ui.grade_color(grade), anchor="center")
             text.draw(f"{report['score_percent']:.2f} %", cx, h * 0.31, int(h * 0.06), ui.TEXT, anchor="center")
             y = h * 0.40
             for key, label in ROWS:
-                text.draw(label, cx - w * 0.12, y, int(h * 0.035), ui.judgment_color(key), anchor="midleft")
-                text.draw(str(report["judgments"][key]), cx + w * 0.12, y, int(h * 0.035), ui.TEXT,
+                text.draw(label, cx - dx, y, int(h * 0.035), ui.judgment_color(key), anchor="midleft")
+                text.draw(str(report["judgments"][key]), cx + dx, y, int(h * 0.035), ui.TEXT,
                           anchor="midright")
                 y += h * 0.045
             stats = report["timing_error_ms"]
@@ -62,4 +85,14 @@ class ResultsScreen:
                       anchor="center")
             text.draw(f"timing {stats['mean']:+.1f} ms, sd {stats['std']:.1f} ms", cx, y + h * 0.07,
                       int(h * 0.03), ui.DIM, anchor="center")
-        text.draw("Enter continues", w / 2, h * 0.95, int(h * 0.03), ui.DIM, anchor="center")
+        if self.table is not None:
+            self._draw_table(frame)
+        hint = "Enter continues   R watch the replay" if self.table else "Enter continues"
+        text.draw(hint, w / 2, h * 0.95, int(h * 0.03), ui.DIM, anchor="center")
+
+    def _draw_table(self, frame: Frame) -> None:
+        w, h = frame.width, frame.height
+        marks = {r - 1: f"P{p + 1}" if len(self.reports) > 1 else "new" for p, r in enumerate(self.ranks)
+                 if r is not None}
+        frame.text.draw("High scores", w * 0.6, h * 0.16, int(h * 0.045), ui.TEXT)
+        draw_score_table(frame, self.table, w * 0.6, h * 0.25, w * 0.37, h * 0.055, 10, marks)

@@ -1,4 +1,5 @@
-"""Song select: songs with title, artist, BPM, length and charts; broken songs with their reason."""
+"""Song select: songs with title, artist, BPM, length and charts, the highlighted chart's best scores;
+broken songs with their reason."""
 
 from __future__ import annotations
 
@@ -9,17 +10,23 @@ import pygame
 
 from game.screens import ui
 from game.screens.base import Frame
+from game.screens.score_table import draw_score_table
 
 if TYPE_CHECKING:
     from game.app import App
-    from game.chart.song import Song
+    from game.chart.song import Chart, Song
+    from game.scores import ScoreEntry
     from game.screens.stage_choice import StageChoice
 
 VISIBLE_ROWS = 9
+SCORE_ROWS = 3
 
 
 class SongSelectScreen:
-    """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2."""
+    """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
+
+    O opens the options; R watches the replay of the highlighted chart's best score.
+    """
 
     def __init__(self, stages: StageChoice) -> None:
         self.stages = stages
@@ -28,6 +35,7 @@ class SongSelectScreen:
         self.index = 0
         self.chart_index = 0
         self.two_players = False
+        self._keys: dict[int, str] = {}  # id(chart) -> its score table key (hashing the notes once)
 
     def on_enter(self, app: App) -> None:
         self.app = app
@@ -66,6 +74,32 @@ class SongSelectScreen:
             self.two_players = not self.two_players
         elif key in (pygame.K_RETURN, pygame.K_SPACE) and self.songs:
             self._start()
+        elif key == pygame.K_o:
+            from game.screens.options import OptionsScreen
+
+            self.app.push(OptionsScreen(self.stages))
+        elif key == pygame.K_r and self.songs:
+            self._watch_best()
+
+    def best_scores(self, song: Song, chart: Chart) -> list[ScoreEntry]:
+        """The chart's score table, best first."""
+        from game.scores import chart_key
+
+        key = self._keys.get(id(chart))
+        if key is None:
+            key = self._keys[id(chart)] = chart_key(song, chart)
+        return self.app.scores.tables.get(key, []) if self.app else []
+
+    def _watch_best(self) -> None:
+        from game.screens.replays import watch_replay
+
+        song = self.songs[self.index]
+        chart = song.charts[self.chart_index]
+        best = self.best_scores(song, chart)
+        if not best:
+            self.app.notify(f"no scores yet for {song.title} ({chart.difficulty}): no replay to watch")
+            return
+        watch_replay(self.app, song, chart, best[0], self.stage_for(song), self.stages.dirs)
 
     def stage_for(self, song: Song) -> str | None:
         """The stage ``song`` will be played on: the player's pick, else the usual choice (None: none)."""
@@ -104,7 +138,8 @@ class SongSelectScreen:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM)
         self._draw_broken(frame)
-        text.draw("Up/Down song   Left/Right chart   Tab stage   Enter play   Keypad Enter: 2 players   Esc back",
+        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  R replay  "
+                  "O options  Esc back",
                   w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center")
 
     def _draw_details(self, frame: Frame, song: Song) -> None:
@@ -131,7 +166,12 @@ class SongSelectScreen:
             label, color = f"Stage: {name} (not found: plain background)", ui.WARN
         else:
             label, color = f"Stage: {title} ({name})", ui.TEXT
-        text.draw(label, x, h * 0.25 + len(song.charts) * h * 0.065, int(h * 0.035), color)
+        y = h * 0.25 + len(song.charts) * h * 0.065
+        text.draw(label, x, y, int(h * 0.035), color)
+        chart = song.charts[self.chart_index]
+        text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM)
+        draw_score_table(frame, self.best_scores(song, chart), x, y + h * 0.11, w * 0.38, h * 0.045, SCORE_ROWS,
+                         judgments=False)
 
     def _draw_broken(self, frame: Frame) -> None:
         broken = self.app.services.broken if self.app else []

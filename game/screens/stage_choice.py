@@ -8,10 +8,10 @@ plain background.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 from game.scenes import BUNDLED_STAGES, BrokenStage, StageDescriptor, StageError, find_stage, scan_stages
 
@@ -70,8 +70,12 @@ class StageChoice:
         return [f"{item.path}: {item.reason}" for item in self._scanned()[1]]
 
 
-def open_stage(ctx: RenderContext, name: str, dirs: Sequence[Path]) -> tuple[StageRenderer | None, str | None]:
-    """A renderer for stage ``name``, or None and one line saying which file failed and why."""
+def open_stage(ctx: RenderContext, name: str, dirs: Sequence[Path],
+               overrides: Mapping[str, Mapping[str, Any]] | None = None) -> tuple[StageRenderer | None, str | None]:
+    """A renderer for stage ``name``, or None and one line saying which file failed and why.
+
+    ``overrides`` maps an effect name to parameters replacing the stage's own (the graphics settings).
+    """
     from game.render.stage_renderer import StageRenderer
 
     try:
@@ -79,7 +83,8 @@ def open_stage(ctx: RenderContext, name: str, dirs: Sequence[Path]) -> tuple[Sta
     except StageError as exc:
         return None, f"stage {name!r}: {first_line(exc)}; {FALLBACK_NOTE}"
     try:
-        return StageRenderer(ctx, descriptor), None
+        return StageRenderer(ctx, descriptor,
+                             effect_params_override=(overrides or {}).get(descriptor.effect)), None
     except Exception as exc:  # noqa: BLE001 - a broken model, shader or effect must not stop the song
         return None, f"{descriptor.path}: stage {name!r} cannot be drawn: {first_line(exc)}; {FALLBACK_NOTE}"
 

@@ -16,7 +16,7 @@ if TYPE_CHECKING:
 
 
 class TitleScreen:
-    """Enter opens song select, Escape quits."""
+    """Enter opens song select, O the options, Escape quits."""
 
     def __init__(self, stages: StageChoice) -> None:
         self.stages = stages
@@ -36,6 +36,10 @@ class TitleScreen:
             from game.screens.song_select import SongSelectScreen
 
             self.app.push(SongSelectScreen(self.stages))
+        elif event.key == pygame.K_o:
+            from game.screens.options import OptionsScreen
+
+            self.app.push(OptionsScreen(self.stages))
         elif event.key == pygame.K_ESCAPE:
             self.app.pop()
 
@@ -53,4 +57,4 @@ class TitleScreen:
         frame.text.draw("an open-source dance game", w / 2, h * 0.62, int(h * 0.04), ui.DIM, anchor="center")
         if int(self.t * 2) % 2 == 0:
             frame.text.draw("Press Enter", w / 2, h * 0.78, int(h * 0.05), ui.TEXT, anchor="center")
-        frame.text.draw("Esc quits", w / 2, h * 0.92, int(h * 0.03), ui.DIM, anchor="center")
+        frame.text.draw("O options   Esc quits", w / 2, h * 0.92, int(h * 0.03), ui.DIM, anchor="center")

@@ -1,8 +1,4 @@
-"""Song paths (#MUSIC) stay inside the song folder: ``../``, absolute paths and links out are refused.
-
-These fail until game/chart/loader.py resolves #MUSIC inside the folder (the change is in the issue 9 report);
-until then each is a strict xfail, so the fix turns them into failures that ask for the marker to go.
-"""
+"""Song paths (#MUSIC) stay inside the song folder: ``../``, absolute paths and links out are refused."""
 
 from __future__ import annotations
 
@@ -14,8 +10,6 @@ from game.chart.library import scan_songs
 from game.chart.loader import load_song
 from tests.unit.simfile_factory import ChartSpec, note_rows, sm_text, stream, write_silence, write_song
 
-LOADER_FIX = "game/chart/loader.py: #MUSIC is not resolved inside the song folder (fix in the issue 9 report)"
-
 
 def _song(root: Path, music: str) -> Path:
     return write_song(root / "songs", "Song", sm_text([ChartSpec(note_rows(stream(4)))], MUSIC=music), audio=None)
@@ -26,7 +20,6 @@ def outside(tmp_path: Path) -> Path:
     return write_silence(tmp_path / "elsewhere.ogg")
 
 
-@pytest.mark.xfail(strict=True, reason=LOADER_FIX)
 @pytest.mark.parametrize("kind", ["dotdot", "absolute", "symlink"])
 def test_music_outside_the_folder_is_refused(tmp_path: Path, outside: Path, kind: str) -> None:
     if kind == "symlink":
@@ -47,8 +40,6 @@ def test_music_inside_the_folder_still_loads(tmp_path: Path) -> None:
     assert load_song(folder).music_path is not None
 
 
-@pytest.mark.xfail(strict=True, raises=OSError, reason="game/chart/loader.py: a #MUSIC name too long for the file "
-                   "system raises OSError from is_file() (fix in the issue 9 report)")
 def test_music_name_too_long_is_a_warning(tmp_path: Path) -> None:
     folder = _song(tmp_path, "m" * 5000 + ".ogg")
     write_silence(folder / "song.ogg")

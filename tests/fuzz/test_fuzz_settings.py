@@ -33,8 +33,6 @@ down = ["s", "down"]
 [bindings.p2]
 right = "l"
 """
-NESTING_XFAIL = ("game/config.py: load_settings lets RecursionError escape from tomllib on deeply nested "
-                 "arrays or inline tables; fix: add RecursionError to the caught exceptions")
 
 
 def _check(path: Path, data: bytes) -> None:
@@ -53,14 +51,13 @@ def test_damaged_settings_files(tmp_path: Path) -> None:
     assert load_settings(path)[1] == []  # the base case is valid
 
     @settings(max_examples=CASES, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-    @given(data=damaged(SETTINGS, nest=False))
+    @given(data=damaged(SETTINGS, nest=True))
     def check(data: bytes) -> None:
         _check(path, data)
 
     check()
 
 
-@pytest.mark.xfail(strict=True, raises=RecursionError, reason=NESTING_XFAIL)
 @pytest.mark.parametrize("data", [b"volume = " + b"[" * 100000, b"bindings = " + b"{a=" * 100000])
 def test_deeply_nested_settings_file(tmp_path: Path, data: bytes) -> None:
     _check(tmp_path / "settings.toml", data)

@@ -22,11 +22,6 @@ BASES = {
 }
 
 
-LOADER_BUG = ("game/chart/loader.py _resolve_music: (folder / name).is_file() raises OSError 'File name too "
-              "long' for a long #MUSIC value; fix in the lead's notes (issue 9 report): _song_file/_outside")
-
-
-@pytest.mark.xfail(raises=OSError, strict=False, reason=LOADER_BUG)
 @pytest.mark.parametrize("suffix", sorted(BASES))
 def test_damaged_simfiles(tmp_path: Path, suffix: str) -> None:
     folder = tmp_path / "Song"

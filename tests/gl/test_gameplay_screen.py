@@ -19,6 +19,7 @@ from game.input.keyboard import KeyboardSource
 from game.input.replay import load_replay
 from game.render.stage_renderer import StageRenderer
 from game.scenes import BUNDLED_STAGES, find_stage
+from game.scores import ScoreBook
 from game.screens import ui
 from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
 from game.screens.results import ResultsScreen
@@ -199,8 +200,65 @@ def test_song_select_cycles_the_stage_it_plays(ctx, gl_window, tmp_path: Path, s
     replay = load_replay(replays[0])
     assert (replay.header.song, replay.header.difficulty) == (song.name, song.charts[0].difficulty)
     assert [(e.panel, e.pressed) for e in replay.events] == [(0, True)]
+    assert app.top.ranks == [1], "the first play of a chart tops its table"
+    assert ScoreBook.load(app.services.dirs).top(song, song.charts[0])[0].replay == replays[0].name
     app.run(max_frames=1)
     app.release()
+
+
+def test_results_show_and_keep_the_score(ctx, gl_window, tmp_path: Path, song) -> None:
+    """A play that ends goes into the chart's table; results show it highlighted; R watches its replay."""
+    chart = song.charts[0]
+    app, manual = _app(gl_window, tmp_path, 2.0)
+    app.services.songs = [song]
+    app.services.music = MusicPlayer(None, 44100, 1024)
+    select = SongSelectScreen(StageChoice(off=True))
+    app.push(select)
+    for _ in range(2):  # a perfect play, then one with no steps at all
+        select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_RETURN, mod=0))
+        play = app.top
+        perfect = not list((tmp_path / "d" / "replays").glob("*.jsonl"))
+        play.setup.sources = [AutoplaySource(chart.notes)] if perfect else []
+        play.setup.clock = FrameSongClock(manual)  # exact song time instead of the (silent) audio clock
+        play.setup.clock.start(play.start_s)
+        while app.top is play:
+            play.update(0.0)
+            manual.step()
+        results = app.top
+        assert isinstance(results, ResultsScreen)
+        if perfect:
+            results.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_RETURN, mod=0))
+    assert results.ranks == [2] and [e.percent for e in results.table] == [100.0, 0.0]
+    book = ScoreBook.load(app.services.dirs)
+    kept = book.top(song, chart)
+    assert [(e.grade, e.judgments["W1"]) for e in kept] == [("AAAA", chart.notes.judged_count()), ("F", 0)]
+    assert len(load_replay(book.replay_path(kept[0])).events) > 0 and not load_replay(book.replay_path(kept[1])).events
+    results.ranks = [1]
+    results.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_r, mod=0))  # watch the best play
+    watch = app.top
+    assert isinstance(watch, GameplayScreen) and watch.setup.recorder is None
+    watch.setup.clock = FrameSongClock(manual)
+    watch.setup.clock.start(watch.start_s)
+    while app.top is watch:
+        watch.update(0.0)
+        manual.step()
+    assert app.top is results, "the replay ends back on the results"
+    assert watch.session.report(0)["judgments"]["W1"] == chart.notes.judged_count()
+    shown: list[np.ndarray] = []
+    app.frame_hook = lambda app_, index: shown.append(gl_window.read_rgb())
+    app.run(max_frames=app.frames + 1)
+    app.release()
+    rows = _highlighted_rows(shown[0])
+    assert len(rows) == 1 and rows[0] > shown[0].shape[0] * 0.25, "one table row is highlighted, below the heading"
+
+
+def _highlighted_rows(frame: np.ndarray) -> list[int]:
+    """Top rows of the bands in the right half whose background is the highlight colour (over the background)."""
+    a = ui.HIGHLIGHT[3]
+    color = (np.array(ui.HIGHLIGHT[:3]) * a + np.array(ui.BACKGROUND[:3]) * (1 - a)) * 255
+    right = frame[:, int(frame.shape[1] * 0.75):].astype(int)
+    lit = (np.abs(right - color).max(axis=2) <= 3).mean(axis=1) > 0.3
+    return [y for y in range(1, len(lit)) if lit[y] and not lit[y - 1]]
 
 
 def test_stage_failing_mid_song_falls_back_to_the_plain_background(ctx, gl_window, tmp_path: Path, song) -> None:

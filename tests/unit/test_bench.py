@@ -18,8 +18,8 @@ from game.bench.timing import audio_clock, judgment_error
 
 def _record(filter_name: str, size: int, ms: float, error: float) -> dict:
     return {"scene": "tiny", "size": size, "filter": filter_name, "cpu_ms": ms / 3, "frame_ms": ms, "gpu_ms": None,
-            "map_frame_ms": 2 * ms, "gl_calls": 30, "misclassified_pct": error, "light_leak_pct": 0.0,
-            "acne_pct": 0.0, "edge_error": 0.2}
+            "map_frame_ms": 2 * ms, "gl_calls": 30, "coverage_error_pct": error, "misclassified_pct": error,
+            "light_leak_pct": 0.0, "acne_pct": 0.0, "edge_error": 0.2}
 
 
 RECORDS = [_record("none", 256, 1.0, 4.0), _record("gauss3", 256, 1.5, 3.0), _record("none", 2048, 2.0, 1.0),

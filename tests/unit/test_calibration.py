@@ -12,12 +12,12 @@ TRACK = BeatTrack(bpm=120.0, first_s=1.0, length_s=30.0)
 
 def test_beats_of_a_click_track() -> None:
     beats = TRACK.beats()
-    assert beats[0] == 1.0 and np.allclose(np.diff(beats), 0.5) and beats[-1] <= 30.0 < beats[-1] + 0.5
+    assert beats[0] == 1.0 and np.allclose(np.diff(beats), 0.5) and beats[-1] == 29.5 and beats.size == 58
 
 
 def test_errors_are_measured_to_the_nearest_beat() -> None:
-    errors = tap_errors_ms([1.02, 1.49, 2.0, 0.7, 29.9], TRACK.beats())
-    assert np.allclose(errors, [20.0, -10.0, 0.0, -300.0, -100.0])
+    errors = tap_errors_ms([1.02, 1.49, 2.0, 0.7, 29.6], TRACK.beats())
+    assert np.allclose(errors, [20.0, -10.0, 0.0, -300.0, 100.0])
 
 
 def test_steady_late_taps_propose_a_larger_offset() -> None:

@@ -1,4 +1,4 @@
-"""The dance mat's geometry, defined once: panel layout, marker placement, foot size.
+"""The dance mat's geometry, defined once: panel layout, marker placement, the foot marker mount.
 
 Mat frame (metres): origin at the centre of the mat, x to the player's right, y forward (towards the
 screen and the "up" panel), z up; the mat's top surface is z = 0. The standard DDR 3x3 layout of
@@ -19,11 +19,15 @@ CORNER_CELLS = ((-1, -1), (1, -1), (1, 1), (-1, 1))  # back-left, back-right, fr
 CORNER_CENTERS = np.array(CORNER_CELLS, dtype=np.float64) * PANEL_SIZE
 CORNER_MARKER_SIZE = 0.20  # side of the black square of a corner marker
 
-# The synthetic feet (and the real rig's marker mounts): a box per foot with a marker on its top face.
-FOOT_SIZE = (0.12, 0.28, 0.06)  # width (x), length (y), height (z)
-FOOT_MARKER_SIZE = 0.09  # side of the black square of a foot marker
-FOOT_MARKER_HEIGHT = FOOT_SIZE[2]  # the marker's height above the sole
-
+# The foot marker mount: a square plate strapped on the shoe's instep carrying the foot's marker. Foot frame
+# (metres): origin at the sole's centre, x to the foot's right, y to the toe, z up (the mat frame for a flat
+# foot facing forward). The plate's centre sits FORWARD ahead of and HEIGHT above the sole centre, tilted
+# TILT towards the toe (following the shoe's top, and facing the cameras in front of the player).
+FOOT_MARKER_SIZE = 0.08  # side of the black square of a foot marker
+FOOT_PLATE_SIZE = FOOT_MARKER_SIZE * 8 / 6  # the plate: the marker with a white margin of one cell
+FOOT_MARKER_FORWARD = 0.06
+FOOT_MARKER_HEIGHT = 0.0865
+FOOT_MARKER_TILT = np.radians(11.0)
 
 def panel_at(x: float, y: float) -> int | None:
     """The panel under the mat point (x, y), or None (centre cell, corner cells, off the mat)."""
@@ -43,3 +47,19 @@ def corner_marker_corners(corner: int) -> np.ndarray:
     cx, cy = CORNER_CENTERS[corner]
     h = CORNER_MARKER_SIZE / 2
     return np.array([[cx - h, cy + h, 0.0], [cx + h, cy + h, 0.0], [cx + h, cy - h, 0.0], [cx - h, cy - h, 0.0]])
+
+
+def foot_from_marker() -> np.ndarray:
+    """The marker's pose (4x4) in the foot frame. Marker frame: x right, y towards the marker's top edge
+    (the toe), z out of its face."""
+    c, s = np.cos(FOOT_MARKER_TILT), np.sin(FOOT_MARKER_TILT)
+    pose = np.eye(4)
+    pose[:3, :3] = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    pose[:3, 3] = (0.0, FOOT_MARKER_FORWARD, FOOT_MARKER_HEIGHT)
+    return pose
+
+
+def foot_marker_corners() -> np.ndarray:
+    """The corners (4, 3) of a foot marker's black square in the marker frame, in ArUco order."""
+    h = FOOT_MARKER_SIZE / 2
+    return np.array([[-h, h, 0.0], [h, h, 0.0], [h, -h, 0.0], [-h, -h, 0.0]])

@@ -1,5 +1,5 @@
-"""Images for the synthetic rig's textures (GL-free): the mat with its corner markers, foot tops with
-their markers, and a chessboard. Each is drawn as a map view (row 0 at +y) at 1 pixel per ``mm_px`` mm."""
+"""Images for the synthetic rig's textures (GL-free): the mat with its corner markers, the foot marker
+plates, and a chessboard. Each is drawn as a map view (row 0 at +y)."""
 
 from __future__ import annotations
 
@@ -11,8 +11,6 @@ from game.input.tracker.markers import corner_id, foot_id, marker_image
 from game.input.tracker.mat import (
     CORNER_CENTERS,
     CORNER_MARKER_SIZE,
-    FOOT_MARKER_SIZE,
-    FOOT_SIZE,
     MAT_SIZE,
     PANEL_CENTERS,
     PANEL_SIZE,
@@ -56,13 +54,10 @@ def mat_image(player: int = 0, px_per_m: int = 1000) -> np.ndarray:
     return image
 
 
-def foot_top_image(player: int, foot: int, px_per_m: int = 1000) -> np.ndarray:
-    """A foot's top face, ``FOOT_SIZE[0]`` x ``FOOT_SIZE[1]``: white, with the foot's marker at its centre."""
-    w, h = int(round(FOOT_SIZE[0] * px_per_m)), int(round(FOOT_SIZE[1] * px_per_m))
-    image = np.full((h, w, 3), 250, np.uint8)
-    image[: h // 10] = (200, 60, 60)  # a red toe cap
-    _paste_marker(image, foot_id(player, foot), (w / 2, h / 2), int(round(FOOT_MARKER_SIZE * px_per_m)))
-    return image
+def foot_plate_image(player: int, foot: int, cell_px: int = 32) -> np.ndarray:
+    """A foot's marker plate (``mat.FOOT_PLATE_SIZE`` square): the marker with a white margin of half a
+    cell, its top edge (the toe's side) at row 0."""
+    return np.repeat(marker_image(foot_id(player, foot), cell_px, quiet_cells=1.0)[..., None], 3, axis=2)
 
 
 def chessboard_image(spec: ChessboardSpec, square_px: int = 32) -> tuple[np.ndarray, tuple[float, float]]:

@@ -1,8 +1,10 @@
 """The stereo foot tracker: ArUco markers seen by two calibrated cameras, triangulated onto the mat.
 
 Each player's mat is located once from its corner markers (a rigid fit of the triangulated corners to
-their known places, ``mat.corner_marker_corners``); feet are the triangulated centres of their markers,
-moved down to the sole, in that player's mat frame. :func:`probe_cameras` tells whether two cameras
+their known places, ``mat.corner_marker_corners``). A foot's marker is posed the same way (its four
+triangulated corners fitted to the marker's square), and the sole centre follows from the mount
+(``mat.foot_from_marker``), so a tilted or turned foot is placed right. A foot whose marker is not seen
+in both images (hidden by a leg, say) is NaN in that frame. :func:`probe_cameras` tells whether two cameras
 exist; :class:`CameraFootTracker` reads them as a :class:`FootTracker`.
 """
 
@@ -19,10 +21,11 @@ import numpy as np
 from game.input.tracker.calibrate import StereoCalibration
 from game.input.tracker.interface import FEET, FeetFrame
 from game.input.tracker.markers import CORNERS, MarkerDetector, corner_id, foot_id
-from game.input.tracker.mat import FOOT_MARKER_HEIGHT, corner_marker_corners
+from game.input.tracker.mat import corner_marker_corners, foot_from_marker, foot_marker_corners
 
 DOWN_HEIGHT = 0.02  # a sole below this height counts as down (the tracker's own flag)
 MIN_CORNER_MARKERS = 2  # corner markers (4 points each) needed to place a mat
+_SOLE_IN_MARKER = np.linalg.inv(foot_from_marker())[:, 3]  # the sole centre in the marker frame (homogeneous)
 
 
 def triangulate(calibration: StereoCalibration, left: np.ndarray, right: np.ndarray) -> np.ndarray:
@@ -53,6 +56,7 @@ class StereoTracker:
         self.players = players
         self.detector = MarkerDetector()
         self.mat_from_camera: list[np.ndarray | None] = [None] * players
+        self._marker_square = foot_marker_corners()
 
     def track(self, left: np.ndarray, right: np.ndarray, t: float) -> FeetFrame:
         """Detect, triangulate and place every foot; a foot seen in one image only is NaN."""
@@ -68,7 +72,8 @@ class StereoTracker:
                 marker = foot_id(player, foot)
                 if marker in seen_l and marker in seen_r:
                     corners = triangulate(self.calibration, seen_l[marker], seen_r[marker]) @ pose[:3, :3].T
-                    position[player, foot] = corners.mean(axis=0) + pose[:3, 3] - (0.0, 0.0, FOOT_MARKER_HEIGHT)
+                    marker_pose = fit_rigid(self._marker_square, corners + pose[:3, 3])
+                    position[player, foot] = (marker_pose @ _SOLE_IN_MARKER)[:3]
         return FeetFrame(t, position, position[..., 2] < DOWN_HEIGHT)
 
     def _locate_mat(self, player: int, seen_l: dict, seen_r: dict) -> np.ndarray | None:

@@ -1,5 +1,6 @@
 """A synthetic stereo rig rendered with our renderer: two virtual cameras with known intrinsics and
-extrinsics see the mat with its corner markers and feet carrying their markers (or a chessboard).
+extrinsics see the mat with its corner markers and the virtual dancer (``game.dancer``'s figure) wearing
+a marker plate on each shoe, attached to the foot's bone so it moves and tilts with it; or a chessboard.
 
 Cameras follow OpenCV's conventions (x right, y down, z forward; pixel centres at integer
 coordinates), so what the rig renders is what a real calibrated rig would see: ``clip_from_world``
@@ -14,16 +15,21 @@ from dataclasses import dataclass
 import numpy as np
 from OpenGL import GL
 
+from game.dancer.figure import DancerFigure
+from game.dancer.skeleton import Skeleton
 from game.input.tracker.calibrate import ChessboardSpec, StereoCalibration
+from game.input.tracker.dancer_path import MAT_FROM_DANCER, foot_frames
 from game.input.tracker.interface import FEET
-from game.input.tracker.mat import FOOT_SIZE
-from game.input.tracker.scene_images import MAT_EXTENT, chessboard_image, foot_top_image, mat_image
+from game.input.tracker.mat import FOOT_PLATE_SIZE, foot_from_marker
+from game.input.tracker.scene_images import MAT_EXTENT, chessboard_image, foot_plate_image, mat_image
 from game.render.context import RenderContext
 from game.render.math3d import translate
 
 SAMPLES = 4
 FLOOR_GREY = 0.42
-FOOT_COLOR = (0.75, 0.2, 0.2)
+PLATE_EDGE = (0.8, 0.8, 0.82)  # the marker plate's sides
+PLATE_THICKNESS = 0.008
+LIGHT = np.array([0.3, 0.6, 1.0]) / np.linalg.norm([0.3, 0.6, 1.0])  # towards the light, from above the cameras
 TILT = 0.8  # chessboard tilt range (radians) for calibration views
 
 
@@ -96,7 +102,7 @@ def _box_sides(w: float, length: float, h: float) -> dict:
 
 
 class SyntheticRig:
-    """Renders stereo pairs of the mat and feet, or of a chessboard, for ``players`` = 1 player."""
+    """Renders stereo pairs of the mat and the dancer (player 0), or of a chessboard."""
 
     def __init__(self, ctx: RenderContext, cameras: tuple[VirtualCamera, VirtualCamera] | None = None,
                  chessboard: ChessboardSpec | None = None) -> None:
@@ -106,20 +112,22 @@ class SyntheticRig:
         size = self.cameras[0].size
         self._objects = []
         self.program = self._own(ctx.load_program("tracker_scene"))
+        self.body_program = self._own(ctx.load_program("tracker_body"))
+        self.figure = self._own(DancerFigure(ctx, MAT_FROM_DANCER))
         self._msaa = self._own(ctx.framebuffer([self._own(ctx.renderbuffer(size, "rgba8", SAMPLES))],
                                                self._own(ctx.renderbuffer(size, "depth24", SAMPLES))))
         self._resolve = self._own(ctx.framebuffer([self._own(ctx.texture2d(size, 3))]))
         self._white = self._texture(np.full((1, 1, 3), 255, np.uint8), "nearest")
         self._mat = self._texture(mat_image())
-        self._feet = [self._texture(foot_top_image(0, f)) for f in range(FEET)]
+        self._plates = [self._texture(foot_plate_image(0, f)) for f in range(FEET)]
         board, (bw, bh) = chessboard_image(self.chessboard)
         self._board = self._texture(board)
         s = self.chessboard.square
         shapes = {
             "floor": _quad(-3.0, -3.0, 3.0, 3.0, -0.004),
             "mat": _quad(-MAT_EXTENT / 2, -MAT_EXTENT / 2, MAT_EXTENT / 2, MAT_EXTENT / 2),
-            "foot_top": _quad(-FOOT_SIZE[0] / 2, -FOOT_SIZE[1] / 2, FOOT_SIZE[0] / 2, FOOT_SIZE[1] / 2, FOOT_SIZE[2]),
-            "foot_sides": _box_sides(*FOOT_SIZE),
+            "plate": _quad(-FOOT_PLATE_SIZE / 2, -FOOT_PLATE_SIZE / 2, FOOT_PLATE_SIZE / 2, FOOT_PLATE_SIZE / 2),
+            "plate_sides": _box_sides(FOOT_PLATE_SIZE, FOOT_PLATE_SIZE, PLATE_THICKNESS),
             "board": _quad(-2 * s, -2 * s, bw - 2 * s, bh - 2 * s),
         }
         self._meshes = {name: self._own(ctx.mesh(data, label=f"tracker:{name}")) for name, data in shapes.items()}
@@ -134,13 +142,17 @@ class SyntheticRig:
         return self._own(self.ctx.texture2d((image.shape[1], image.shape[0]), 3, data=np.flipud(image).copy(),
                                             filter=filter))
 
-    def render_feet(self, feet: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Both cameras' images of the mat with player 0's feet (2, 3) soles at ``feet``."""
+    def render_dancer(self, skeleton: Skeleton) -> tuple[np.ndarray, np.ndarray]:
+        """Both cameras' images of the mat and the dancer posed by ``skeleton`` (dancer frame, (J, 4, 4)),
+        a marker plate on each shoe at the mount of ``mat.foot_from_marker``."""
         items = [("floor", self._white, (FLOOR_GREY,) * 3, np.eye(4)), ("mat", self._mat, (1, 1, 1), np.eye(4))]
-        for foot in range(FEET):
-            model = translate(*feet[foot])
-            items += [("foot_sides", self._white, FOOT_COLOR, model), ("foot_top", self._feet[foot], (1, 1, 1), model)]
-        return self._render(items)
+        for foot, frame in enumerate(foot_frames(skeleton)):
+            marker = frame @ foot_from_marker()
+            items += [("plate_sides", self._white, PLATE_EDGE, marker @ translate(0.0, 0.0, -PLATE_THICKNESS)),
+                      ("plate", self._plates[foot], (1, 1, 1), marker)]
+        body = [(item.mesh, item.material.base_color[:3], item.model)
+                for item in self.figure.items(skeleton) if item.name.startswith("dancer/")]
+        return self._render(items, body)
 
     def render_board(self, board_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both cameras' images of the chessboard held at a pose (4x4, board frame: first inner corner at
@@ -169,10 +181,13 @@ class SyntheticRig:
             poses.append(pose)
         return poses
 
-    def _render(self, items: list) -> tuple[np.ndarray, np.ndarray]:
+    def _render(self, items: list, body: list = ()) -> tuple[np.ndarray, np.ndarray]:
+        """Draw textured ``items`` (mesh name, texture, tint, model) and lit ``body`` parts (mesh, linear
+        colour, model) through each camera."""
         ctx = self.ctx
         ctx.enable(GL.GL_DEPTH_TEST)
         ctx.disable(GL.GL_BLEND)
+        self.body_program["u_light"] = LIGHT
         images = []
         for clip in self._clip:
             self._msaa.clear((0.1, 0.1, 0.12, 1.0))
@@ -182,6 +197,11 @@ class SyntheticRig:
                 self.program["u_tint"] = tint
                 self.program["u_mvp"] = clip @ model
                 self._meshes[mesh].render(self.program)
+            for mesh, color, model in body:
+                self.body_program["u_color"] = color
+                self.body_program["u_mvp"] = clip @ model
+                self.body_program["u_model"] = model
+                mesh.render(self.body_program)
             self._msaa.blit_to(self._resolve)
             images.append(self._resolve.read_rgb())
         ctx.reset_state()

@@ -1,0 +1,141 @@
+"""The rows of the options screen: what each shows and how Left/Right changes it (no drawing here)."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+from game.chart.notes import PANEL_NAMES
+from game.config import JUDGE_PRESETS, RESOLUTIONS, SHADOW_QUALITIES, Settings, key_bindings
+from game.input.keyboard import key_name
+
+Names = Callable[[], Sequence[str]]
+
+
+@dataclass(frozen=True)
+class NumberRow:
+    """A number moved by ``step`` (ten steps with Shift) within [low, high]."""
+
+    label: str
+    attr: str
+    step: float
+    low: float
+    high: float
+    fmt: str
+
+    def value(self, settings: Settings) -> str:
+        return self.fmt.format(getattr(settings, self.attr))
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        value = getattr(settings, self.attr) + direction * self.step * (10 if big else 1)
+        setattr(settings, self.attr, round(min(self.high, max(self.low, value)), 6))
+
+
+@dataclass(frozen=True)
+class ChoiceRow:
+    """One of a list of names, cycled."""
+
+    label: str
+    attr: str
+    choices: Names
+
+    def value(self, settings: Settings) -> str:
+        return str(getattr(settings, self.attr))
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        names = list(self.choices())
+        current = getattr(settings, self.attr)
+        if not names:
+            return
+        index = names.index(current) if current in names else (-1 if direction > 0 else 0)
+        setattr(settings, self.attr, names[(index + direction) % len(names)])
+
+
+@dataclass(frozen=True)
+class ToggleRow:
+    """On or off; Enter toggles it too."""
+
+    label: str
+    attr: str
+
+    def value(self, settings: Settings) -> str:
+        return "on" if getattr(settings, self.attr) else "off"
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        setattr(settings, self.attr, not getattr(settings, self.attr))
+
+
+@dataclass(frozen=True)
+class ResolutionRow:
+    """The window size, from a list of common ones (the current size stays in it)."""
+
+    label: str = "Resolution"
+
+    def value(self, settings: Settings) -> str:
+        return f"{settings.width} x {settings.height}"
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        sizes = sorted({*RESOLUTIONS, (settings.width, settings.height)})
+        index = sizes.index((settings.width, settings.height))
+        settings.width, settings.height = sizes[(index + direction) % len(sizes)]
+
+
+@dataclass(frozen=True)
+class BindingRow:
+    """The key(s) of one player's panel; Enter waits for a key to bind."""
+
+    player: int
+    panel: int
+
+    @property
+    def label(self) -> str:
+        return action_name((self.player, self.panel))
+
+    def value(self, settings: Settings) -> str:
+        keys = key_bindings(settings).keys
+        names = sorted(key_name(k) for k, v in keys.items() if v == (self.player, self.panel))
+        return ", ".join(names) if names else "(none)"
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        """Left/Right do nothing here: a binding changes only by pressing the key."""
+
+
+@dataclass(frozen=True)
+class ActionRow:
+    """Opens something (the sync calibration) with Enter."""
+
+    label: str
+    action: str
+
+    def value(self, settings: Settings) -> str:
+        return "Enter"
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        """Left/Right do nothing here."""
+
+
+Row = NumberRow | ChoiceRow | ToggleRow | ResolutionRow | BindingRow | ActionRow
+
+
+def action_name(action: tuple[int, int]) -> str:
+    """ "P1 Left" for (0, 0)."""
+    return f"P{action[0] + 1} {PANEL_NAMES[action[1]].capitalize()}"
+
+
+def option_rows(stage_names: Names) -> list[Row]:
+    """Every row, in screen order; ``stage_names`` lists the stages for the default stage."""
+    return [
+        NumberRow("Audio offset", "audio_offset_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
+        ActionRow("Sync calibration", "calibrate"),
+        NumberRow("Visual delay", "visual_delay_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
+        NumberRow("Scroll speed", "scroll_speed", 0.25, 0.25, 8.0, "x{:.2f}"),
+        ChoiceRow("Judge", "judge_preset", lambda: JUDGE_PRESETS),
+        NumberRow("Judge scale", "judge_scale", 0.05, 0.25, 2.0, "{:.2f}"),
+        ChoiceRow("Default stage", "default_stage", stage_names),
+        ChoiceRow("Shadow quality", "shadow_quality", lambda: SHADOW_QUALITIES),
+        ToggleRow("Outlines", "outlines"),
+        ToggleRow("Fullscreen", "fullscreen"),
+        ResolutionRow(),
+        NumberRow("Volume", "volume", 0.05, 0.0, 1.0, "{:.0%}"),
+        *(BindingRow(p, i) for p in range(2) for i in range(len(PANEL_NAMES))),
+    ]
