@@ -81,6 +81,7 @@ def cmd_play(args: argparse.Namespace, solo: bool) -> int:
     from game.app import App, WallClock
     from game.audio.music import MusicPlayer
     from game.render.window import GLUnavailableError, Window
+    from game.screens.options import apply_volume
     from game.screens.title import TitleScreen
 
     headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"
@@ -101,6 +102,7 @@ def cmd_play(args: argparse.Namespace, solo: bool) -> int:
     services.music = MusicPlayer.open()
     if not services.music.available:
         services.warn(services.music.message)
+    apply_volume(services.music, services.settings.volume)
     app = App(window=window, clock=WallClock(), services=services)
     app.push(TitleScreen(stage_choice(args, services)))
     max_frames = args.max_frames

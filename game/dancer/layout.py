@@ -8,10 +8,13 @@ behind), up (+z, in front), right (-x). Its top is at ``GROUND`` (the dancer's s
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from typing import Any
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import numpy as np
+
+if TYPE_CHECKING:
+    from game.scenes.stage import DancerDesc
 
 PITCH = 0.32  # centre-to-centre distance of the mat's squares
 PANEL_SIZE = 0.29  # side of one panel square
@@ -64,23 +67,6 @@ def placement_matrix(position: Sequence[float] = (0.0, 0.0, 0.0), scale: float =
     return m
 
 
-def placement_from_table(table: Mapping[str, Any], source: str) -> np.ndarray:
-    """The placement from a stage's optional ``[dancer]`` table: ``position`` ([x, y, z] m, the mat's centre
-    on the floor), ``scale`` (> 0) and ``facing_deg``; ValueError naming ``source`` and the key when bad."""
-    unknown = sorted(set(table) - {"position", "scale", "facing_deg"})
-    if unknown:
-        raise ValueError(f"{source}: [dancer] has unknown key {unknown[0]!r} (known: position, scale, facing_deg)")
-
-    def number(key: str, value: Any) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise ValueError(f"{source}: [dancer] {key} must be a finite number, got {value!r}")
-        return float(value)
-
-    position = table.get("position", (0.0, 0.0, 0.0))
-    if not isinstance(position, list | tuple) or len(position) != 3:
-        raise ValueError(f"{source}: [dancer] position must be [x, y, z], got {position!r}")
-    scale = number("scale", table.get("scale", 1.0))
-    if scale <= 0:
-        raise ValueError(f"{source}: [dancer] scale must be positive, got {scale:g}")
-    return placement_matrix([number("position", v) for v in position], scale,
-                            number("facing_deg", table.get("facing_deg", DEFAULT_FACING_DEG)))
+def placement_of(desc: DancerDesc) -> np.ndarray:
+    """The placement a stage's ``[dancer]`` table (parsed by the stage loader) asks for."""
+    return placement_matrix(desc.position, desc.scale, desc.facing_deg)

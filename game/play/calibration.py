@@ -1,7 +1,7 @@
 """Sync calibration: tap along to a steady beat; the mean tap error proposes the audio offset.
 
 As StepMania's autosync does, the proposal is trusted only when the taps agree: at least ``MIN_TAPS`` taps
-(after outliers beyond ``OUTLIER_SIGMA`` robust standard deviations are dropped) whose spread is below
+(after outliers beyond ``OUTLIER_SIGMA`` robust standard deviations from the median are dropped) whose spread is below
 ``MAX_STD_MS``. Offsets follow the clock's convention: positive = notes later, so a player who taps late
 (hears the music late) needs a larger offset. Plain data, no GL.
 """
@@ -16,7 +16,7 @@ import numpy as np
 MIN_TAPS = 16
 MAX_STD_MS = 15.0
 OUTLIER_SIGMA = 3.0
-MAD_TO_SIGMA = 1.4826  # the median absolute deviation of a normal distribution, times this, is its sigma
+IQR_TO_SIGMA = 1 / 1.349  # a normal distribution's interquartile range, times this, is its sigma
 MIN_SCALE_MS = 1.0  # the outlier test never gets narrower than this (identical taps have no spread)
 
 
@@ -66,8 +66,9 @@ def propose_offset(errors_ms: Sequence[float], min_taps: int = MIN_TAPS, max_std
     errors = np.asarray(errors_ms, dtype=np.float64)
     if errors.size == 0:
         return Proposal(False, 0.0, 0.0, 0.0, 0, 0, f"tap along: {min_taps} taps needed")
-    center = float(np.median(errors))
-    scale = max(MAD_TO_SIGMA * float(np.median(np.abs(errors - center))), MIN_SCALE_MS)
+    # Robust centre and spread (median, interquartile range): a stumble must not widen its own test.
+    q1, center, q3 = (float(q) for q in np.percentile(errors, [25, 50, 75]))
+    scale = max(IQR_TO_SIGMA * (q3 - q1), MIN_SCALE_MS)
     kept = errors[np.abs(errors - center) <= sigma * scale]
     mean = float(kept.mean())
     std = float(kept.std(ddof=1)) if kept.size > 1 else 0.0

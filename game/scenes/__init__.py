@@ -7,6 +7,7 @@ from game.scenes.stage import (
     CameraDesc,
     CameraKey,
     CloudsDesc,
+    DancerDesc,
     LightDesc,
     ModelRef,
     SkyDesc,
@@ -17,7 +18,7 @@ from game.scenes.stage import (
 )
 
 __all__ = [
-    "BUNDLED_STAGES", "EFFECT_NAMES", "FORMATS", "BrokenStage", "CameraDesc", "CameraKey", "CloudsDesc",
+    "BUNDLED_STAGES", "EFFECT_NAMES", "FORMATS", "BrokenStage", "CameraDesc", "CameraKey", "CloudsDesc", "DancerDesc",
     "LightDesc", "MeshData", "ModelData", "ModelError", "ModelRef", "SkyDesc", "StageDescriptor",
     "StageError", "find_stage", "load_model", "load_stage", "resolve_inside", "scan_stages", "stage_counts",
 ]

@@ -127,6 +127,15 @@ class SkyDesc:
 
 
 @dataclass(frozen=True)
+class DancerDesc:
+    """Where the dancer's mat lies: its centre on the floor (metres), a scale, and the way it faces."""
+
+    position: Vec3 = (0.0, 0.0, 0.0)
+    scale: float = 1.0
+    facing_deg: float = 0.0  # 0 faces +z (towards the default camera)
+
+
+@dataclass(frozen=True)
 class StageDescriptor:
     """Everything a stage file says; model paths are resolved and known to exist."""
 
@@ -140,6 +149,7 @@ class StageDescriptor:
     sky: SkyDesc
     effect: str
     effect_params: Mapping[str, Any] = field(default_factory=dict)
+    dancer: DancerDesc = DancerDesc()
 
     def resolve(self, relative: str) -> Path:
         """An asset path of this stage (e.g. an effect's ramp PNG), checked to stay inside its root."""
@@ -234,8 +244,8 @@ class _Parser:
     # ---- sections ------------------------------------------------------------------------------------------
 
     def stage(self, data: dict[str, Any]) -> StageDescriptor:
-        self.known(data, ("name", "title", "effect", "models", "light", "camera", "sky", "effect_params"),
-                   "the stage file")
+        self.known(data, ("name", "title", "effect", "models", "light", "camera", "sky", "effect_params",
+                          "dancer"), "the stage file")
         name = self.text(data.get("name", self.path.stem), "name")
         if not _NAME.match(name):
             raise self.fail(f"name {name!r} must be lowercase letters, digits, '-' or '_'")
@@ -260,7 +270,14 @@ class _Parser:
             sky=self.sky(self.table(data, "sky", tuple(SkyDesc.__dataclass_fields__))),
             effect=effect,
             effect_params=params,
+            dancer=self.dancer(self.table(data, "dancer", tuple(DancerDesc.__dataclass_fields__))),
         )
+
+    def dancer(self, t: dict[str, Any]) -> DancerDesc:
+        d = DancerDesc()
+        return DancerDesc(position=self.vector(t.get("position", list(d.position)), "[dancer] position"),
+                          scale=self.number(t.get("scale", d.scale), "[dancer] scale", 0.0, open_lo=True),
+                          facing_deg=self.number(t.get("facing_deg", d.facing_deg), "[dancer] facing_deg"))
 
     def asset_paths(self, value: Any) -> Any:
         """``value`` with every file-name-like string resolved inside the asset root (recursively)."""

@@ -143,10 +143,12 @@ class GameplayScreen:
         self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name, "passes": []}
         if self.setup.dancer and len(self.setup.charts[0].notes):
             from game.dancer.figure import DancerView
+            from game.dancer.layout import placement_of
             from game.dancer.motion import DancerMotion
 
             try:
-                self.dancer = DancerView(app.window.ctx, DancerMotion.from_chart(self.setup.charts[0]))
+                self.dancer = DancerView(app.window.ctx, DancerMotion.from_chart(self.setup.charts[0]),
+                                         placement_of(self.stage.descriptor.dancer))
             except Exception as exc:  # noqa: BLE001 - the song plays on without its dancer
                 app.services.warn(f"{self.setup.song.path}: no dancer for this chart: {first_line(exc)}")
 

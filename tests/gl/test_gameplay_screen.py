@@ -244,20 +244,22 @@ def test_results_show_and_keep_the_score(ctx, gl_window, tmp_path: Path, song) -
         manual.step()
     assert app.top is results, "the replay ends back on the results"
     assert watch.session.report(0)["judgments"]["W1"] == chart.notes.judged_count()
+    results.ranks = [2]  # the play just made
     shown: list[np.ndarray] = []
     app.frame_hook = lambda app_, index: shown.append(gl_window.read_rgb())
     app.run(max_frames=app.frames + 1)
     app.release()
     rows = _highlighted_rows(shown[0])
-    assert len(rows) == 1 and rows[0] > shown[0].shape[0] * 0.25, "one table row is highlighted, below the heading"
+    h = shown[0].shape[0]
+    assert len(rows) == 1 and abs(rows[0] - h * 0.3) < h * 0.02, "the table's second row is highlighted"
 
 
 def _highlighted_rows(frame: np.ndarray) -> list[int]:
-    """Top rows of the bands in the right half whose background is the highlight colour (over the background)."""
+    """Top rows of the highlight bands of the score table, seen in a pixel column right of its text."""
     a = ui.HIGHLIGHT[3]
     color = (np.array(ui.HIGHLIGHT[:3]) * a + np.array(ui.BACKGROUND[:3]) * (1 - a)) * 255
-    right = frame[:, int(frame.shape[1] * 0.75):].astype(int)
-    lit = (np.abs(right - color).max(axis=2) <= 3).mean(axis=1) > 0.3
+    column = frame[:, int(frame.shape[1] * (0.6 + 0.37 * 1.01))].astype(int)
+    lit = np.abs(column - color).max(axis=1) <= 3
     return [y for y in range(1, len(lit)) if lit[y] and not lit[y - 1]]
 
 

@@ -54,3 +54,10 @@ def test_uneven_taps_are_not_accepted() -> None:
 def test_identical_taps_have_no_spread_and_are_accepted() -> None:
     proposal = propose_offset([12.0] * 16)
     assert proposal.accepted and proposal.change_ms == 12.0 and proposal.std_ms == 0.0
+
+
+def test_two_clusters_of_taps_are_one_steady_player() -> None:
+    """Taps quantised to two values (a coarse clock) keep both: the spread test sees them all."""
+    proposal = propose_offset([20.0] * 10 + [40.0] * 9)
+    assert proposal.accepted and proposal.used == 19 and proposal.outliers == 0
+    assert proposal.change_ms == pytest.approx(29.47, abs=0.01)

@@ -3,14 +3,16 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from pathlib import Path
 
 import numpy as np
 import pytest
 
 from game.chart.notes import NoteKind, NoteTrack
 from game.chart.timing import TimingMap
-from game.dancer.layout import DOWN, HOME_XZ, LEFT, PANEL_XZ, RIGHT, UP, lateral, placement_from_table
+from game.dancer.layout import DOWN, HOME_XZ, LEFT, PANEL_XZ, RIGHT, UP, lateral, placement_of
 from game.dancer.planner import FootPlan, StepPlan, plan_steps, swing_bounds
+from game.scenes.stage import StageError, load_stage
 
 L, D, U, R = LEFT, DOWN, UP, RIGHT
 
@@ -140,15 +142,25 @@ def test_odd_timings_plan_cleanly(timing: TimingMap) -> None:
     assert (plan.note_foot >= 0).sum() >= min(distinct, len(notes))
 
 
-def test_stage_dancer_table_places_the_mat() -> None:
-    facing_camera = placement_from_table({}, "simple.toml")
-    np.testing.assert_allclose(facing_camera, np.eye(4))
-    follow_me = placement_from_table({"facing_deg": 180}, "simple.toml")
+def _stage_with(tmp_path: Path, dancer: str) -> Path:
+    path = tmp_path / "simple.toml"
+    path.write_text(f'[[models]]\npath = "models/simple_floor.glb"\n{dancer}', encoding="utf-8")
+    return path
+
+
+def test_stage_dancer_table_places_the_mat(tmp_path: Path) -> None:
+    assets = Path(__file__).resolve().parents[2] / "assets"
+
+    def placement(dancer: str) -> np.ndarray:
+        return placement_of(load_stage(_stage_with(tmp_path, dancer), assets).dancer)
+
+    np.testing.assert_allclose(placement(""), np.eye(4))  # no table: facing the camera at the origin
+    follow_me = placement("[dancer]\nfacing_deg = 180\n")
     left_panel = follow_me @ np.array([PANEL_XZ[L][0], 0.0, PANEL_XZ[L][1], 1.0])
     assert left_panel[0] < 0  # back to the camera: the dancer's left is the screen's left (-x)
-    m = placement_from_table({"position": [1, 0, -2], "scale": 1.2, "facing_deg": 0}, "simple.toml")
+    m = placement("[dancer]\nposition = [1, 0, -2]\nscale = 1.2\n")
     np.testing.assert_allclose(m @ np.array([0.0, 1.0, 0.0, 1.0]), [1.0, 1.2, -2.0, 1.0])
-    for bad, word in (({"size": 2}, "size"), ({"scale": 0}, "scale"), ({"position": [0, 0]}, "position"),
-                      ({"facing_deg": "north"}, "facing_deg")):
-        with pytest.raises(ValueError, match=rf"simple\.toml: \[dancer\] .*{word}"):
-            placement_from_table(bad, "simple.toml")
+    for bad, word in (("size = 2", "size"), ("scale = 0", "scale"), ("position = [0, 0]", "position"),
+                      ('facing_deg = "north"', "facing_deg")):
+        with pytest.raises(StageError, match=rf"simple\.toml.*{word}"):
+            load_stage(_stage_with(tmp_path, f"[dancer]\n{bad}\n"), assets)

@@ -54,7 +54,7 @@ def foot_from_marker() -> np.ndarray:
     (the toe), z out of its face."""
     c, s = np.cos(FOOT_MARKER_TILT), np.sin(FOOT_MARKER_TILT)
     pose = np.eye(4)
-    pose[:3, :3] = np.array([[1.0, 0.0, 0.0], [0.0, c, -s], [0.0, s, c]])
+    pose[:3, :3] = np.array([[1.0, 0.0, 0.0], [0.0, c, s], [0.0, -s, c]])  # its top edge lower: towards the toe
     pose[:3, 3] = (0.0, FOOT_MARKER_FORWARD, FOOT_MARKER_HEIGHT)
     return pose
 
