@@ -40,7 +40,7 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
     from game.audio.beats import BeatSettings
     from game.audio.decode import AudioError
     from game.chart.autochart import LEVELS
-    from game.chart.autochart_song import autochart_file
+    from game.chart.autochart_song import autochart_file, failure_message
 
     out = out or sys.stdout
     err = err or sys.stderr
@@ -62,14 +62,9 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
         try:
             ssc = autochart_file(path, args.out, wanted, settings,
                                  progress=lambda done, what, i=i, path=path: _bar(out, i, total, path.name, done, what))
-        except AudioError as exc:
+        except (AudioError, OSError) as exc:  # bad audio; an output folder that cannot be written
             out.write("\n")
-            err.write(f"autochart: {exc}\n")
-            failed += 1
-            continue
-        except OSError as exc:  # the output folder cannot be written, the file vanished
-            out.write("\n")
-            err.write(f"autochart: {path}: {exc.strerror or exc}\n")
+            err.write(failure_message(path, exc) + "\n")
             failed += 1
             continue
         out.write(f"\n  wrote {ssc}\n")

@@ -23,6 +23,7 @@ def asset_tasks(root: Path) -> list[Task]:
     """(label, build) for every generated asset under ``root``; each build returns the paths it wrote."""
     # imported here, not at the top: the CLI imports this module for its parser, and the builders pull in
     # trimesh and PIL, which only a build needs
+    from game.content.calibration import write_calibration
     from game.render.ramps import write_presets
     from game.scenes.builders.campus import write_campus
     from game.scenes.builders.floor import write_simple_floor
@@ -40,6 +41,7 @@ def asset_tasks(root: Path) -> list[Task]:
         ("stonehenge", lambda: [write_stonehenge(models / "stonehenge.glb")]),
         ("campus", lambda: write_campus(models)),
         ("showcase", lambda: [write_showcase(models / "showcase.glb")]),
+        ("calibration song", lambda: write_calibration(root / "calibration")),
     ]
 
 

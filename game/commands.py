@@ -95,7 +95,7 @@ def cmd_play(args: argparse.Namespace, solo: bool) -> int:
     size = args.size or (services.settings.width, services.settings.height)
     try:
         window = Window.create(size=size, title="Cam2Dance", headless=headless,
-                               vsync=services.settings.vsync)
+                               vsync=services.settings.vsync, fullscreen=services.settings.fullscreen)
     except GLUnavailableError as exc:
         print(exc)
         return 1

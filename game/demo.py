@@ -36,6 +36,18 @@ def _save_frame(app: Any, index: int, frames_dir: Path, every: int) -> None:
     Image.fromarray(app.window.read_rgb()).save(frames_dir / f"frame_{index:06d}.png")
 
 
+def judged_as_recorded(settings: Any, played: dict[str, Any], path: Path) -> Any:
+    """``settings`` with the judge preset and scale a replay was played with (bad values: a warning)."""
+    import dataclasses
+
+    preset, scale = played.get("judge_preset", settings.judge_preset), played.get("judge_scale", 1.0)
+    if preset not in ("stepmania", "itg") or isinstance(scale, bool) or not isinstance(scale, int | float) \
+            or not 0.1 <= scale <= 5.0:
+        print(f"{path}: replay header has judge settings {preset!r}/{scale!r}; judging with the defaults")
+        return settings
+    return dataclasses.replace(settings, judge_preset=preset, judge_scale=float(scale))
+
+
 def cmd_demo(args: argparse.Namespace) -> int:
     """Play one chart by script; print a summary and write the report. Exit 2 on bad input."""
     from game.chart.library import find_song
@@ -59,10 +71,12 @@ def cmd_demo(args: argparse.Namespace) -> int:
         return 2
     if args.replay is not None:
         try:
-            source = ReplaySource(load_replay(args.replay).events)
+            replay = load_replay(args.replay)
         except ReplayError as exc:
             print(f"demo: {exc}")
             return 2
+        source = ReplaySource(replay.events)
+        services.settings = judged_as_recorded(services.settings, replay.header.settings, args.replay)
     else:
         source = AutoplaySource(chart.notes)
     recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart)) if args.record else None

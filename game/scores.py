@@ -138,8 +138,10 @@ class ScoreBook:
         return self.data_dir / REPLAY_DIR / entry.replay
 
     def add(self, song: Song, chart: Chart, report: Mapping[str, Any],
-            replay_events: Iterable[PanelEvent]) -> int | None:
+            replay_events: Iterable[PanelEvent], played: Mapping[str, Any] | None = None) -> int | None:
         """Enter a play (a PlaySession report); its 1-based rank, or None when it misses the table.
+
+        ``played`` (judge preset and scale) goes into the replay's header, so watching it judges alike.
 
         A play that makes the table has its replay written first, then the table; replays of entries that
         drop out are removed. A failed save is a warning (the score stays in memory), never an exception.
@@ -166,7 +168,7 @@ class ScoreBook:
             return rank + 1
         try:
             (self.data_dir / REPLAY_DIR).mkdir(parents=True, exist_ok=True)
-            recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart))
+            recorder = ReplayRecorder(ReplayHeader.for_chart(song, chart, dict(played or {})))
             recorder.extend(replay_events)
             recorder.save(self.replay_path(entry))
             self.save()

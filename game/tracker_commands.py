@@ -2,9 +2,9 @@
 
 ``calibrate`` calibrates two cameras from chessboard image pairs (``left_*.png`` / ``right_*.png`` in
 a folder) or from the synthetic rig's renders (``--synthetic``) and saves the calibration as JSON.
-``tracker-check --synthetic`` renders a chart excerpt with the synthetic rig, tracks it and writes a
-JSON report (feet error, step events against note times, tracker time per stereo pair). Bad input
-prints one line naming the file and exits 2; no GL exits 1.
+``tracker-check --synthetic`` renders the virtual dancer dancing a chart excerpt with the synthetic rig,
+tracks its feet and writes a JSON report (feet error, step events against note times, tracker time per
+stereo pair). Bad input prints one line naming the file and exits 2; no GL exits 1.
 """
 
 from __future__ import annotations

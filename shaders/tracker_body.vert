@@ -1,13 +1,17 @@
-// Synthetic tracker rig: the dancer's body parts (game.dancer meshes) seen through an OpenCV-style camera.
+// Synthetic tracker rig: the dancer's body parts (game.dancer meshes) seen through an OpenCV-style camera,
+// lit per vertex (one directional light plus ambient) to keep llvmpipe's fragment work small.
 in vec3 in_position;
 in vec3 in_normal;
 
 uniform mat4 u_mvp;
 uniform mat4 u_model;  // rigid: its 3x3 part turns normals too
+uniform vec3 u_color;  // linear
+uniform vec3 u_light;  // unit direction towards the light, mat frame
 
-out vec3 v_normal;
+out vec3 v_color;
 
 void main() {
     gl_Position = u_mvp * vec4(in_position, 1.0);
-    v_normal = mat3(u_model) * in_normal;
+    float lambert = max(dot(mat3(u_model) * in_normal, u_light), 0.0);
+    v_color = pow(u_color * (0.3 + 0.7 * lambert), vec3(1.0 / 2.2));
 }

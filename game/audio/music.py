@@ -106,6 +106,11 @@ class MusicPlayer:
         if self.available:
             self._music.stop()
 
+    def set_volume(self, volume: float) -> None:
+        """Music volume, 0..1 (clamped); it lasts across loads."""
+        if self.available:
+            self._music.set_volume(min(1.0, max(0.0, float(volume))))
+
     def raw_position_s(self) -> float | None:
         """Start offset + ``get_pos()``/1000: the position handed to the device; None if not playing."""
         if not self.available:

@@ -101,3 +101,12 @@ def autochart_file(audio_path: Path, out_dir: Path, difficulties: tuple[str, ...
     write_text_atomic(ssc, str(make_simfile(audio_path.stem, music, grid, charts, audio.duration)))
     report(1.0, "done")
     return ssc
+
+
+def failure_message(path: Path, exc: BaseException) -> str:
+    """The one line the ``autochart`` command (and song select) shows for ``exc`` while charting ``path``."""
+    if isinstance(exc, AudioError):
+        return f"autochart: {exc}"
+    if isinstance(exc, OSError):
+        return f"autochart: {path}: {exc.strerror or exc}"
+    return f"autochart: {path}: unexpected error: {type(exc).__name__}: {exc}"

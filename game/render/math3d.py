@@ -83,13 +83,14 @@ def normal_matrix(model_view: np.ndarray) -> np.ndarray:
     normalise normals anyway. The result is scaled to unit size so tiny scales do not
     underflow.
     """
-    a = np.asarray(model_view, np.float64)[:3, :3]
-    cof = np.empty((3, 3))
-    cof[0] = np.cross(a[1], a[2])
-    cof[1] = np.cross(a[2], a[0])
-    cof[2] = np.cross(a[0], a[1])
+    # rows: cross(a1, a2), cross(a2, a0), cross(a0, a1), written out (np.cross costs ~40 us a call, and this
+    # runs for every item every frame)
+    (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = np.asarray(model_view, np.float64)[:3, :3].tolist()
+    cof = np.array([[a11 * a22 - a12 * a21, a12 * a20 - a10 * a22, a10 * a21 - a11 * a20],
+                    [a21 * a02 - a22 * a01, a22 * a00 - a20 * a02, a20 * a01 - a21 * a00],
+                    [a01 * a12 - a02 * a11, a02 * a10 - a00 * a12, a00 * a11 - a01 * a10]])
     # cofactor(A) = det(A) * inv(A).T; flip the sign for mirrored transforms so normals still face out.
-    det = float(np.dot(a[0], cof[0]))
+    det = a00 * cof[0, 0] + a01 * cof[0, 1] + a02 * cof[0, 2]
     if det < 0:
         cof = -cof
     scale = float(np.abs(cof).max())

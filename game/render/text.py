@@ -28,6 +28,9 @@ ANCHORS = ("topleft", "midtop", "topright", "midleft", "center", "midright", "bo
 TextKey = tuple[str, int, tuple[int, int, int]]
 
 
+SYSTEM_FONTS = "dejavusans,liberationsans,freesans,arial,helvetica"  # tried when pygame's own font fails
+
+
 class TextRenderer:
     """Draws text at pixel positions; ``size`` is the font height in pixels, colours are 0..1 rgba."""
 
@@ -42,7 +45,9 @@ class TextRenderer:
         self.batch = batch if batch is not None else Batch2D(ctx)
         self.max_entries = max_entries
         self.font_path = self._usable_font(font_path)
-        self._fonts: dict[int, pygame.font.Font] = {}
+        self._fonts: dict[int, pygame.font.Font | None] = {}
+        self._fallback: str | None = None  # a system font used when the default one cannot be loaded
+        self._no_font = False  # no font at all: text is measured as empty and not drawn
         self._cache: OrderedDict[TextKey, Texture] = OrderedDict()
 
     @staticmethod
@@ -57,16 +62,40 @@ class TextRenderer:
             return None
         return Path(font_path)
 
-    def _font(self, size: int) -> pygame.font.Font:
-        font = self._fonts.get(size)
-        if font is None:
-            font = pygame.font.Font(None if self.font_path is None else str(self.font_path), size)
-            self._fonts[size] = font
+    def _font(self, size: int) -> pygame.font.Font | None:
+        """The font at ``size``: the chosen one, else a system font, else None (one warning, no text)."""
+        if size in self._fonts:
+            return self._fonts[size]
+        font = None
+        if not self._no_font:
+            try:
+                font = pygame.font.Font(self._fallback or (None if self.font_path is None else str(self.font_path)),
+                                        size)
+            except (OSError, pygame.error) as exc:
+                font = self._system_font(size, exc)
+        self._fonts[size] = font
         return font
 
+    def _system_font(self, size: int, problem: Exception) -> pygame.font.Font | None:
+        """After the default font failed: the first common system font that loads, else None for good."""
+        path = pygame.font.match_font(SYSTEM_FONTS)
+        if path:
+            try:
+                font = pygame.font.Font(path, size)
+            except (OSError, pygame.error):
+                pass
+            else:
+                self._fallback = path
+                log.warning("the font cannot be loaded (%s); using %s", problem, path)
+                return font
+        self._no_font = True
+        log.warning("no font could be loaded (%s); text is not drawn", problem)
+        return None
+
     def measure(self, text: str, size: int) -> tuple[int, int]:
-        """The (width, height) in pixels that ``text`` occupies at ``size``."""
-        return self._font(int(size)).size(text)
+        """The (width, height) in pixels that ``text`` occupies at ``size`` (0 wide without a font)."""
+        font = self._font(int(size))
+        return font.size(text) if font is not None else (0, int(size))
 
     def texture(self, text: str, size: int, color: Sequence[float] = (1.0, 1.0, 1.0)) -> Texture:
         """The cached texture of ``text`` (rendered on a miss; the least recently used entry is evicted)."""
@@ -76,7 +105,10 @@ class TextRenderer:
         if texture is not None:
             self._cache.move_to_end(key)
             return texture
-        surface = self._font(int(size)).render(text, True, rgb)
+        font = self._font(int(size))
+        if font is None:
+            raise RuntimeError("no font is available to render text")
+        surface = font.render(text, True, rgb)
         width, height = surface.get_size()
         pixels = np.frombuffer(pygame.image.tobytes(surface, "RGBA"), dtype=np.uint8)
         pixels = pixels.reshape(height, width, 4)

@@ -68,7 +68,7 @@ class Window:
     @classmethod
     def create(cls, size: tuple[int, int] = (1280, 720), title: str = "Cam2Dance", headless: bool = False,
                vsync: bool = True, samples: int = 0, shader_dir: Path | str | None = None,
-               debug: bool = False) -> Window:
+               debug: bool = False, fullscreen: bool = False) -> Window:
         """Open the window with a GL 3.3 core context; raises GLUnavailableError with the reason if not."""
         if headless:
             prepare_headless_environment()
@@ -80,14 +80,15 @@ class Window:
                 raise GLUnavailableError(f"headless needs SDL's offscreen driver but the display already "
                                          f"runs on {driver!r}")
             _set_gl_attributes(samples)
-            flags = pygame.OPENGL | pygame.DOUBLEBUF | (pygame.HIDDEN if headless else 0)
+            flags = pygame.OPENGL | pygame.DOUBLEBUF
+            flags |= pygame.HIDDEN if headless else (pygame.FULLSCREEN if fullscreen else 0)
             try:
                 pygame.display.set_mode(size, flags, vsync=int(vsync))
             except pygame.error as exc:
                 if not vsync:
                     raise
+                pygame.display.set_mode(size, flags)  # a failure here is the real problem, reported below
                 log.warning("vsync unavailable (%s); continuing without it", exc)
-                pygame.display.set_mode(size, flags)
             pygame.display.set_caption(title)
             from game.render.context import RenderContext  # first OpenGL import: after the platform is set
 

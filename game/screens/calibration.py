@@ -57,10 +57,13 @@ class CalibrationScreen:
         music = app.music if app.music is not None else MusicPlayer(None, 44100, 1024, "no music player")
         self.silent = not music.available
         if music.available:
+            from game.screens.options import apply_volume
+
             try:
                 music.load(self.music_file)
             except Exception as exc:  # noqa: BLE001 - any decoder error: the taps still count, say why
                 app.notify(f"{self.music_file}: cannot play the calibration song ({exc})")
+            apply_volume(music, app.settings.volume)
         return AudioSongClock(music, user_offset_ms=app.settings.audio_offset_ms)
 
     def on_exit(self) -> None:

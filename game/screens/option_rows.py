@@ -6,10 +6,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from game.chart.notes import PANEL_NAMES
-from game.config import JUDGE_PRESETS, RESOLUTIONS, SHADOW_QUALITIES, Settings, key_bindings
+from game.config import JUDGE_PRESETS, RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, Settings, key_bindings
 from game.input.keyboard import key_name
 
 Names = Callable[[], Sequence[str]]
+SHADOW_LABELS = (("stage", "as the stage says"),
+                 *((name, f"{name} ({size}, {kind})") for name, (size, kind) in SHADOW_PRESETS.items()))
 
 
 @dataclass(frozen=True)
@@ -38,9 +40,11 @@ class ChoiceRow:
     label: str
     attr: str
     choices: Names
+    shown: tuple[tuple[str, str], ...] = ()  # (name, what the player reads), where they differ
 
     def value(self, settings: Settings) -> str:
-        return str(getattr(settings, self.attr))
+        name = str(getattr(settings, self.attr))
+        return dict(self.shown).get(name, name)
 
     def adjust(self, settings: Settings, direction: int, big: bool) -> None:
         names = list(self.choices())
@@ -129,10 +133,10 @@ def option_rows(stage_names: Names) -> list[Row]:
         ActionRow("Sync calibration", "calibrate"),
         NumberRow("Visual delay", "visual_delay_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
         NumberRow("Scroll speed", "scroll_speed", 0.25, 0.25, 8.0, "x{:.2f}"),
-        ChoiceRow("Judge", "judge_preset", lambda: JUDGE_PRESETS),
+        ChoiceRow("Judge", "judge_preset", lambda: JUDGE_PRESETS, (("stepmania", "StepMania"), ("itg", "ITG"))),
         NumberRow("Judge scale", "judge_scale", 0.05, 0.25, 2.0, "{:.2f}"),
         ChoiceRow("Default stage", "default_stage", stage_names),
-        ChoiceRow("Shadow quality", "shadow_quality", lambda: SHADOW_QUALITIES),
+        ChoiceRow("Shadow quality", "shadow_quality", lambda: SHADOW_QUALITIES, SHADOW_LABELS),
         ToggleRow("Outlines", "outlines"),
         ToggleRow("Fullscreen", "fullscreen"),
         ResolutionRow(),

@@ -15,7 +15,15 @@ import pygame
 from game.config import bind_key, save_settings
 from game.screens import ui
 from game.screens.base import Frame
-from game.screens.option_rows import ActionRow, BindingRow, Row, ToggleRow, action_name, option_rows
+from game.screens.option_rows import (
+    ActionRow,
+    BindingRow,
+    ResolutionRow,
+    Row,
+    ToggleRow,
+    action_name,
+    option_rows,
+)
 
 if TYPE_CHECKING:
     from game.app import App
@@ -23,13 +31,12 @@ if TYPE_CHECKING:
     from game.screens.stage_choice import StageChoice
 
 VISIBLE_ROWS = 12
-NEXT_START = ("fullscreen", "width", "height")
 
 
 def apply_volume(music: MusicPlayer | None, volume: float) -> None:
     """Set the music volume (0..1) of a player that has sound."""
-    if music is not None and music.available:
-        pygame.mixer.music.set_volume(volume)
+    if music is not None:
+        music.set_volume(volume)
 
 
 class OptionsScreen:
@@ -86,8 +93,8 @@ class OptionsScreen:
         settings = self.app.settings
         self.row.adjust(settings, direction, big)
         self._apply_now()
-        attr = getattr(self.row, "attr", "width")
-        self.message = "applies at the next start" if attr in NEXT_START else ""
+        later = isinstance(self.row, ResolutionRow) or getattr(self.row, "attr", None) == "fullscreen"
+        self.message = "applies at the next start" if later else ""
 
     def _apply_now(self) -> None:
         """The settings that take effect at once."""

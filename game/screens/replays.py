@@ -42,18 +42,33 @@ def player_events(events: Sequence[PanelEvent], player: int) -> list[PanelEvent]
 
 def keep_scores(app: App, song: Song, chart: Chart, reports: Sequence[dict],
                 events: Sequence[PanelEvent]) -> list[int | None]:
-    """Enter each player's play in the score book; the rank of each (None: not in the table)."""
+    """Enter each player's play in the score book; each one's final rank (None: not in the table)."""
     book = app.scores
+    played = {"judge_preset": app.settings.judge_preset, "judge_scale": app.settings.judge_scale}
     ranks: list[int | None] = []
     for player, report in enumerate(reports):
         entered = {**report, "grade": "F"} if report.get("failed") else report
-        rank = book.add(song, chart, entered, player_events(events, player))
+        rank = book.add(song, chart, entered, player_events(events, player), played)
+        if rank is not None:
+            ranks = _moved_down(ranks, rank, book.top_n)
         ranks.append(rank)
+    table = book.top(song, chart)
+    for rank in ranks:
         if rank is not None and not book.read_only:
-            path = book.replay_path(book.top(song, chart)[rank - 1])
+            path = book.replay_path(table[rank - 1])
             print(f"score #{rank} kept, replay: {path} (watch it with: {demo_command(path, song, chart)})")
     app.take_warnings(book.warnings)
     return ranks
+
+
+def _moved_down(ranks: list[int | None], new: int, top_n: int) -> list[int | None]:
+    """Earlier ranks after an entry is placed at ``new``: those at or below it move down one (or out)."""
+    moved: list[int | None] = []
+    for rank in ranks:
+        if rank is not None and rank >= new:
+            rank = rank + 1 if rank < top_n else None
+        moved.append(rank)
+    return moved
 
 
 def watch_replay(app: App, song: Song, chart: Chart, entry: ScoreEntry, stage: str | None,

@@ -3,11 +3,13 @@ broken songs with their reason."""
 
 from __future__ import annotations
 
+import bisect
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pygame
 
+from game.autochart_command import DEFAULT_OUT
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.score_table import draw_score_table
@@ -22,14 +24,21 @@ VISIBLE_ROWS = 9
 SCORE_ROWS = 3
 
 
+def _order(song: Song) -> tuple[str, str, str]:
+    """The library's order: pack (the folder above the song's), title, folder name."""
+    return song.folder.parent.name.casefold(), song.title.casefold(), song.folder.name.casefold()
+
+
 class SongSelectScreen:
     """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
 
-    O opens the options; R watches the replay of the highlighted chart's best score.
+    O opens the options; R watches the replay of the highlighted chart's best score; A makes charts for a
+    music file the player names (into ``autochart_out``, the ``autochart`` command's default folder).
     """
 
-    def __init__(self, stages: StageChoice) -> None:
+    def __init__(self, stages: StageChoice, autochart_out: Path = DEFAULT_OUT) -> None:
         self.stages = stages
+        self.autochart_out = autochart_out
         self.picked_stage: dict[Path, str] = {}  # song folder -> the stage the player cycled to
         self.app: App | None = None
         self.index = 0
@@ -80,6 +89,30 @@ class SongSelectScreen:
             self.app.push(OptionsScreen(self.stages))
         elif key == pygame.K_r and self.songs:
             self._watch_best()
+        elif key == pygame.K_a:
+            from game.screens.autochart_prompt import AutochartPromptScreen
+
+            self.app.push(AutochartPromptScreen(self.autochart_out, self.add_song))
+
+    def add_song(self, simfile: Path) -> None:
+        """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
+        from game.chart.library import scan_songs
+
+        services = self.app.services
+        folder = simfile.parent.resolve()
+        songs, broken = scan_songs([folder])
+        services.songs[:] = [s for s in services.songs if s.folder.resolve() != folder]
+        services.broken[:] = [b for b in services.broken if b.folder.resolve() != folder]
+        self._keys.clear()  # charts of a replaced song are gone: their ids may be reused
+        if not songs:
+            services.broken.extend(broken)
+            self.app.notify(broken[0].reason if broken else f"{folder}: no song was written")
+            return
+        song = songs[0]
+        self.index = bisect.bisect_right([_order(s) for s in services.songs], _order(song))
+        services.songs.insert(self.index, song)
+        self.chart_index = 0
+        self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {song.folder}")
 
     def best_scores(self, song: Song, chart: Chart) -> list[ScoreEntry]:
         """The chart's score table, best first."""
@@ -139,7 +172,7 @@ class SongSelectScreen:
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM)
         self._draw_broken(frame)
         text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  R replay  "
-                  "O options  Esc back",
+                  "A chart a file  O options  Esc back",
                   w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center")
 
     def _draw_details(self, frame: Frame, song: Song) -> None:

@@ -10,8 +10,6 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
-
 from tests.e2e.conftest import HEADLESS_ENV, ROOT
 
 SOLO = ("solo", "--headless", "--max-frames", "30")
@@ -58,15 +56,11 @@ def test_no_opengl_33_demo(tmp_path: Path) -> None:
     assert len(lines_with(output, "could not create an OpenGL 3.3 core context")) == 1, output
 
 
-@pytest.mark.xfail(strict=True, reason="game/render/window.py logs 'vsync unavailable' before the retry without "
-                   "vsync fails too: two messages for one problem (fix in the issue 9 report)")
 def test_no_opengl_33_solo(tmp_path: Path) -> None:
     code, output = run(tmp_path, *SOLO, MESA_GL_VERSION_OVERRIDE="3.0")
     assert len(lines_with(output, "OpenGL", "EGL", "vsync")) == 1, output
 
 
-@pytest.mark.xfail(strict=True, reason="game/render/text.py TextRenderer._font lets the missing font's "
-                   "FileNotFoundError escape (a traceback); fix in the issue 9 report")
 def test_missing_font(tmp_path: Path) -> None:
     inject = tmp_path / "inject"
     inject.mkdir()

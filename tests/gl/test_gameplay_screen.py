@@ -313,3 +313,31 @@ def test_dancer_on_the_stage_and_a_too_slow_stage_falls_back_to_simple(ctx, gl_w
     app.pop()
     assert screen.stage is None and screen.dancer is None
     app.release()
+
+
+def test_two_players_each_keep_their_own_score_and_replay(ctx, gl_window, tmp_path: Path, song) -> None:
+    """Player 2's replay holds player 2's steps, as player 1's: ``demo --replay`` reproduces that score."""
+    from game.input.events import PanelEvent
+    from game.input.replay import ReplaySource
+    from game.screens.replays import keep_scores
+
+    chart = song.charts[0]
+    app, manual = _app(gl_window, tmp_path, 2.0)
+    stray = ReplaySource([PanelEvent(0, 2, True, 0.5)])  # player 1 steps once, player 2 plays perfectly
+    setup = PlaySetup(song=song, charts=[chart, chart], sources=[AutoplaySource(chart.notes, players=(1,)), stray],
+                      clock=FrameSongClock(manual), settings=Settings())
+    reports: list[dict] = []
+    app.push(GameplayScreen(setup, reports.extend))
+    while not reports:
+        app.top.update(0.0)
+        manual.step()
+    ranks = keep_scores(app, song, chart, reports, setup.events)
+    app.pop()
+    app.release()
+    assert ranks == [2, 1], "player 1's place moves down when player 2 enters above it"
+    book = ScoreBook.load(app.services.dirs)
+    best, worst = book.top(song, chart)
+    assert best.percent == 100.0 and worst.percent < 100.0
+    p2 = load_replay(book.replay_path(best)).events
+    assert {e.player for e in p2} == {0} and len(p2) == sum(1 for e in setup.events if e.player == 1)
+    assert [(e.panel, e.t) for e in load_replay(book.replay_path(worst)).events] == [(2, 0.5)]

@@ -136,3 +136,30 @@ def test_graphics_settings_reach_the_stage(ctx, gl_window, tmp_path: Path) -> No
         assert screen.stage is not None and check(screen.stage.effect), stage
         app.pop()
         app.release()
+
+
+def test_song_select_opens_the_options_and_has_no_replay_before_a_score(ctx, gl_window, tmp_path: Path) -> None:
+    from game.screens.song_select import SongSelectScreen
+
+    app = _app(gl_window, tmp_path)
+    app.services.songs = scan_songs([ROOT / "assets" / "songs"])[0][:1]
+    select = SongSelectScreen(StageChoice(off=True))
+    app.push(select)
+    select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_r, mod=0))
+    assert app.top is select and len(app.services.messages) == 1 and "no scores yet" in app.services.messages[0]
+    select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_o, mod=0))
+    assert isinstance(app.top, OptionsScreen) and app.top.stages is select.stages
+    app.pop()
+    app.pop()
+    app.release()
+    assert not (tmp_path / "config" / "settings.toml").exists(), "nothing changed: nothing written"
+
+
+def test_settings_that_cannot_be_saved_are_one_message_and_stay_in_use(ctx, gl_window, tmp_path: Path) -> None:
+    (tmp_path / "config").write_text("a file where the config folder should be")
+    app = _app(gl_window, tmp_path)
+    app.push(OptionsScreen(StageChoice()))
+    _keys(app, [pygame.K_RIGHT, pygame.K_ESCAPE])
+    assert app.settings.audio_offset_ms == 1.0
+    assert len(app.services.messages) == 1 and "cannot save the settings" in app.services.messages[0]
+    assert "settings.toml" in app.services.messages[0]

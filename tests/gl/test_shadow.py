@@ -15,11 +15,11 @@ import pytest
 import trimesh
 from OpenGL import GL
 
+from game.bench.dynamic import measure
 from game.render import math3d
 from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
 from game.render.effects.shadow import FILTERS, ShadowEffect
-from game.render.shadow_bench import measure
 from game.render.shadow_map import DEFAULT_DYNAMIC_UPDATE, light_view_projection
 from game.render.textures import Framebuffer
 from tests.gl.test_shadow_truth import Mask, render_mask

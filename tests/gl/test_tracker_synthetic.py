@@ -1,4 +1,5 @@
-"""The synthetic stereo rig (rendered by our renderer) against OpenCV: projection, calibration, tracking."""
+"""The synthetic stereo rig (our renderer drawing the virtual dancer with foot markers) against OpenCV:
+projection, calibration, tracking a chart excerpt."""
 
 from __future__ import annotations
 
@@ -12,8 +13,10 @@ from PIL import Image
 from game.chart.loader import load_song
 from game.input.tracker.calibrate import StereoCalibration, calibrate_stereo, load_image_pairs
 from game.input.tracker.check import run_check
+from game.input.tracker.dancer_path import DancerFeetPath, foot_frames
 from game.input.tracker.markers import MarkerDetector, corner_id, foot_id
-from game.input.tracker.mat import corner_marker_corners
+from game.input.tracker.mat import corner_marker_corners, foot_from_marker, foot_marker_corners
+from game.input.tracker.stereo import StereoTracker
 from game.input.tracker.synthetic import SyntheticRig, true_calibration
 
 SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "Cam2Dance" / "GearShift"
@@ -37,15 +40,42 @@ def calibration(board_pairs, rig):
     return calibrate_stereo(board_pairs, rig.chessboard)
 
 
-def test_rendered_markers_sit_where_opencv_projects_them(rig):
-    left, right = rig.render_feet(np.array([[-0.08, 0.0, 0.0], [0.08, 0.0, 0.04]]))  # feet on the centre
-    for camera, image in zip(rig.cameras, (left, right), strict=True):
+@pytest.fixture(scope="module")
+def chart():
+    return load_song(SONG).charts[2]  # Medium: a jump, quarters and eighths on all panels, a quick retap
+
+
+def project(camera, points: np.ndarray) -> np.ndarray:
+    rvec, _ = cv2.Rodrigues(camera.r)
+    return cv2.projectPoints(points, rvec, camera.t, camera.k, None)[0].reshape(-1, 2)
+
+
+def test_rendered_markers_sit_where_opencv_projects_them(rig, chart):
+    skeleton = DancerFeetPath.from_chart(chart).pose_at(5.0)  # right foot on its panel, left one swinging
+    square = np.c_[foot_marker_corners(), np.ones(4)]
+    for camera, image in zip(rig.cameras, rig.render_dancer(skeleton), strict=True):
         seen = MarkerDetector().detect(image)
-        assert {corner_id(0, c) for c in range(4)} | {foot_id(0, 0), foot_id(0, 1)} <= set(seen)
-        rvec, _ = cv2.Rodrigues(camera.r)
-        for corner in range(4):
-            expected = cv2.projectPoints(corner_marker_corners(corner), rvec, camera.t, camera.k, None)[0]
-            assert np.abs(seen[corner_id(0, corner)] - expected.reshape(4, 2)).max() < 0.35
+        corners = [c for c in range(4) if corner_id(0, c) in seen]  # the dancer may hide a far one
+        assert len(corners) >= 3 and {foot_id(0, 0), foot_id(0, 1)} <= set(seen)
+        for corner in corners:
+            expected = project(camera, corner_marker_corners(corner))
+            assert np.abs(seen[corner_id(0, corner)] - expected).max() < 0.35
+        for foot, frame in enumerate(foot_frames(skeleton)):  # the plates ride on the posed feet
+            expected = project(camera, (frame @ foot_from_marker() @ square.T).T[:, :3])
+            assert np.abs(seen[foot_id(0, foot)] - expected).max() < 0.8
+
+
+def test_a_marker_hidden_in_one_image_leaves_its_foot_unseen(rig, chart):
+    skeleton = DancerFeetPath.from_chart(chart).pose_at(6.0)
+    left, right = rig.render_dancer(skeleton)
+    corners = project(rig.cameras[0], (foot_frames(skeleton)[0] @ foot_from_marker() @
+                                       np.c_[foot_marker_corners(), np.ones(4)].T).T[:, :3])
+    (c0, r0), (c1, r1) = corners.min(axis=0).astype(int) - 2, corners.max(axis=0).astype(int) + 3
+    left = left.copy()
+    left[r0:r1, c0:c1] = (40, 50, 90)  # a trouser leg in front of the left shoe's marker
+    frame = StereoTracker(true_calibration(rig.cameras)).track(left, right, 6.0)
+    assert np.isnan(frame.position[0, 0]).all()
+    assert np.linalg.norm(frame.position[0, 1] - DancerFeetPath.from_chart(chart).feet_at(6.0)[1]) < 0.01
 
 
 def test_calibration_recovers_the_rig(calibration, rig):
@@ -71,12 +101,11 @@ def test_calibration_from_image_files_and_its_saved_file(board_pairs, rig, tmp_p
     assert np.array_equal(loaded.k1, calibration.k1) and np.array_equal(loaded.t, calibration.t)
 
 
-def test_tracker_recovers_feet_and_steps_of_a_chart(gl_window, calibration, tmp_path):
-    notes = load_song(SONG).charts[2].notes  # Medium: a jump, quarters and eighths on all panels
-    report = run_check(gl_window.ctx, notes, 4.0, 7.5, FPS, calibration=calibration, frames_dir=tmp_path)
-    assert report["frames"] == 211 and report["lost_foot_frames"] == 0
-    assert report["mean_error_cm"] < 1.0 and report["max_error_cm"] < 2.0
-    assert report["notes"] >= 8 and report["missed"] == 0 and report["extra"] == 0
+def test_tracker_recovers_the_dancers_feet_and_steps(gl_window, chart, calibration, tmp_path):
+    report = run_check(gl_window.ctx, chart, 4.0, 7.5, FPS, calibration=calibration, frames_dir=tmp_path)
+    assert report["frames"] == 211 and report["lost_foot_frames"] < 0.1 * 2 * report["frames"]
+    assert report["mean_error_cm"] < 1.0 and report["max_error_cm"] < 2.5
+    assert report["notes"] == 9 and report["missed"] == 0 and report["extra"] == 0
     assert report["event_error_ms"]["max_abs"] < 1000.0 / FPS
     frame = np.asarray(Image.open(tmp_path / "stereo_0060.png"))
     assert frame.shape == (480, 1280, 3) and frame.std() > 20  # the pair was rendered and saved

@@ -174,4 +174,4 @@ def test_progress_bar_and_check_command(capsys):
     parser = argparse.ArgumentParser()
     add_build_assets_parser(parser.add_subparsers(dest="command"))
     assert cmd_build_assets(parser.parse_args(["build-assets", "--check"])) == 0
-    assert "17 of 17 files match" in capsys.readouterr().out
+    assert "18 of 18 files match" in capsys.readouterr().out

@@ -1,7 +1,8 @@
 """Foot tracking: the FootTracker interface and panel mapper, the mat geometry, the keyboard simulation.
 
 The OpenCV parts (``markers``, ``calibrate``, ``stereo``) and the synthetic rig (``synthetic``,
-``check``) are imported from their modules, so solo play never loads OpenCV or GL for tracking.
+``dancer_path``, ``check``: the virtual dancer as the performer) are imported from their modules, so solo
+play never loads OpenCV, GL or the dancer for tracking.
 """
 
 from game.input.tracker.interface import FEET, FeetFrame, FeetToPanels, FootTracker, MapperParams

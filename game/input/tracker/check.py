@@ -97,7 +97,7 @@ def run_check(ctx: RenderContext, chart: Chart, start: float, end: float, fps: f
     err = np.asarray(errors if errors else [np.nan]) * 100.0
     ms = np.asarray(timing if timing else [np.nan]) * 1000.0
     return {
-        "frames": len(times), "fps": fps, "performer": "dancer",
+        "frames": len(times), "fps": fps,
         "mean_error_cm": float(err.mean()), "max_error_cm": float(err.max()), "lost_foot_frames": hidden,
         "events": sum(counted[0] <= t <= counted[1] for t, _ in presses),
         "notes": sum(counted[0] <= t <= counted[1] for t, _ in truth_notes), "missed": missed, "extra": extra,

@@ -44,9 +44,10 @@ class FootTracker(Protocol):
 class MapperParams:
     """Heights (m) and times (s) of the mapper's hysteresis, timing and debouncing."""
 
-    press_z: float = 0.020  # a lifted foot counts as down once its sole is below this height
-    release_z: float = 0.035  # a down foot counts as lifted once its sole is above this height
-    contact_z: float = 0.006  # a sole below this height is at rest (above the tracker's noise)
+    # A quick retap of one panel lifts the dancer's sole only ~3 cm; planted soles read up to ~6 mm high.
+    press_z: float = 0.015  # a lifted foot counts as down once its sole is below this height
+    release_z: float = 0.025  # a down foot counts as lifted once its sole is above this height
+    contact_z: float = 0.008  # a sole below this height is at rest (above the tracker's noise)
     debounce_s: float = 0.030  # a change must last this long to count (0: every change counts)
     history: int = 8  # frames of height history searched for the crossing
 

@@ -1,8 +1,8 @@
 """The stereo foot tracker: ArUco markers seen by two calibrated cameras, triangulated onto the mat.
 
-Each player's mat is located once from its corner markers (a rigid fit of the triangulated corners to
-their known places, ``mat.corner_marker_corners``). A foot's marker is posed the same way (its four
-triangulated corners fitted to the marker's square), and the sole centre follows from the mount
+Each player's mat is located once from its corner markers (their known places, ``mat.corner_marker_corners``,
+against their pixels in the left image). A foot's marker is posed by a rigid fit of its four triangulated
+corners to the marker's square, and the sole centre follows from the mount
 (``mat.foot_from_marker``), so a tilted or turned foot is placed right. A foot whose marker is not seen
 in both images (hidden by a leg, say) is NaN in that frame. :func:`probe_cameras` tells whether two cameras
 exist; :class:`CameraFootTracker` reads them as a :class:`FootTracker`.
@@ -77,16 +77,24 @@ class StereoTracker:
         return FeetFrame(t, position, position[..., 2] < DOWN_HEIGHT)
 
     def _locate_mat(self, player: int, seen_l: dict, seen_r: dict) -> np.ndarray | None:
-        """The camera-to-mat transform from the corner markers seen in both images, or None."""
-        camera, mat = [], []
-        for corner in range(CORNERS):
-            marker = corner_id(player, corner)
-            if marker in seen_l and marker in seen_r:
-                camera.append(triangulate(self.calibration, seen_l[marker], seen_r[marker]))
-                mat.append(corner_marker_corners(corner))
-        if len(camera) < MIN_CORNER_MARKERS:
+        """The camera-to-mat transform from the corner markers seen in both images, or None.
+
+        The pose comes from the left image alone (PnP of every seen corner): across the mat's 60 cm its
+        rotation is ~0.06 deg off, where a rigid fit of the triangulated corners, bound by the stereo
+        depth error, is ~0.7 deg off (3 mm in height at a foot).
+        """
+        markers = [corner for corner in range(CORNERS)
+                   if corner_id(player, corner) in seen_l and corner_id(player, corner) in seen_r]
+        if len(markers) < MIN_CORNER_MARKERS:
             return None
-        return fit_rigid(np.vstack(camera), np.vstack(mat))
+        mat = np.vstack([corner_marker_corners(corner) for corner in markers])
+        pixels = np.vstack([seen_l[corner_id(player, corner)] for corner in markers])
+        _, rvec, tvec = cv2.solvePnP(mat, pixels, self.calibration.k1, self.calibration.d1,
+                                     flags=cv2.SOLVEPNP_ITERATIVE)
+        rotation = cv2.Rodrigues(rvec)[0].T  # mat from camera
+        pose = np.eye(4)
+        pose[:3, :3], pose[:3, 3] = rotation, -rotation @ tvec.ravel()
+        return pose
 
 
 def probe_cameras(indices: tuple[int, int] = (0, 1)) -> bool:

@@ -68,7 +68,10 @@ class VirtualCamera:
 
 
 def default_cameras(size: tuple[int, int] = (640, 480)) -> tuple[VirtualCamera, VirtualCamera]:
-    """The rig: two cameras 0.6 m apart, 1.3 m in front of the mat and 1.7 m up, aimed at its centre."""
+    """The rig: two cameras 0.6 m apart, 1.3 m in front of the mat and 1.7 m up, aimed at its centre.
+
+    (A 1.2 m baseline sees past a front leg to a foot behind it, but loses more feet behind the other shin
+    on the left and right panels: measured, it hides feet twice as often.)"""
     focal = 1.1 * size[0]
     target = (0.0, -0.05, 0.0)
     return (VirtualCamera.looking_at((-0.3, 1.3, 1.7), target, size, focal),
