@@ -19,14 +19,15 @@ if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.stage_renderer import StageRenderer
 
-# (attribute path on the StageRenderer, method, pass name) of the methods that run each pass
+# (attribute path on the StageRenderer, method, pass name, only for this effect) of the methods running each pass
 PASS_METHODS = (
-    (("sky",), "render", "sky"),
-    (("effect", "shadow_map"), "update", "shadow"),
-    (("effect",), "_lit", "lit"),
-    (("effect",), "_toon_pass", "toon"),
-    (("effect",), "_outline_pass", "outline"),
-    (("effect", "edge_pass"), "render", "edges"),
+    (("sky",), "render", "sky", None),
+    (("effect", "shadow_map"), "update", "shadow", "shadow"),
+    (("effect",), "_lit", "lit", "shadow"),
+    (("effect",), "render", "lit", "phong"),  # phong's one pass is its render
+    (("effect",), "_toon_pass", "toon", "toon"),
+    (("effect",), "_outline_pass", "outline", "toon"),
+    (("effect", "edge_pass"), "render", "edges", "toon"),
 )
 
 
@@ -87,7 +88,9 @@ def pass_timing(renderer: StageRenderer, gpu: bool) -> Iterator[dict[str, list[f
     spent: dict[str, list[float]] = {}
     wrapped = []
     query = ctx.query("time_elapsed", label="bench:pass") if gpu else None
-    for path, method, name in PASS_METHODS:
+    for path, method, name, effect in PASS_METHODS:
+        if effect is not None and effect != renderer.effect_name:
+            continue
         owner: Any = renderer
         for attribute in path:
             owner = getattr(owner, attribute, None)

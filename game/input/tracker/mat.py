@@ -27,7 +27,7 @@ FOOT_MARKER_SIZE = 0.08  # side of the black square of a foot marker
 FOOT_PLATE_SIZE = FOOT_MARKER_SIZE * 8 / 6  # the plate: the marker with a white margin of one cell
 FOOT_MARKER_FORWARD = 0.06
 FOOT_MARKER_HEIGHT = 0.0865
-FOOT_MARKER_TILT = np.radians(20.0)
+FOOT_MARKER_TILT = np.radians(11.0)
 
 def panel_at(x: float, y: float) -> int | None:
     """The panel under the mat point (x, y), or None (centre cell, corner cells, off the mat)."""
