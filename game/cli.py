@@ -75,6 +75,9 @@ def build_parser() -> argparse.ArgumentParser:
     from game.autochart_command import add_autochart_parser
 
     add_autochart_parser(sub)
+    from game.bench.command import add_bench_parser
+
+    add_bench_parser(sub)
     return parser
 
 
@@ -126,6 +129,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         from game.tracker_commands import cmd_calibrate, cmd_tracker_check
 
         return (cmd_calibrate if command == "calibrate" else cmd_tracker_check)(args)
+    if command == "bench":
+        from game.bench.command import cmd_bench
+
+        return cmd_bench(args)
     if command == "autochart":
         from game.autochart_command import cmd_autochart
 

@@ -6,9 +6,7 @@ from pathlib import Path
 
 import pytest
 
-from tests.soak.soak import run_soak
-
-MIB = 2**20
+from game.bench.soak import MIB, run_soak
 
 
 def _check(figures, heap_per_min: float, rss_per_min: float) -> None:

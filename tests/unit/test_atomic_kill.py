@@ -16,7 +16,9 @@ from game.scores import SCORES_FILE, ScoreBook, ScoreEntry
 from game.services import UserDirs
 
 ROOT = Path(__file__).resolve().parents[2]
-KILLS = 25
+KILLS = 25  # at least this many kills ...
+INTERRUPTED = 3  # ... and until this many of them hit a save mid-write
+MAX_KILLS = 400  # (a mid-write kill is a matter of timing: keep going until enough happened)
 CHARTS = 600  # about 370 kB of scores JSON per write
 
 # The writer: saves generation after generation of a large score book and a settings file until killed.
@@ -63,8 +65,10 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
     dirs.data.mkdir()
     rng = random.Random(9)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    last = 0
-    for _ in range(KILLS):
+    last = kills = 0
+    leftovers: list[Path] = []
+    while kills < KILLS or len(leftovers) < INTERRUPTED and kills < MAX_KILLS:
+        kills += 1
         child = subprocess.Popen([sys.executable, "-c", WRITER, str(dirs.config), str(dirs.data)], cwd=ROOT,
                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
         assert child.stdout.readline().strip() == "ready", child.stderr.read()
@@ -80,9 +84,9 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
         if gen:
             assert settings.scroll_speed in {1.0 + g % 19 for g in (gen - 1, gen)}
         last = gen
-    leftovers = sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp"))  # each one is a kill in mid-write
+        leftovers = sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp"))  # each one is a kill in mid-write
     assert last >= 3 and leftovers, "no save finished or none was interrupted: nothing was exercised"
-    print(f"{KILLS} kills, final generation {last}, {len(leftovers)} temporary files left by kills mid-write")
+    print(f"{kills} kills, final generation {last}, {len(leftovers)} temporary files left by kills mid-write")
     # the next save removes leftovers once they are old enough to belong to no write in progress
     old = time.time() - STALE_TEMP_S - 60
     os.utime(leftovers[0], (old, old))
