@@ -48,6 +48,48 @@ def _error_or(section: Any) -> str | None:
     return section["error"] if isinstance(section, dict) and "error" in section else None
 
 
+SOAK_ROWS = (("plays", "plays"), ("song_minutes", "song-minutes"), ("fps", "frames per song-second"),
+             ("play_cap_s", "each play cut at (s)"), ("heap_start_mib", "Python heap after the warm-up play (MiB)"),
+             ("heap_end_mib", "Python heap at the end (MiB)"), ("heap_kib_per_song_min", "heap growth (KiB/song-min)"),
+             ("rss_start_mib", "RSS after the warm-up play (MiB)"), ("rss_end_mib", "RSS at the end (MiB)"),
+             ("rss_kib_per_song_min", "RSS growth (KiB/song-min)"), ("gl_live_per_play", "GL objects live per play"),
+             ("text_cache_peak", "text textures cached, peak"), ("text_cache_max", "text cache capacity"),
+             ("gl_created", "GL objects created"), ("gl_released", "GL objects released"),
+             ("live_after_release", "GL objects live after release"))
+
+
+def _skipped_or_failed(section: Any) -> str:
+    if isinstance(section, dict) and "skipped" in section:
+        return f"skipped: {section['skipped']}"
+    return f"failed: {_error_or(section)}" if _error_or(section) else "not run"
+
+
+def _reliability(results: dict[str, Any]) -> list[str]:
+    """The soak (one play after another, what grows) and the fuzz campaigns (cases and failures per loader)."""
+    out = ["", "## Reliability", "", "### Soak", "",
+           "The demo songs back to back in one App on a manual clock (autoplay, scores and replays saved); growth "
+           "is counted from the end of the first play.", ""]
+    soak = results.get("soak")
+    if isinstance(soak, dict) and "plays" in soak:
+        out += ["| figure | value |", "|---|---|"]
+        out += [f"| {label} | {_fmt(soak.get(key))} |" for key, label in SOAK_ROWS]
+    else:
+        out += [_skipped_or_failed(soak)]
+    out += ["", "### Fuzz", "", "Damaged copies of a valid file per loader (hypothesis); a failure is an exception "
+            "other than the loader's error type, a message not naming the file, or a broken item.", ""]
+    fuzz = results.get("fuzz")
+    if isinstance(fuzz, dict) and "targets" in fuzz:
+        rows = [{**r, "first_failure": r["first_failure"] and r["first_failure"].replace("|", "\\|")}
+                for r in fuzz["targets"]]
+        total = {"target": "**all**", "cases": sum(r["cases"] for r in rows),
+                 "failures": sum(r["failures"] for r in rows), "seconds": sum(r["seconds"] for r in rows),
+                 "slowest_case_ms": max((r["slowest_case_ms"] for r in rows), default=None)}
+        out += _table([*rows, total], ("target", "cases", "failures", "seconds", "slowest_case_ms", "first_failure"))
+    else:
+        out += [_skipped_or_failed(fuzz)]
+    return out
+
+
 def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
     """The readable report."""
     meta = results["meta"]
@@ -115,6 +157,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                 f"{c['p99_abs_ms']:.3f} ms, mean {c['mean_ms']:.3f} ms, monotonic {c['monotonic']}"]
     else:
         out += [f"failed: {_error_or(timing)}"]
+    out += _reliability(results)
     if plots:
         out += ["", "## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots]
     out += ["", "Section seconds: " + ", ".join(f"{k} {v}" for k, v in results.get("seconds", {}).items()), ""]

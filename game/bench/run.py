@@ -1,5 +1,8 @@
 """The benchmark run: every section in turn on one offscreen GL context, collected into one dict.
 
+The reliability sections run last: ``soak`` plays the demo songs back to back in the bench's window
+(``game.bench.soak``), ``fuzz`` feeds damaged files to the loaders (``game.bench.fuzz``, needs hypothesis).
+
 A section that fails records its error (one line) and the run goes on; the report shows it. Stonehenge is
 benchmarked when its stage file exists, else skipped with a note.
 """
@@ -8,15 +11,17 @@ from __future__ import annotations
 
 import datetime
 import platform
+import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from game.bench.shadow_sweep import SweepConfig
 
 if TYPE_CHECKING:
-    from game.render.context import RenderContext
+    from game.render.window import Window
 
 STONEHENGE = "stonehenge"
 
@@ -37,8 +42,12 @@ class BenchConfig:
     dynamic_sizes: tuple[int, ...] = (512, 1024, 2048, 4096)
     stages: tuple[str, ...] = ()  # empty: every bundled stage
     stage_params: dict = field(default_factory=dict)  # shadow effect overrides of the frame sections' stages
+    soak_song_s: float = 600.0  # song time the soak plays back to back
+    soak_play_cap_s: float | None = None  # each play cut here (None: whole songs)
+    soak_fps: float = 10.0
+    fuzz_cases: int | None = None  # per fuzz target; None: the test suite's counts (game.bench.fuzz.CASES)
     sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "frames", "target",
-                                               "timing", "loading"))
+                                               "timing", "loading", "soak", "fuzz"))
 
 
 QUICK = BenchConfig(
@@ -46,7 +55,7 @@ QUICK = BenchConfig(
     stage=SweepConfig(sizes=(1024, 2048), filters=("none", "gauss3", "pcss"), mask_size=(128, 72),
                       frame_size=(320, 180), frames=2),
     frame_size=(480, 270), frames=2, target_frames=3, judgment_charts=2, dynamic_sizes=(1024,),
-    stages=("simple", "stonehenge"))
+    stages=("simple", "stonehenge"), soak_song_s=60.0, soak_play_cap_s=20.0, soak_fps=4.0, fuzz_cases=200)
 
 
 def _section(results: dict, name: str, log: Callable[[str], None], work: Callable[[], Any]) -> None:
@@ -78,18 +87,35 @@ def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[s
 
     window = Window.create(size=(64, 64), title="cam2dance bench", headless=True, vsync=False)
     try:
-        return _run(window.ctx, config, log)
+        return _run(window, config, log)
     finally:
         window.close()
 
 
-def _run(ctx: RenderContext, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
+def _soak(window: Window, config: BenchConfig) -> dict[str, Any]:
+    from game.bench.soak import run_soak
+
+    with tempfile.TemporaryDirectory(prefix="cam2dance-soak-") as tmp:
+        figures = run_soak(config.soak_song_s, Path(tmp), play_cap_s=config.soak_play_cap_s, fps=config.soak_fps,
+                           window=window)
+    return {**figures.record(), "fps": config.soak_fps, "play_cap_s": config.soak_play_cap_s}
+
+
+def _fuzz(config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
+    from game.bench.fuzz import fuzz_all
+
+    with tempfile.TemporaryDirectory(prefix="cam2dance-fuzz-") as tmp:
+        return fuzz_all(Path(tmp), config.fuzz_cases, log)
+
+
+def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
     from game.bench import dynamic, frames, loading, shading, shadow_sweep, timing
     from game.bench.frames import bench_chart
     from game.bench.scenes import stage_scene, synthetic_scene
     from game.bench.timers import FrameTimer
     from game.scenes import BUNDLED_STAGES, find_stage
 
+    ctx = window.ctx
     has_stonehenge = (BUNDLED_STAGES / f"{STONEHENGE}.toml").exists()
     results: dict[str, Any] = {"meta": {
         "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "renderer": ctx.info,
@@ -141,6 +167,8 @@ def _run(ctx: RenderContext, config: BenchConfig, log: Callable[[str], None]) ->
         "timing": lambda: {"judgment": timing.judgment_error(limit=config.judgment_charts),
                            "audio_clock": timing.audio_clock(config.clock_s)},
         "loading": lambda: [loading.stage_loading(ctx, d, config.frame_size) for d in descriptors],
+        "soak": lambda: _soak(window, config),
+        "fuzz": lambda: _fuzz(config, log),
     }
     try:
         for name, job in work.items():

@@ -33,3 +33,20 @@ def test_thirty_minute_soak(tmp_path: Path) -> None:
     figures = run_soak(30 * 60.0, tmp_path)
     assert figures.song_s >= 30 * 60
     _check(figures, heap_per_min=64 * 1024, rss_per_min=1 * MIB)
+
+
+def test_soak_in_the_callers_window(tmp_path: Path) -> None:
+    """The bench's way: the soak plays in the window it is given, leaves it open and balances its GL objects."""
+    from game.render.window import Window
+
+    window = Window.create(size=(64, 64), title="soak-in-window", headless=True, vsync=False)
+    try:
+        kept = window.ctx.buffer(b"\0" * 64)  # made before the soak: not the soak's to release
+        figures = run_soak(12.0, tmp_path, play_cap_s=6.0, fps=4.0, window=window)
+        assert not window.closed and figures.plays == 2 and kept in window.ctx.live_objects()
+        created, released = figures.created_released()
+        assert created == released > 0 and figures.live_after_release == 0
+        record = figures.record()
+        assert record["gl_created"] == created and 0.2 <= record["song_minutes"] <= 0.25
+    finally:
+        window.close()

@@ -49,7 +49,13 @@ def test_summary_report_and_plots_are_written(tmp_path) -> None:
                                                    "uniform_calls": 5, "pass_ms": {"toon": 1.5}}]}],
                "bias": [{"knob": knob, "scale": s, "acne_pct": 1.0 / (1 + s), "light_leak_pct": s,
                          "misclassified_pct": 0.1} for knob in ("polygon_offset", "normal_offset") for s in (0, 1, 2)],
-               "timing": {"error": "RuntimeError: no songs"}, "seconds": {"shadow": 1.0}}
+               "timing": {"error": "RuntimeError: no songs"}, "seconds": {"shadow": 1.0},
+               "soak": {"plays": 3, "song_minutes": 1.0, "heap_kib_per_song_min": 12.5, "gl_created": 410,
+                        "gl_released": 410, "live_after_release": 0},
+               "fuzz": {"targets": [{"target": "replay", "cases": 201, "failures": 0, "seconds": 0.8,
+                                     "slowest_case_ms": 4.5, "first_failure": None},
+                                    {"target": "stage", "cases": 205, "failures": 2, "seconds": 0.6,
+                                     "slowest_case_ms": 5.9, "first_failure": "KeyError: 'a|b'"}]}}
     summarise(results)
     assert results["passes"] == {"s": ["toon"]}
     tiny = results["pareto"]["tiny"]
@@ -62,6 +68,12 @@ def test_summary_report_and_plots_are_written(tmp_path) -> None:
     text = md_path.read_text()
     assert "tiny GL" in text and "stonehenge: skipped" in text and "failed: RuntimeError: no songs" in text
     assert "![pareto](pareto.png)" in text and "| tiny | 2048 | gauss3 |" in markdown(results)
+    reliability = text[text.index("## Reliability"):]
+    assert "| heap growth (KiB/song-min) | 12.50 |" in reliability and "| GL objects released | 410 |" in reliability
+    assert "| stage | 205 | 2 | 0.60 | 5.90 | KeyError: 'a\\|b' |" in reliability
+    assert "| **all** | 406 | 2 | 1.40 | 5.90 | - |" in reliability
+    results["fuzz"] = {"skipped": "hypothesis not installed"}
+    assert "skipped: hypothesis not installed" in markdown(results)
 
 
 def test_parser_and_config() -> None:
@@ -71,11 +83,13 @@ def test_parser_and_config() -> None:
     parser = argparse.ArgumentParser()
     add_bench_parser(parser.add_subparsers(dest="command"))
     args = parser.parse_args(["bench", "--quick", "--gpu-timers", "--out", "x", "--size", "1920x1080",
-                              "--map-size", "2048", "--filter", "gauss3", "--section", "timing"])
+                              "--map-size", "2048", "--filter", "gauss3", "--section", "timing", "--section", "fuzz"])
     config = config_from_args(args)
     assert config.gpu_timers and config.frame_size == (1920, 1080) == config.target_size
-    assert config.stage_params == {"map_size": 2048, "filter": "gauss3"} and config.sections == ("timing",)
+    assert config.stage_params == {"map_size": 2048, "filter": "gauss3"} and config.sections == ("timing", "fuzz")
     assert config.synthetic == QUICK.synthetic and BenchConfig().synthetic.sizes == (256, 512, 1024, 2048, 4096)
+    assert {"soak", "fuzz"} <= set(BenchConfig().sections) and BenchConfig().fuzz_cases is None  # the tests' counts
+    assert (QUICK.soak_song_s, QUICK.fuzz_cases, BenchConfig().soak_song_s) == (60.0, 200, 600.0)
     with pytest.raises(SystemExit):
         parser.parse_args(["bench", "--out", "x", "--filter", "blurry"])
 
