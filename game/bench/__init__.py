@@ -1,9 +1,9 @@
-"""The benchmark: run time against error for shadows and shading, frames per stage, timing and loading.
+"""The benchmark: run time against error for shadows and shading, frames per stage, timing, loading, reliability.
 
 ``python run_game.py bench [--quick] [--gpu-timers] --out DIR`` (``game.bench.command``) writes bench.json,
 bench.md and PNG plots. Modules: ``references`` and ``shadow_truth`` (numpy and ray-cast truths, shared with
 the GL tests), ``scenes``, ``timers``, ``shadow_sweep``, ``dynamic``, ``shading``, ``frames``, ``timing``,
-``loading``, ``run``, ``report``, ``plots``.
+``loading``, ``soak`` and ``fuzz`` (reliability), ``run``, ``report``, ``plots``.
 """
 
 from game.bench.command import add_bench_parser, cmd_bench

@@ -34,7 +34,7 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--size", type=_size, default=None, help="frame size WxH of the frame sections")
     p.add_argument("--section", action="append", default=None,
                    help="run only this section (repeatable): shadow, bias, shading, dynamic_update, frames, target, "
-                        "timing, loading")
+                        "timing, loading, soak, fuzz")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
     p.add_argument("--map-size", type=int, default=None, help="shadow map size of the frame sections' stages")
     p.set_defaults(handler=cmd_bench)

@@ -89,9 +89,6 @@ class FuzzResult:
     first_failure: str | None = None  # the problem and the start of the input
     failure_kinds: dict[str, int] = field(default_factory=dict)  # problem's first word -> count
 
-    def record(self) -> dict[str, Any]:
-        return asdict(self)
-
 
 def _names_file(exc: Exception, path: Path) -> str | None:
     return None if str(exc).startswith(f"{path}: ") else f"message does not name the file: {exc}"
@@ -387,12 +384,18 @@ def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] 
     ``{"targets": [FuzzResult records]}``, or ``{"skipped": ...}`` when hypothesis is not installed.
     """
     try:
-        import hypothesis  # noqa: F401 - a test extra; only its presence is checked here
+        import hypothesis  # noqa: F401 - a test extra: only its presence is checked here
     except ModuleNotFoundError:
         return {"skipped": "hypothesis not installed"}
+    from hypothesis.configuration import set_hypothesis_home_dir
+
     records = []
-    for target in SETUPS:
-        result = run_campaign(prepare(target, folder / target), CASES[target] if cases is None else cases)
-        log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
-        records.append(result.record())
+    set_hypothesis_home_dir(folder / ".hypothesis")  # its cache goes there, not into the caller's working folder
+    try:
+        for target in SETUPS:
+            result = run_campaign(prepare(target, folder / target), CASES[target] if cases is None else cases)
+            log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
+            records.append(asdict(result))
+    finally:
+        set_hypothesis_home_dir(None)
     return {"targets": records}

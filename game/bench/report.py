@@ -49,6 +49,7 @@ def _error_or(section: Any) -> str | None:
 
 
 SOAK_ROWS = (("plays", "plays"), ("song_minutes", "song-minutes"), ("fps", "frames per song-second"),
+             ("window", "frame size (px)"),
              ("play_cap_s", "each play cut at (s)"), ("heap_start_mib", "Python heap after the warm-up play (MiB)"),
              ("heap_end_mib", "Python heap at the end (MiB)"), ("heap_kib_per_song_min", "heap growth (KiB/song-min)"),
              ("rss_start_mib", "RSS after the warm-up play (MiB)"), ("rss_end_mib", "RSS at the end (MiB)"),

@@ -98,7 +98,8 @@ def _soak(window: Window, config: BenchConfig) -> dict[str, Any]:
     with tempfile.TemporaryDirectory(prefix="cam2dance-soak-") as tmp:
         figures = run_soak(config.soak_song_s, Path(tmp), play_cap_s=config.soak_play_cap_s, fps=config.soak_fps,
                            window=window)
-    return {**figures.record(), "fps": config.soak_fps, "play_cap_s": config.soak_play_cap_s}
+    return {**figures.record(), "fps": config.soak_fps, "play_cap_s": config.soak_play_cap_s,
+            "window": list(window.size)}
 
 
 def _fuzz(config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
