@@ -1,7 +1,7 @@
 """Regenerate the README images: the simple stage in each effect and a strip comparing the shadow filters.
 
-Run from the repository root: ``python docs/images/make_images.py`` (headless: SDL offscreen + EGL).
-Writes phong.png, toon.png, shadow.png (640x360) and shadow_filters.png next to this file.
+Run from the repository root: ``python tools/make_readme_images.py`` (headless: SDL offscreen + EGL).
+Writes phong.png, toon.png, shadow.png (640x360) and shadow_filters.png into docs/images/.
 """
 
 from __future__ import annotations
@@ -15,8 +15,9 @@ from pathlib import Path
 os.environ.setdefault("SDL_VIDEODRIVER", "offscreen")
 os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
-HERE = Path(__file__).resolve().parent
-sys.path.insert(0, str(HERE.parents[1]))
+ROOT = Path(__file__).resolve().parents[1]
+HERE = ROOT / "docs" / "images"
+sys.path.insert(0, str(ROOT))
 
 from PIL import Image, ImageDraw  # noqa: E402
 
