@@ -82,19 +82,23 @@ class DancerFigure:
         self.meshes.append(mesh)
         return mesh
 
-    def items(self, skeleton: Skeleton, lit: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
-        """This frame's draw items: body parts posed by ``skeleton`` (world (J, 4, 4)), the mat with the
-        panels in ``lit`` glowing."""
+    def body_items(self, skeleton: Skeleton) -> list[DrawItem]:
+        """The body parts posed by ``skeleton`` (world (J, 4, 4)), without the mat."""
         if not self.meshes:
             raise RuntimeError("dancer figure: items after release")
         world = self.placement @ skeleton.world  # (J, 4, 4)
         for joint, item in self._body:
             item.model = world[joint]
+        return [item for _, item in self._body]
+
+    def items(self, skeleton: Skeleton, lit: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
+        """This frame's draw items: the posed body, and the mat with the panels in ``lit`` glowing."""
+        body = self.body_items(skeleton)
         for p, item in enumerate(self._panels):
             rgb = np.array(PANEL_COLORS[p])
             rgb = 0.5 * (rgb + 1.0) if lit[p] else rgb * PANEL_DIM
             item.material.base_color = np.append(rgb, 1.0)
-        return [item for _, item in self._body] + self._mat
+        return body + self._mat
 
     def release(self) -> None:
         """Release every mesh (idempotent)."""

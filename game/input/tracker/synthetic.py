@@ -154,7 +154,7 @@ class SyntheticRig:
             items += [("plate_sides", self._white, PLATE_EDGE, marker @ translate(0.0, 0.0, -PLATE_THICKNESS)),
                       ("plate", self._plates[foot], (1, 1, 1), marker)]
         body = [(item.mesh, item.material.base_color[:3], item.model)
-                for item in self.figure.items(skeleton) if item.name.startswith("dancer/")]
+                for item in self.figure.body_items(skeleton)]
         return self._render(items, body)
 
     def render_board(self, board_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
