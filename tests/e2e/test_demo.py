@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import json
+import os
 import random
 import shutil
+import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -37,6 +40,22 @@ def assert_perfect(report: dict) -> None:
 def test_play_reaches_title_screen(game) -> None:
     result = game("solo", "--headless", "--max-frames", "5")
     assert "TitleScreen" in result.stdout
+
+
+@pytest.mark.parametrize("how", ["--headless", "SDL_VIDEODRIVER=offscreen"])
+def test_headless_needs_no_pyopengl_platform_in_the_environment(tmp_path: Path, how: str) -> None:
+    """`--headless`, or SDL's offscreen driver alone, is enough: the game picks PyOpenGL's EGL platform."""
+    env = {k: v for k, v in os.environ.items() if k not in ("SDL_VIDEODRIVER", "PYOPENGL_PLATFORM")}
+    env.update(SDL_AUDIODRIVER="dummy", HOME=str(tmp_path), XDG_CONFIG_HOME=str(tmp_path / "c"),
+               XDG_DATA_HOME=str(tmp_path / "d"))
+    args = ["play", "--max-frames", "5"]
+    if how == "--headless":
+        args.append("--headless")
+    else:
+        env["SDL_VIDEODRIVER"] = "offscreen"
+    result = subprocess.run([sys.executable, str(ROOT / "run_game.py"), *args], cwd=ROOT, env=env,
+                            capture_output=True, text=True, timeout=120)
+    assert result.returncode == 0 and "TitleScreen" in result.stdout, result.stdout + result.stderr
 
 
 def test_bundled_songs_exist() -> None:
