@@ -79,8 +79,12 @@ def _stats_delta(after: dict[str, dict[str, int]], before: dict[str, dict[str, i
 
 
 def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fps: float = 10.0,
-             size: tuple[int, int] = (160, 90), window: Window | None = None) -> SoakFigures:
+             size: tuple[int, int] = (160, 90), window: Window | None = None,
+             stage: str | None = None) -> SoakFigures:
     """Play songs until ``song_seconds`` of song time have passed (each play cut at ``play_cap_s``).
+
+    Each song plays on its own stage, or on ``stage`` for all: a short soak repeats one stage, so that what
+    grows after the warm-up play is a leak, not the first load of another stage.
 
     Runs in ``window`` when given (pygame has one display), else in a headless window of ``size`` opened and
     closed here. Raises RuntimeError when a play does not finish or its score cannot be saved.
@@ -116,7 +120,8 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
             while figures.song_s < song_seconds:
                 song, chart = next(plays)
                 setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
-                                  clock=FrameSongClock(manual), settings=app.settings, stage=song.stage or "simple")
+                                  clock=FrameSongClock(manual), settings=app.settings,
+                                  stage=stage or song.stage or "simple")
                 reports: list[dict] = []
                 screen = GameplayScreen(setup, lambda r, out=reports: (out.extend(r), app.pop()))
 

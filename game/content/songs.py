@@ -27,10 +27,11 @@ from game.audio.synth import SAMPLE_RATE
 from game.chart.notes import PANELS, NoteKind
 from game.chart.stepgen import StepChart, generate_all
 
-__all__ = ["ARTIST", "DEFAULT_OUT_DIR", "STAGE", "build_song", "build_songs", "encode_ogg", "make_simfile"]
+__all__ = ["ARTIST", "DEFAULT_OUT_DIR", "STAGES", "build_song", "build_songs", "encode_ogg", "make_simfile"]
 
 ARTIST = "Cam2Dance Synth"
-STAGE = "simple"  # the stage the bundled songs ask for (#CAM2DANCESTAGE)
+# The stage each bundled song asks for (#CAM2DANCESTAGE); a machine too slow for it falls back to "simple".
+STAGES = {"GearShift": "stonehenge", "NeonArcade": "showcase", "NightCircuit": "campus"}
 DEFAULT_OUT_DIR = Path(__file__).resolve().parents[2] / "assets" / "songs" / "Cam2Dance"
 OGG_COMPRESSION = 0.6  # libsndfile's scale: Vorbis quality 0.4 (~80 kbit/s mono), under 1 MB a song
 OGG_CHUNK = 1 << 15  # frames per write: one huge write overflows libvorbis's stack (it allocas per call)
@@ -126,7 +127,7 @@ def make_simfile(composition: Composition, charts: tuple[StepChart, ...], music:
     sm.samplestart = _ms(tempo.time_at(preview_beat))
     sm.samplelength = _ms(PREVIEW_S)
     sm.musiclength = _ms(composition.length_s)
-    sm["CAM2DANCESTAGE"] = STAGE
+    sm["CAM2DANCESTAGE"] = STAGES[spec.folder]
     for chart in charts:
         c = SSCChart.blank()
         c.stepstype = "dance-single"

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import shutil
 from pathlib import Path
 
@@ -162,6 +163,7 @@ def test_unknown_stage_plays_on_the_plain_background(ctx, gl_window, tmp_path: P
 
 def test_song_select_cycles_the_stage_it_plays(ctx, gl_window, tmp_path: Path, song) -> None:
     """Tab (Shift+Tab back) picks the highlighted song's stage; Enter plays the song on it, and saves a replay."""
+    song = dataclasses.replace(song, stage="simple")  # a song asking for the one stage of this stage folder
     assets = tmp_path / "assets"
     (assets / "models").mkdir(parents=True)
     (assets / "stages").mkdir()

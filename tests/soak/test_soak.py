@@ -21,8 +21,8 @@ def _check(figures, heap_per_min: float, rss_per_min: float) -> None:
 
 
 def test_short_soak(tmp_path: Path) -> None:
-    """Two minutes of song time, three songs cut at 40 s each, at 4 fps: runs by default."""
-    figures = run_soak(120.0, tmp_path, play_cap_s=40.0, fps=4.0)
+    """Two minutes of song time, three songs cut at 40 s each on the simple stage, at 4 fps: runs by default."""
+    figures = run_soak(120.0, tmp_path, play_cap_s=40.0, fps=4.0, stage="simple")
     assert figures.plays >= 3
     _check(figures, heap_per_min=1 * MIB, rss_per_min=8 * MIB)
 

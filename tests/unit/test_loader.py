@@ -177,7 +177,8 @@ def test_stage_tag_survives_a_simfile_rewrite(tmp_path: Path) -> None:
 
 def test_bundled_songs_name_their_stage() -> None:
     songs = [load_song(folder) for folder in sorted(ASSETS_SONGS.glob("*/*")) if folder.is_dir()]
-    assert len(songs) >= 3 and {song.stage for song in songs} == {"simple"}
+    assert len(songs) >= 3 and {song.name: song.stage for song in songs} == {
+        "GearShift": "stonehenge", "NeonArcade": "showcase", "NightCircuit": "campus"}
 
 
 @pytest.mark.parametrize(("display", "expected"), [("150", (150.0, 150.0)), ("*", (90.0, 180.0)),

@@ -147,7 +147,7 @@ def test_simfile_tags(songs: dict) -> None:
     comp, charts = songs["GearShift"]
     sm = _parsed(comp, charts)
     assert (sm.title, sm.artist, sm.music) == ("Gear Shift", ARTIST, "GearShift.ogg")
-    assert sm["CAM2DANCESTAGE"] == "simple"
+    assert sm["CAM2DANCESTAGE"] == "stonehenge"
     assert float(sm.offset) == -float(comp.spec.tempo.lead_in)
     assert sm.displaybpm == "120:160"
     timing = TimingData(sm)
