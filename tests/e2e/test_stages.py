@@ -121,7 +121,8 @@ def test_stages_command_lists_good_and_broken(game, tmp_path: Path) -> None:
 
 def test_songs_command_names_each_songs_stage(game) -> None:
     listing = game("songs").stdout
-    assert listing.count(", stage simple") >= 3  # the bundled songs' #CAM2DANCESTAGE
+    for stage in ("stonehenge", "showcase", "campus"):  # the bundled songs' #CAM2DANCESTAGE
+        assert f", stage {stage}" in listing, listing
 
 
 def test_play_takes_the_stage_options(game, tmp_path: Path) -> None:
