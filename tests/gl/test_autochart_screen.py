@@ -26,7 +26,7 @@ from game.services import Services, UserDirs
 
 ROOT = Path(__file__).resolve().parents[2]
 BUNDLED = ROOT / "assets" / "songs"
-TIMEOUT_S = 30.0
+TIMEOUT_S = 240.0  # a fresh venv compiles librosa's numba kernels on the first call (~1 min here), then ~5 s
 DIFFICULTIES = ["Beginner", "Easy", "Medium", "Hard", "Challenge"]
 
 
