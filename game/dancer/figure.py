@@ -45,6 +45,8 @@ class DancerFigure:
     dancer frame; default ``placement_matrix()``: at the origin, back to the camera)."""
 
     def __init__(self, ctx: RenderContext, placement: np.ndarray | None = None) -> None:
+        colors = np.array(PANEL_COLORS, np.float64)  # (4, 3); [0] unlit, [1] lit RGBA per panel, made once
+        self._panel_rgba = np.stack([np.c_[colors * PANEL_DIM, np.ones(4)], np.c_[0.5 * (colors + 1.0), np.ones(4)]])
         self.ctx = ctx
         self.placement = placement_matrix() if placement is None else np.asarray(placement, np.float64)
         self.meshes: list[Mesh] = []
@@ -95,9 +97,7 @@ class DancerFigure:
         """This frame's draw items: the posed body, and the mat with the panels in ``lit`` glowing."""
         body = self.body_items(skeleton)
         for p, item in enumerate(self._panels):
-            rgb = np.array(PANEL_COLORS[p])
-            rgb = 0.5 * (rgb + 1.0) if lit[p] else rgb * PANEL_DIM
-            item.material.base_color = np.append(rgb, 1.0)
+            item.material.base_color = self._panel_rgba[int(bool(lit[p])), p]
         return body + self._mat
 
     def release(self) -> None:

@@ -106,6 +106,8 @@ class StageRenderer:
             self.release()
             raise
         self._keeps_casters = any("shadow" in name for name in self.effect.passes)
+        # the light never moves for a stage: the cone that keeps moving casters is computed once
+        self._light_planes = frustum_planes(light_view_projection(self.light)) if self._keeps_casters else None
 
     # ---- loading ---------------------------------------------------------------------------------------
 
@@ -167,8 +169,8 @@ class StageRenderer:
         if boxed:
             boxes = np.stack([items[i].bounds for i in boxed])
             hidden = boxes_outside(frustum_planes(view.proj @ view.view), boxes)
-            if self._keeps_casters:
-                in_light = ~boxes_outside(frustum_planes(light_view_projection(view.light)), boxes)
+            if self._light_planes is not None:
+                in_light = ~boxes_outside(self._light_planes, boxes)
                 for k, i in enumerate(boxed):
                     item = items[i]
                     if item.casts_shadow and (item.static or in_light[k]):

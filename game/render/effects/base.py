@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
+from game.render.math3d import normalize
+
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.resources import Mesh
@@ -55,7 +57,7 @@ def light_uniforms(light: SpotLight, view: np.ndarray) -> dict[str, object]:
     direction = view[:3, :3] @ light.direction
     return {
         "u_light_pos_eye": position[:3],
-        "u_light_dir_eye": direction / max(float(np.linalg.norm(direction)), 1e-300),
+        "u_light_dir_eye": normalize(direction),
         "u_light_color": np.asarray(light.color, np.float64),
         "u_light_cos_inner": math.cos(math.radians(light.inner_deg)),
         "u_light_cos_outer": math.cos(math.radians(light.outer_deg)),

@@ -154,8 +154,8 @@ class ShadowEffect(Effect):
         light = view.light
         light_vp = light_view_projection(light)
         # in a fixed order: the stage renderer sorts items by distance, which changes as the camera moves, and
-        # the cached map's signature follows the order
-        static = sorted((item for item in items if item.casts_shadow and item.static), key=_caster_key)
+        # the cached map's signature follows the order (the stage's DrawItems live as long as the stage)
+        static = sorted((item for item in items if item.casts_shadow and item.static), key=id)
         moving = [item for item in items if item.casts_shadow and not item.static]
         target = int(ctx.gl.glGetIntegerv(GL.GL_DRAW_FRAMEBUFFER_BINDING))
         viewport = ctx.viewport
@@ -201,10 +201,6 @@ class ShadowEffect(Effect):
         self.shadow_map.release()
         for obj in (self.program, self.depth_sampler, self.white):
             obj.release()
-
-
-def _caster_key(item: DrawItem) -> tuple[int, bytes]:
-    return id(item.mesh), np.asarray(item.model, np.float64).tobytes()
 
 
 def _coerce(key: str, value: Any, kind: type) -> Any:
