@@ -18,7 +18,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_open", "write_bytes_atomic", "write_text_atomic"]
+__all__ = ["atomic_open", "write_bytes_atomic", "write_png_atomic", "write_text_atomic"]
 
 STALE_TEMP_S = 3600.0  # a temporary file this old belongs to no write in progress
 
@@ -67,6 +67,18 @@ def _remove_stale_temps(target: Path) -> None:
         with contextlib.suppress(OSError):
             if now - leftover.stat().st_mtime > STALE_TEMP_S:
                 leftover.unlink()
+
+
+def write_png_atomic(path: str | os.PathLike[str], rgb: object) -> None:
+    """Write an (h, w, 3) uint8 image (top row first) as a PNG to ``path`` atomically, making its folder."""
+    import io
+
+    from PIL import Image
+
+    Path(path).parent.mkdir(parents=True, exist_ok=True)
+    buffer = io.BytesIO()
+    Image.fromarray(rgb, "RGB").save(buffer, format="PNG")
+    write_bytes_atomic(path, buffer.getvalue())
 
 
 def _default_mode() -> int:

@@ -66,6 +66,11 @@ class SettingsError(ValueError):
     """A settings file that cannot be used; the message names the file."""
 
 
+def validated(name: str, value: Any) -> Any:
+    """``value`` checked (and coerced) as the setting ``name``; ValueError says what is wrong."""
+    return _coerce(name, value, getattr(Settings(), name))
+
+
 def _coerce(name: str, value: Any, default: Any) -> Any:
     """Check one value against the type of its default and its range."""
     if isinstance(default, bool):

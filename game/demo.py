@@ -40,12 +40,15 @@ def judged_as_recorded(settings: Any, played: dict[str, Any], path: Path) -> Any
     """``settings`` with the judge preset and scale a replay was played with (bad values: a warning)."""
     import dataclasses
 
+    from game.config import validated
+
     preset, scale = played.get("judge_preset", settings.judge_preset), played.get("judge_scale", 1.0)
-    if preset not in ("stepmania", "itg") or isinstance(scale, bool) or not isinstance(scale, int | float) \
-            or not 0.1 <= scale <= 5.0:
+    try:
+        return dataclasses.replace(settings, judge_preset=validated("judge_preset", preset),
+                                   judge_scale=validated("judge_scale", scale))
+    except ValueError:
         print(f"{path}: replay header has judge settings {preset!r}/{scale!r}; judging with the defaults")
         return settings
-    return dataclasses.replace(settings, judge_preset=preset, judge_scale=float(scale))
 
 
 def cmd_demo(args: argparse.Namespace) -> int:

@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from game.atomic import write_png_atomic
 from game.scenes import (
     BUNDLED_STAGES,
     BrokenStage,
@@ -87,7 +88,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     finally:
         window.close()
     out = Path(args.out)
-    _save_png(image, out)
+    write_png_atomic(out, image)
     print(f"{out}: stage {stage.name}, effect {getattr(args, 'effect', None) or stage.effect}, "
           f"{size[0]}x{size[1]}, passes {', '.join(passes)}")
     return 0
@@ -121,17 +122,3 @@ def _render_frame(ctx: RenderContext, stage: StageDescriptor, effect: str | None
             renderer.release()
         for obj in reversed(made):
             obj.release()
-
-
-def _save_png(image: np.ndarray, out: Path) -> None:
-    """Write an (h, w, 3) uint8 image as PNG, atomically."""
-    import io
-
-    from PIL import Image
-
-    from game.atomic import write_bytes_atomic
-
-    out.parent.mkdir(parents=True, exist_ok=True)
-    buffer = io.BytesIO()
-    Image.fromarray(image, "RGB").save(buffer, format="PNG")
-    write_bytes_atomic(out, buffer.getvalue())

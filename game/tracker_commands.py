@@ -87,13 +87,14 @@ def cmd_tracker_check(args: argparse.Namespace) -> int:
     """Run the synthetic check and write the report."""
     from game.chart.library import find_song, scan_songs
     from game.cli import BUNDLED_SONGS
+    from game.demo import pick_chart
     from game.input.tracker.calibrate import CalibrationError, StereoCalibration
     from game.input.tracker.check import run_check
 
     songs, _broken = scan_songs([BUNDLED_SONGS])
     song = find_song(songs, args.song)
-    charts = [c for c in song.charts if c.difficulty.lower() == args.difficulty.lower()] if song else []
-    if not charts:
+    chart = pick_chart(song, args.difficulty) if song else None
+    if chart is None:
         print(f"tracker-check: no bundled song '{args.song}' with a {args.difficulty} chart")
         return 2
     try:
@@ -105,11 +106,11 @@ def cmd_tracker_check(args: argparse.Namespace) -> int:
     if window is None:
         return 1
     try:
-        report = run_check(window.ctx, charts[0], args.start, args.start + args.duration, args.fps,
+        report = run_check(window.ctx, chart, args.start, args.start + args.duration, args.fps,
                            calibration=calibration, frames_dir=args.frames_dir)
     finally:
         window.close()
-    report["chart"] = f"{song.name} {charts[0].difficulty} {args.start:g}-{args.start + args.duration:g} s"
+    report["chart"] = f"{song.name} {chart.difficulty} {args.start:g}-{args.start + args.duration:g} s"
     write_text_atomic(args.report, json.dumps(report, indent=1) + "\n")
     err = report["event_error_ms"]
     print(f"tracker-check: {report['frames']} frames, feet error {report['mean_error_cm']:.2f} cm mean "

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import io
 from collections import deque
 from dataclasses import dataclass, field
 from datetime import UTC, datetime
@@ -10,7 +9,7 @@ from pathlib import Path
 
 import numpy as np
 
-from game.atomic import write_bytes_atomic
+from game.atomic import write_png_atomic
 from game.screens import ui
 from game.screens.base import Frame
 
@@ -85,11 +84,7 @@ def screenshot_path(folder: Path, when: datetime | None = None) -> Path:
 
 def save_screenshot(rgb: np.ndarray, folder: Path) -> Path:
     """Write ``rgb`` (h, w, 3 uint8, top row first) as a PNG in ``folder``, atomically; raises OSError."""
-    from PIL import Image
-
     folder.mkdir(parents=True, exist_ok=True)
     path = screenshot_path(folder)
-    buffer = io.BytesIO()
-    Image.fromarray(rgb).save(buffer, format="PNG")
-    write_bytes_atomic(path, buffer.getvalue())
+    write_png_atomic(path, rgb)
     return path
