@@ -84,7 +84,10 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
     x, sr = audio.samples, audio.sr
     env, fps = onset_envelope(x, sr, settings.hop)
     prior = stats.uniform(BPM_RANGE[0], BPM_RANGE[1] - BPM_RANGE[0])
-    local_bpm = _steady(librosa.feature.tempo(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop,
+    # one tempogram (librosa's default 8 s window) for both tempo estimates below
+    window = int(librosa.time_to_frames(8.0, sr=ANALYSIS_SR, hop_length=settings.hop))
+    tg = librosa.feature.tempogram(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop, win_length=window)
+    local_bpm = _steady(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop,
                                               aggregate=None, prior=prior), fps)
     _, frames = librosa.beat.beat_track(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop,
                                         bpm=local_bpm, units="frames")
@@ -100,7 +103,7 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
     fit = fit_tempo(k, t)
     # The octave: librosa's tempo with its default prior (around 120 BPM) picks between, say, 90 and 180;
     # the chart range has the last word.
-    typical = float(librosa.feature.tempo(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
+    typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
     k, t, fit = _octave(k, t, fit, typical, env, fps)
     strength = _envelope_at(env, fps, t)
     if settings.refine:
