@@ -103,6 +103,7 @@ class ScoreBook:
         self.top_n = top_n
         self.warnings: list[str] = []  # one line per problem met (corrupt file, failed save)
         self.read_only = False  # set when the file exists but could not be read: it must not be replaced
+        self._keys: dict[int, tuple[Chart, str]] = {}  # id(chart) -> (chart, key): the notes hashed once
 
     @property
     def path(self) -> Path:
@@ -129,9 +130,16 @@ class ScoreBook:
             return book._set_aside(str(exc))
         return book
 
+    def key(self, song: Song, chart: Chart) -> str:
+        """:func:`chart_key`, remembered per chart (the chart is kept with it, so its id is never reused)."""
+        known = self._keys.get(id(chart))
+        if known is None or known[0] is not chart:
+            known = self._keys[id(chart)] = (chart, chart_key(song, chart))
+        return known[1]
+
     def top(self, song: Song, chart: Chart) -> list[ScoreEntry]:
         """The chart's table, best first."""
-        return list(self.tables.get(chart_key(song, chart), []))
+        return list(self.tables.get(self.key(song, chart), []))
 
     def replay_path(self, entry: ScoreEntry) -> Path:
         """Where the entry's replay file lives (for ``demo --replay``)."""
@@ -146,7 +154,7 @@ class ScoreBook:
         A play that makes the table has its replay written first, then the table; replays of entries that
         drop out are removed. A failed save is a warning (the score stays in memory), never an exception.
         """
-        key = chart_key(song, chart)
+        key = self.key(song, chart)
         now = datetime.now(UTC)
         entry = ScoreEntry(
             grade=str(report["grade"]),

@@ -44,7 +44,6 @@ class SongSelectScreen:
         self.index = 0
         self.chart_index = 0
         self.two_players = False
-        self._keys: dict[int, str] = {}  # id(chart) -> its score table key (hashing the notes once)
 
     def on_enter(self, app: App) -> None:
         self.app = app
@@ -103,7 +102,6 @@ class SongSelectScreen:
         songs, broken = scan_songs([folder])
         services.songs[:] = [s for s in services.songs if s.folder.resolve() != folder]
         services.broken[:] = [b for b in services.broken if b.folder.resolve() != folder]
-        self._keys.clear()  # charts of a replaced song are gone: their ids may be reused
         if not songs:
             services.broken.extend(broken)
             self.app.notify(broken[0].reason if broken else f"{folder}: no song was written")
@@ -116,12 +114,7 @@ class SongSelectScreen:
 
     def best_scores(self, song: Song, chart: Chart) -> list[ScoreEntry]:
         """The chart's score table, best first."""
-        from game.scores import chart_key
-
-        key = self._keys.get(id(chart))
-        if key is None:
-            key = self._keys[id(chart)] = chart_key(song, chart)
-        return self.app.scores.tables.get(key, []) if self.app else []
+        return self.app.scores.top(song, chart) if self.app else []
 
     def _watch_best(self) -> None:
         from game.screens.replays import watch_replay
