@@ -2,8 +2,9 @@
 dancer, the passes run and the GL calls made; and the issue's target check on Stonehenge.
 
 The target check draws Stonehenge, the arrow track and the dancer two ways: as the game does (static map
-cached, moving casters blitted in, frustum culling) and from scratch (every caster redrawn into the map each
-frame, ``dynamic_update = "redraw"``, and culling off); the ratio of their frame times is the speed-up.
+cached, moving casters blitted in, frustum and back-face culling) and from scratch (every caster redrawn into
+the map each frame, ``dynamic_update = "redraw"``, and no culling of items or faces); the ratio of their frame
+times is the speed-up.
 """
 
 from __future__ import annotations
@@ -160,9 +161,7 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
     samples: dict[str, list[dict[str, Any]]] = {}
     try:
         for name, update, culling in (("game", {}, True), ("from_scratch", {"dynamic_update": "redraw"}, False)):
-            renderer = renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update})
-            if not culling:
-                renderer.visible_items = lambda items, view: list(items)  # bench only: no culling
+            renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update}, culling)
         for k in range(frames + 1):
             for name, renderer in renderers.items():
                 draw = _drawer(renderer, extras, target, size, False)

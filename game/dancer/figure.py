@@ -1,9 +1,12 @@
-"""The dancer's GL side: its body and mat uploaded once through the RenderContext, drawn as DrawItems.
+"""The dancer's GL side: its body and mat uploaded once through the RenderContext, drawn as three DrawItems.
 
-``DancerFigure`` owns one mesh per body part and mat piece (created in ``__init__``, freed in
-``release``) and turns a skeleton pose into DrawItems for ``StageRenderer.render(..., extra_items)``:
-body parts move (``static=False``), cast shadows and get outlines; the mat is static, casts none, and
-each panel glows while lit. ``DancerView`` ties it to a DancerMotion: ``items(t, player_panels)``.
+``DancerFigure`` turns a skeleton pose into DrawItems for ``StageRenderer.render(..., extra_items)``. The
+whole body is one dynamic mesh, skinned on the CPU each frame (every vertex follows one joint; ~3k
+vertices, one upload) so the dancer costs one draw per pass instead of one per part; its colours come
+from a small palette texture that every effect already samples (white base colour times the texel of the
+vertex's material). The body moves (``static=False``), casts shadows and gets outlines; the mat is static,
+casts none, and each panel glows while lit (its palette texel changes). ``DancerView`` ties it to a
+DancerMotion: ``items(t, player_panels)``.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from game.dancer.geometry import body_parts, mat_parts
+from game.dancer.geometry import Part, body_parts, mat_parts
 from game.dancer.layout import placement_matrix
 from game.dancer.skeleton import Skeleton, joint_index
 from game.render.effects.base import DrawItem, Material
@@ -22,22 +25,51 @@ if TYPE_CHECKING:
     from game.dancer.motion import DancerMotion
     from game.render.context import RenderContext
     from game.render.resources import Mesh
+    from game.render.textures import Texture
 
 __all__ = ["DancerFigure", "DancerView", "placement_matrix"]  # placement_matrix: from layout
 
-PALETTE = {  # linear RGBA, specular strength
-    "shirt": ((0.85, 0.18, 0.32, 1.0), 0.25), "pants": ((0.12, 0.16, 0.36, 1.0), 0.2),
-    "skin": ((0.86, 0.62, 0.48, 1.0), 0.2), "hair": ((0.10, 0.07, 0.06, 1.0), 0.4),
-    "visor": ((0.05, 0.05, 0.08, 1.0), 0.9), "shoe": ((0.95, 0.95, 0.92, 1.0), 0.35),
-    "base": ((0.09, 0.09, 0.11, 1.0), 0.3), "centre": ((0.22, 0.22, 0.26, 1.0), 0.3),
+PALETTE = {  # linear RGBA
+    "shirt": (0.85, 0.18, 0.32, 1.0), "pants": (0.12, 0.16, 0.36, 1.0), "skin": (0.86, 0.62, 0.48, 1.0),
+    "hair": (0.10, 0.07, 0.06, 1.0), "visor": (0.05, 0.05, 0.08, 1.0), "shoe": (0.95, 0.95, 0.92, 1.0),
+    "base": (0.09, 0.09, 0.11, 1.0), "centre": (0.22, 0.22, 0.26, 1.0), "arrow": (0.96, 0.96, 0.98, 1.0),
 }
 PANEL_COLORS = ((0.75, 0.25, 0.85), (0.2, 0.65, 0.95), (0.25, 0.85, 0.35), (0.95, 0.55, 0.15))
 PANEL_DIM = 0.35  # an unlit panel's brightness; a lit one is its colour mixed halfway to white
+TEXELS = (*PALETTE, "panel0", "panel1", "panel2", "panel3")  # the palette texture, left to right
+SURFACE = Material(base_color=np.ones(4), specular=np.full(3, 0.3), shininess=24.0)  # times the palette texel
 
 
-def _material(name: str) -> Material:
-    color, specular = PALETTE[name]
-    return Material(base_color=np.array(color), specular=np.full(3, specular), shininess=24.0)
+def palette_uv(name: str) -> np.ndarray:
+    """The texture coordinate of a material's palette texel (its centre)."""
+    return np.array([(TEXELS.index(name) + 0.5) / len(TEXELS), 0.5])
+
+
+def panel_rgba(lit: Sequence[bool]) -> np.ndarray:
+    """(4, 4) the four panels' colours, lit ones mixed halfway to white."""
+    colors = np.array(PANEL_COLORS, np.float64)
+    on = np.asarray(lit, bool)[:, None]
+    return np.c_[np.where(on, 0.5 * (colors + 1.0), colors * PANEL_DIM), np.ones(4)]
+
+
+def merge(parts: Sequence[tuple[str, Part]]) -> tuple[dict[str, np.ndarray], np.ndarray]:
+    """(attributes, indices) of ``parts`` ((material, part) pairs) as one mesh, uvs on each palette texel."""
+    positions, normals, uvs, indices, start = [], [], [], [], 0
+    for material, (p, n, i) in parts:
+        positions.append(p)
+        normals.append(n)
+        uvs.append(np.tile(palette_uv(material), (len(p), 1)))
+        indices.append(np.asarray(i) + start)
+        start += len(p)
+    attributes = {"in_position": np.concatenate(positions), "in_normal": np.concatenate(normals),
+                  "in_uv": np.concatenate(uvs)}
+    return attributes, np.concatenate(indices)
+
+
+def cofactors(m: np.ndarray) -> np.ndarray:
+    """(J, 3, 3) -> the cofactor matrices (inverse-transpose times det): normal matrices defined at zero scale."""
+    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
+    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=-1)
 
 
 class DancerFigure:
@@ -45,66 +77,81 @@ class DancerFigure:
     dancer frame; default ``placement_matrix()``: at the origin, back to the camera)."""
 
     def __init__(self, ctx: RenderContext, placement: np.ndarray | None = None) -> None:
-        colors = np.array(PANEL_COLORS, np.float64)  # (4, 3); [0] unlit, [1] lit RGBA per panel, made once
-        self._panel_rgba = np.stack([np.c_[colors * PANEL_DIM, np.ones(4)], np.c_[0.5 * (colors + 1.0), np.ones(4)]])
         self.ctx = ctx
         self.placement = placement_matrix() if placement is None else np.asarray(placement, np.float64)
         self.meshes: list[Mesh] = []
-        self._body: list[tuple[int, DrawItem]] = []
-        self._panels: list[DrawItem] = []
-        self._mat: list[DrawItem] = []
+        self.palette: Texture | None = None
+        parts = body_parts()
+        self._joints = np.concatenate([np.full(len(part[0]), joint_index(joint)) for joint, _, part in parts])
+        rest, self._indices = merge([(material, part) for _, material, part in parts])
+        self._local = np.c_[rest["in_position"], np.ones(len(self._joints))]  # (V, 4) in the joints' frames
+        self._local_normals = rest["in_normal"]
+        self._uvs = rest["in_uv"]
+        self._lit: tuple[bool, ...] | None = None
+        pieces = mat_parts()
         try:
-            for joint, material, part in body_parts():
-                item = DrawItem(mesh=self._upload(part, f"dancer/{joint}"), model=np.eye(4),
-                                material=_material(material), static=False, casts_shadow=True, outline=True,
-                                name=f"dancer/{joint}")
-                self._body.append((joint_index(joint), item))
-            for name, part in mat_parts():
-                material = _material(name) if name in PALETTE else self._panel_material(name)
-                item = DrawItem(mesh=self._upload(part, f"mat/{name}"), model=self.placement, material=material,
-                                static=True, casts_shadow=False, outline=not name.startswith("arrow"),
-                                name=f"mat/{name}")
-                self._mat.append(item)
-                if name.startswith("panel"):
-                    self._panels.append(item)
+            self.palette = ctx.texture2d((len(TEXELS), 1), 4, "f4", data=self._palette_image((False,) * 4),
+                                         filter="nearest", label="dancer:palette")
+            self.body = self._item(ctx.mesh(rest, self._indices, dynamic=True, label="dancer/body"), np.eye(4),
+                                   static=False, casts_shadow=True, outline=True, name="dancer/body")
+            boxes = [(name, part) for name, part in pieces if not name.startswith("arrow")]
+            arrows = [("arrow", part) for name, part in pieces if name.startswith("arrow")]
+            boxes, plates = merge(boxes), merge(arrows)
+            self.mat = self._place(self._item(ctx.mesh(*boxes, label="mat/boxes"), self.placement, static=True,
+                                              casts_shadow=False, outline=True, name="mat/boxes"), boxes[0])
+            # open plates: no outline (an inverted hull of a plate is the plate) and both faces drawn
+            self.arrows = self._place(self._item(ctx.mesh(*plates, label="mat/arrows"), self.placement,
+                                                 closed=False, static=True, casts_shadow=False, outline=False,
+                                                 name="mat/arrows"), plates[0])
         except BaseException:
             self.release()
             raise
 
-    @staticmethod
-    def _panel_material(name: str) -> Material:
-        if name.startswith("arrow"):
-            return Material(base_color=np.array([0.96, 0.96, 0.98, 1.0]), specular=np.full(3, 0.2))
-        return Material(base_color=np.append(np.array(PANEL_COLORS[int(name[-1])]) * PANEL_DIM, 1.0),
-                        specular=np.full(3, 0.3))
-
-    def _upload(self, part: tuple[np.ndarray, np.ndarray, np.ndarray], label: str) -> Mesh:
-        positions, normals, indices = part
-        mesh = self.ctx.mesh({"in_position": positions, "in_normal": normals}, indices, label=label)
+    def _item(self, mesh: Mesh, model: np.ndarray, closed: bool = True, **flags: object) -> DrawItem:
         self.meshes.append(mesh)
-        return mesh
+        material = Material(SURFACE.base_color.copy(), SURFACE.specular.copy(), SURFACE.shininess, self.palette)
+        return DrawItem(mesh=mesh, model=model, material=material, cull_back=closed, **flags)
+
+    def _place(self, item: DrawItem, attributes: dict[str, np.ndarray]) -> DrawItem:
+        """``item`` with the world bounds of its vertices under ``item.model`` (for culling)."""
+        points = attributes["in_position"] @ item.model[:3, :3].T + item.model[:3, 3]
+        item.bounds = np.stack([points.min(axis=0), points.max(axis=0)])
+        return item
+
+    @staticmethod
+    def _palette_image(lit: Sequence[bool]) -> np.ndarray:
+        return np.concatenate([np.array(list(PALETTE.values())), panel_rgba(lit)])[None].astype(np.float32)
 
     def body_items(self, skeleton: Skeleton) -> list[DrawItem]:
-        """The body parts posed by ``skeleton`` (world (J, 4, 4)), without the mat."""
+        """The body posed by ``skeleton`` (world (J, 4, 4)), without the mat: one item in stage space."""
         if not self.meshes:
             raise RuntimeError("dancer figure: items after release")
         world = self.placement @ skeleton.world  # (J, 4, 4)
-        for joint, item in self._body:
-            item.model = world[joint]
-        return [item for _, item in self._body]
+        per_vertex = world[self._joints]  # (V, 4, 4)
+        positions = np.einsum("vij,vj->vi", per_vertex[:, :3], self._local)
+        normals = np.einsum("vij,vj->vi", cofactors(world[:, :3, :3])[self._joints], self._local_normals)
+        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
+        self.body.mesh.write({"in_position": positions, "in_normal": normals, "in_uv": self._uvs})
+        self.body.bounds = np.stack([positions.min(axis=0), positions.max(axis=0)])
+        return [self.body]
 
     def items(self, skeleton: Skeleton, lit: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
         """This frame's draw items: the posed body, and the mat with the panels in ``lit`` glowing."""
         body = self.body_items(skeleton)
-        for p, item in enumerate(self._panels):
-            item.material.base_color = self._panel_rgba[int(bool(lit[p])), p]
-        return body + self._mat
+        lit = tuple(bool(v) for v in lit)
+        if lit != self._lit:  # a four-texel upload only when a panel changes
+            self.palette.write(self._palette_image(lit))
+            self._lit = lit
+        return [*body, self.mat, self.arrows]
 
     def release(self) -> None:
-        """Release every mesh (idempotent)."""
+        """Release every mesh and the palette (idempotent)."""
         for mesh in self.meshes:
             mesh.release()
         self.meshes.clear()
+        if self.palette is not None:
+            self.palette.release()
+            self.palette = None
 
 
 class DancerView:

@@ -84,9 +84,9 @@ class RenderContext:
         return VertexArray(self, program, content, index_buffer, index_dtype, mode, label)
 
     def mesh(self, attributes: Mapping[str, np.ndarray], indices: np.ndarray | None = None,
-             mode: int = GL.GL_TRIANGLES, label: str = "") -> Mesh:
-        """A drawable mesh from numpy arrays keyed by shader input name."""
-        return Mesh(self, attributes, indices, mode, label)
+             mode: int = GL.GL_TRIANGLES, label: str = "", dynamic: bool = False) -> Mesh:
+        """A drawable mesh from numpy arrays keyed by shader input name (``dynamic``: rewritten per frame)."""
+        return Mesh(self, attributes, indices, mode, label, dynamic)
 
     def texture2d(self, size: tuple[int, int], components: int = 4, dtype: str = "u1",
                   data: np.ndarray | None = None, filter: str = "linear", wrap: str = "clamp",

@@ -190,25 +190,24 @@ class Mesh:
 
     ``attributes`` maps shader input names to (N,) or (N, k) arrays (e.g. trimesh ``vertices``,
     ``vertex_normals``); ``indices`` is any integer array (e.g. trimesh ``faces``), stored as uint32.
-    A vertex array is made per program on first ``render(program)``.
+    A vertex array is made per program on first ``render(program)``. A ``dynamic`` mesh takes new vertex
+    data every frame through ``write`` (same attributes and count; the triangles stay).
     """
 
     def __init__(self, ctx: RenderContext, attributes: Mapping[str, np.ndarray],
-                 indices: np.ndarray | None = None, mode: int = GL.GL_TRIANGLES, label: str = ""):
+                 indices: np.ndarray | None = None, mode: int = GL.GL_TRIANGLES, label: str = "",
+                 dynamic: bool = False):
         if not attributes:
             raise ValueError(f"mesh {label!r}: no vertex attributes")
-        columns = [np.asarray(a, dtype=np.float32) for a in attributes.values()]
-        columns = [c[:, None] if c.ndim == 1 else c.reshape(c.shape[0], -1) for c in columns]
-        count = columns[0].shape[0]
-        if any(c.shape[0] != count for c in columns):
-            raise ValueError(f"mesh {label!r}: attribute arrays differ in length")
         self.ctx = ctx
         self.label = label
         self.mode = mode
+        self.dynamic = dynamic
         self.names = tuple(attributes)
-        self.layout = " ".join(f"{c.shape[1]}f" for c in columns)
-        self.vertex_count = count
-        self.vertices = ctx.buffer(np.hstack(columns), label=f"{label}:vertices")
+        rows, widths = self._interleave(attributes)
+        self.layout = " ".join(f"{width}f" for width in widths)
+        self.vertex_count = count = len(rows)
+        self.vertices = ctx.buffer(rows, dynamic=dynamic, label=f"{label}:vertices")
         self.indices: Buffer | None = None
         if indices is not None:
             flat = np.ascontiguousarray(indices, dtype=np.uint32).ravel()
@@ -216,6 +215,27 @@ class Mesh:
                 raise ValueError(f"mesh {label!r}: index {int(flat.max())} out of range for {count} vertices")
             self.indices = ctx.buffer(flat, label=f"{label}:indices")
         self._arrays: dict[Program, VertexArray] = {}
+
+    def _interleave(self, attributes: Mapping[str, np.ndarray]) -> tuple[np.ndarray, list[int]]:
+        """(vertices, floats per attribute): the attributes side by side as float32 rows."""
+        columns = [np.asarray(a, dtype=np.float32) for a in attributes.values()]
+        columns = [c[:, None] if c.ndim == 1 else c.reshape(c.shape[0], -1) for c in columns]
+        if any(c.shape[0] != columns[0].shape[0] for c in columns):
+            raise ValueError(f"mesh {self.label!r}: attribute arrays differ in length")
+        return np.hstack(columns), [c.shape[1] for c in columns]
+
+    def write(self, attributes: Mapping[str, np.ndarray]) -> None:
+        """New vertex data for a dynamic mesh: the same attribute names, shapes and vertex count."""
+        if not self.dynamic:
+            raise ValueError(f"mesh {self.label!r}: write to a static mesh")
+        if tuple(attributes) != self.names:
+            raise ValueError(f"mesh {self.label!r}: write of {tuple(attributes)}, made with {self.names}")
+        rows, widths = self._interleave(attributes)
+        layout = " ".join(f"{width}f" for width in widths)
+        if len(rows) != self.vertex_count or layout != self.layout:
+            raise ValueError(f"mesh {self.label!r}: write of {len(rows)} vertices of layout {layout!r}, made with "
+                             f"{self.vertex_count} of {self.layout!r}")
+        self.vertices.write(rows)
 
     def vertex_array(self, program: Program) -> VertexArray:
         """The (cached) vertex array binding this mesh to ``program``."""

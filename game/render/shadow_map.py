@@ -9,6 +9,10 @@ casters (``DrawItem.static`` False, e.g. the dancer) are added per frame in one 
 - ``"copy"``: the same with ``glCopyImageSubData`` (texture to texture, OpenGL 4.3 or ARB_copy_image);
 - ``"redraw"``: draw every caster into one map each frame (no cache while something moves).
 
+Blit and copy restore only the texels the moving casters covered last frame or cover now (the light-space
+rectangle of their bounds, ``caster_rect``); the rest of the per-frame map already equals the static one.
+A dancer a few metres tall under a light that spans a stadium touches a few hundred of 4M texels.
+
 Which is cheaper depends on the static triangle count against the map size; see ``DEFAULT_DYNAMIC_UPDATE``
 and the benchmark (game/bench/dynamic.py), which measures all three.
 The light's matrices and the Poisson disk are plain numpy functions, testable without a GL context.
@@ -102,6 +106,34 @@ def copy_image_available(ctx: RenderContext) -> bool:
     return ctx.version >= (4, 3) and bool(GL.glCopyImageSubData)
 
 
+def caster_rect(items: Sequence[DrawItem], light_vp: np.ndarray, size: int) -> tuple[int, int, int, int]:
+    """The texel rectangle (x0, y0, x1, y1), end-exclusive, that covers ``items`` drawn into a ``size`` map.
+
+    Conservative: the projected corners of each item's world bounds plus one texel (rasterisation and the
+    linear filter reach a texel beyond). The whole map when an item has no bounds or reaches behind the light.
+    """
+    whole = (0, 0, size, size)
+    if any(item.bounds is None for item in items):
+        return whole
+    boxes = np.stack([np.asarray(item.bounds, np.float64) for item in items])  # (K, 2, 3)
+    corners = np.stack(np.meshgrid([0, 1], [0, 1], [0, 1], indexing="ij"), -1).reshape(-1, 3)
+    points = boxes[:, corners, [0, 1, 2]].reshape(-1, 3)  # (8K, 3)
+    clip = np.c_[points, np.ones(len(points))] @ np.asarray(light_vp, np.float64).T
+    if (clip[:, 3] <= 1e-9).any():
+        return whole
+    texels = (clip[:, :2] / clip[:, 3:] * 0.5 + 0.5) * size
+    low = np.clip(np.floor(texels.min(axis=0)) - 1, 0, size).astype(int)
+    high = np.clip(np.ceil(texels.max(axis=0)) + 1, 0, size).astype(int)
+    return int(low[0]), int(low[1]), int(high[0]), int(high[1])
+
+
+def rect_union(a: tuple[int, int, int, int] | None, b: tuple[int, int, int, int]) -> tuple[int, int, int, int]:
+    """The smallest rectangle holding both (``a`` None: just ``b``)."""
+    if a is None:
+        return b
+    return min(a[0], b[0]), min(a[1], b[1]), max(a[2], b[2]), max(a[3], b[3])
+
+
 def static_signature(items: Sequence[DrawItem]) -> tuple[Hashable, ...]:
     """Identity and placement of the static casters: a change means the cached map is stale."""
     return tuple((id(item.mesh), np.asarray(item.model, np.float64).tobytes()) for item in items)
@@ -162,7 +194,9 @@ class ShadowMapPass:
         self.texture: Texture = self.static_map
         self.static_renders = 0  # times the static casters' map was rendered
         self.dynamic_updates = 0  # frames that added moving casters
+        self.restored_texels = 0  # texels copied from the static map by the last dynamic update
         self._static_key: tuple | None = None
+        self._dirty: tuple[int, int, int, int] | None = None  # frame-map texels that differ from the static map
 
     def _map(self, role: str) -> tuple[Texture, Framebuffer]:
         texture = self.ctx.depth_texture((self.size, self.size), compare=True, filter="linear", wrap="border",
@@ -197,22 +231,31 @@ class ShadowMapPass:
             return ran
         if self._frame_target is None:
             self._frame_map, self._frame_target = self._map("frame")
-        self._copy_static_depth()
+        whole = (0, 0, self.size, self.size)
+        now = caster_rect(moving, light_vp, self.size)
+        # after a static re-render or on the first use the frame map is stale everywhere
+        stale = whole if ran or self._dirty is None else rect_union(self._dirty, now)
+        self._copy_static_depth(stale)
         self._draw(self._frame_target, moving, light_vp, clear=False)
+        self._dirty = now
         self.texture = self._frame_map
         self.dynamic_updates += 1
         ran.append("shadow_dynamic")
         return ran
 
-    def _copy_static_depth(self) -> None:
-        gl, n = self.ctx.gl, self.size
+    def _copy_static_depth(self, rect: tuple[int, int, int, int]) -> None:
+        gl = self.ctx.gl
+        x0, y0, x1, y1 = rect
+        self.restored_texels = max(x1 - x0, 0) * max(y1 - y0, 0)
+        if not self.restored_texels:
+            return
         if self.dynamic_update == "copy":
-            gl.glCopyImageSubData(self.static_map.glo, GL.GL_TEXTURE_2D, 0, 0, 0, 0,
-                                  self._frame_map.glo, GL.GL_TEXTURE_2D, 0, 0, 0, 0, n, n, 1)
+            gl.glCopyImageSubData(self.static_map.glo, GL.GL_TEXTURE_2D, 0, x0, y0, 0,
+                                  self._frame_map.glo, GL.GL_TEXTURE_2D, 0, x0, y0, 0, x1 - x0, y1 - y0, 1)
             return
         gl.glBindFramebuffer(GL.GL_READ_FRAMEBUFFER, self.static_target.glo)
         gl.glBindFramebuffer(GL.GL_DRAW_FRAMEBUFFER, self._frame_target.glo)
-        gl.glBlitFramebuffer(0, 0, n, n, 0, 0, n, n, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST)
+        gl.glBlitFramebuffer(x0, y0, x1, y1, x0, y0, x1, y1, GL.GL_DEPTH_BUFFER_BIT, GL.GL_NEAREST)
         self.ctx.invalidate_framebuffer_binding()
 
     def _draw(self, target: Framebuffer, items: Sequence[DrawItem], light_vp: np.ndarray,

@@ -4,7 +4,8 @@
 that share a mesh share its buffers), builds the effect named by the stage (or an override) through the
 effect registry, and the sky. ``render(t, size, extra_items)`` draws into the bound framebuffer: clear,
 sky (if any), then the effect with the stage's items plus per-frame ones (the dancer), after frustum
-culling, nearest first. The passes run are returned and kept in ``last_passes``. ``release()`` frees every GL object.
+culling, nearest first; closed meshes (``MeshData.closed``) are drawn with back faces culled. The passes
+run are returned and kept in ``last_passes``. ``release()`` frees every GL object.
 """
 
 from __future__ import annotations
@@ -82,8 +83,9 @@ class StageRenderer:
     """Owns a stage's meshes, textures, sky and effect; draws one frame of it per ``render`` call."""
 
     def __init__(self, ctx: RenderContext, descriptor: StageDescriptor, effect_override: str | None = None,
-                 effect_params_override: Mapping[str, Any] | None = None) -> None:
+                 effect_params_override: Mapping[str, Any] | None = None, culling: bool = True) -> None:
         self.ctx = ctx
+        self.culling = culling  # False: every item and every face drawn (the benchmark's baseline)
         self.descriptor = descriptor
         self.light = spot_light(descriptor)
         self.items: list[DrawItem] = []
@@ -142,9 +144,11 @@ class StageRenderer:
     def _item(ref: ModelRef, part: MeshData, mesh: Mesh, texture: Texture | None) -> DrawItem:
         placement = ref.matrix()
         material = Material(base_color=np.array(part.base_color, np.float64), texture=texture)
-        return DrawItem(mesh=mesh, model=placement @ part.transform, material=material,
+        model = placement @ part.transform
+        return DrawItem(mesh=mesh, model=model, material=material,
                         static=ref.static, casts_shadow=ref.casts_shadow, outline=ref.outline,
-                        name=f"{ref.path.stem}/{part.name}", bounds=part.bounds(placement))
+                        name=f"{ref.path.stem}/{part.name}", bounds=part.bounds(placement),
+                        cull_back=part.closed and np.linalg.det(model[:3, :3]) > 0.0)  # a mirror turns it inside out
 
     # ---- per frame -------------------------------------------------------------------------------------
 
@@ -155,15 +159,19 @@ class StageRenderer:
         width, height = int(size[0]), int(size[1])
         return SceneView(view=look_at(position, target), proj=perspective(camera.fov, width / max(height, 1),
                                                                           camera.near, camera.far),
-                         camera_position=position, size=(width, height), time=float(t), light=self.light)
+                         camera_position=position, size=(width, height), time=float(t), light=self.light,
+                         cull_back_faces=self.culling)
 
     def visible_items(self, items: Sequence[DrawItem], view: SceneView) -> list[DrawItem]:
         """``items`` minus those whose world AABB lies outside the camera's frustum (order kept).
 
         With a shadow-mapping effect, static casters are always kept (they fill its cached map, and a
         changing set would invalidate it) and moving casters are kept while inside the light's cone.
-        Items without ``bounds`` are never culled.
+        Items without ``bounds`` are never culled; with ``culling`` off every item is kept.
         """
+        if not self.culling:
+            self.last_culled = []
+            return list(items)
         boxed = [i for i, item in enumerate(items) if item.bounds is not None]
         outside = np.zeros(len(items), bool)
         if boxed:

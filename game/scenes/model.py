@@ -42,6 +42,7 @@ class MeshData:
     base_color: np.ndarray = field(default_factory=lambda: np.array(_DEFAULT_COLOR))  # (4,) float 0..1
     texture: np.ndarray | None = None  # (H, W, 4) uint8, top row first
     transform: np.ndarray = field(default_factory=lambda: np.eye(4))  # (4, 4) float64, model from mesh
+    closed: bool = False  # a closed, outward-wound surface: its back faces can never be seen (is_closed)
 
     @property
     def vertex_count(self) -> int:
@@ -143,7 +144,34 @@ def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
         indices=faces.astype(np.uint32),
         base_color=base_color,
         texture=texture,
+        closed=is_closed(positions, faces),
     )
+
+
+def is_closed(positions: np.ndarray, faces: np.ndarray) -> bool:
+    """True when the triangles bound a volume from outside: back faces are hidden by front ones.
+
+    Vertices are welded by position first (a UV or normal seam splits a vertex in the file, not the
+    surface). Closed means every edge is used exactly twice, once in each direction (consistent winding),
+    and the signed volume is positive (normals point out). Such a mesh may be drawn with back faces culled.
+    """
+    positions = np.asarray(positions, np.float64)
+    faces = np.asarray(faces, np.int64).reshape(-1, 3)
+    if len(faces) < 4:
+        return False
+    extent = float(np.ptp(positions, axis=0).max()) or 1.0
+    _, weld = np.unique(np.round(positions / (extent * 1e-7)), axis=0, return_inverse=True)
+    welded = weld.reshape(-1)[faces]
+    welded = welded[(welded[:, 0] != welded[:, 1]) & (welded[:, 1] != welded[:, 2]) & (welded[:, 0] != welded[:, 2])]
+    n = int(weld.max()) + 1
+    tails, heads = welded.reshape(-1), welded[:, [1, 2, 0]].reshape(-1)
+    forward, backward = tails * n + heads, heads * n + tails
+    if len(np.unique(forward)) != len(forward):
+        return False  # an edge walked twice in one direction: inconsistent winding or more than two faces
+    if not np.array_equal(np.sort(forward), np.sort(backward)):
+        return False  # an edge without its opposite: a hole or border
+    a, b, c = (positions[faces[:, i]] for i in range(3))
+    return float(np.einsum("ij,ij->", a, np.cross(b, c))) > 0.0
 
 
 def _face_areas(positions: np.ndarray, faces: np.ndarray) -> np.ndarray:

@@ -65,7 +65,7 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
     dirs.data.mkdir()
     rng = random.Random(9)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    last = kills = 0
+    last = kills = settings_gen = 0
     leftovers: list[Path] = []
     while kills < KILLS or len(leftovers) < INTERRUPTED and kills < MAX_KILLS:
         kills += 1
@@ -82,7 +82,11 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
         settings, warnings = load_settings(dirs.settings_file)
         assert not warnings, warnings
         if gen:
-            assert settings.scroll_speed in {1.0 + g % 19 for g in (gen - 1, gen)}
+            # each file is whole, old or new; the settings may lag the scores by one generation per kill
+            # that fell between the two saves, and never go back
+            written = [g for g in range(settings_gen, gen + 1) if settings.scroll_speed == 1.0 + g % 19]
+            assert written, f"settings {settings.scroll_speed} match no generation in {settings_gen}..{gen}"
+            settings_gen = written[-1]
         last = gen
         leftovers = sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp"))  # each one is a kill in mid-write
     assert last >= 3 and leftovers, "no save finished or none was interrupted: nothing was exercised"

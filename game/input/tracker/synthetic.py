@@ -153,9 +153,7 @@ class SyntheticRig:
             marker = frame @ foot_from_marker()
             items += [("plate_sides", self._white, PLATE_EDGE, marker @ translate(0.0, 0.0, -PLATE_THICKNESS)),
                       ("plate", self._plates[foot], (1, 1, 1), marker)]
-        body = [(item.mesh, item.material.base_color[:3], item.model)
-                for item in self.figure.body_items(skeleton)]
-        return self._render(items, body)
+        return self._render(items, self.figure.body_items(skeleton))
 
     def render_board(self, board_to_world: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Both cameras' images of the chessboard held at a pose (4x4, board frame: first inner corner at
@@ -185,8 +183,8 @@ class SyntheticRig:
         return poses
 
     def _render(self, items: list, body: list = ()) -> tuple[np.ndarray, np.ndarray]:
-        """Draw textured ``items`` (mesh name, texture, tint, model) and lit ``body`` parts (mesh, linear
-        colour, model) through each camera."""
+        """Draw textured ``items`` (mesh name, texture, tint, model) and the lit ``body`` (the figure's
+        DrawItems: colours from their palette texture) through each camera."""
         ctx = self.ctx
         ctx.enable(GL.GL_DEPTH_TEST)
         ctx.disable(GL.GL_BLEND)
@@ -200,11 +198,12 @@ class SyntheticRig:
                 self.program["u_tint"] = tint
                 self.program["u_mvp"] = clip @ model
                 self._meshes[mesh].render(self.program)
-            for mesh, color, model in body:
-                self.body_program["u_color"] = color
-                self.body_program["u_mvp"] = clip @ model
-                self.body_program["u_model"] = model
-                mesh.render(self.body_program)
+            for item in body:
+                item.material.texture.use(0)
+                self.body_program["u_palette"] = 0
+                self.body_program["u_mvp"] = clip @ item.model
+                self.body_program["u_model"] = item.model
+                item.mesh.render(self.body_program)
             self._msaa.blit_to(self._resolve)
             images.append(self._resolve.read_rgb())
         ctx.reset_state()

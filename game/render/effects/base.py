@@ -22,6 +22,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
+from OpenGL import GL
 
 from game.render.math3d import normalize
 
@@ -87,6 +88,7 @@ class DrawItem:
     outline: bool = True
     name: str = ""
     bounds: np.ndarray | None = None  # (2, 3) world-space AABB, for culling
+    cull_back: bool = False  # closed and outward-wound in world space: back faces need not be drawn
 
 
 @dataclass(frozen=True)
@@ -99,6 +101,15 @@ class SceneView:
     size: tuple[int, int]
     time: float
     light: SpotLight
+    cull_back_faces: bool = True  # False: every face is rasterised (the benchmark's no-culling baseline)
+
+
+def cull_faces_of(ctx: RenderContext, item: DrawItem, view: SceneView) -> None:
+    """Back-face culling on for a closed item (when the view culls), off for open ones, before drawing it."""
+    if item.cull_back and view.cull_back_faces:
+        ctx.enable(GL.GL_CULL_FACE)
+    else:
+        ctx.disable(GL.GL_CULL_FACE)
 
 
 class Effect(ABC):

@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, light_uniforms
+from game.render.effects.base import DrawItem, Effect, SceneView, cull_faces_of, light_uniforms
 from game.render.math3d import normal_matrix
 
 if TYPE_CHECKING:
@@ -35,6 +35,7 @@ def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView)
         })
         if material.texture is not None:
             material.texture.use(0)
+        cull_faces_of(program.ctx, item, view)
         item.mesh.render(program)
 
 
@@ -52,15 +53,15 @@ class PhongEffect(Effect):
         self.program["u_texture"] = 0
 
     def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
-        """Draw ``items`` lit into the bound framebuffer (depth-tested, both faces)."""
+        """Draw ``items`` lit into the bound framebuffer (depth-tested; back faces of closed items culled)."""
         ctx = self.ctx
         ctx.enable(GL.GL_DEPTH_TEST)
-        ctx.disable(GL.GL_BLEND, GL.GL_CULL_FACE)  # open meshes (planes, quads) stay visible from both sides
+        ctx.disable(GL.GL_BLEND)  # open meshes (planes, quads) are drawn on both sides, closed ones front only
         ctx.depth_mask(True)
         program = self.program
         program.update({"u_view": view.view, "u_proj": view.proj, **light_uniforms(view.light, view.view)})
         draw_lit_items(program, items, view)
-        ctx.disable(GL.GL_DEPTH_TEST)
+        ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
         ctx.enable(GL.GL_BLEND)
         return ["lit"]
 

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, light_uniforms
+from game.render.effects.base import DrawItem, Effect, SceneView, cull_faces_of, light_uniforms
 from game.render.math3d import normal_matrix
 from game.render.shadow_map import (
     DEFAULT_DYNAMIC_UPDATE,
@@ -170,7 +170,7 @@ class ShadowEffect(Effect):
     def _lit(self, items: Sequence[DrawItem], view: SceneView, light_vp: np.ndarray) -> None:
         ctx, program, light = self.ctx, self.program, view.light
         ctx.enable(GL.GL_DEPTH_TEST)
-        ctx.disable(GL.GL_BLEND, GL.GL_CULL_FACE)
+        ctx.disable(GL.GL_BLEND)
         ctx.depth_mask(True)
         view_inverse = np.linalg.inv(view.view)
         program["u_view"] = view.view
@@ -193,7 +193,9 @@ class ShadowEffect(Effect):
             program["u_shininess"] = float(material.shininess)
             program["u_use_texture"] = int(material.texture is not None)
             (material.texture or self.white).use(0)
+            cull_faces_of(ctx, item, view)
             item.mesh.render(program)
+        ctx.disable(GL.GL_CULL_FACE)
         self.depth_sampler.unbind(DEPTH_UNIT)
 
     def release(self) -> None:

@@ -32,7 +32,7 @@ from OpenGL import GL
 
 from game.render import math3d
 from game.render.context import RenderContext
-from game.render.effects.base import DrawItem, Effect, SceneView, light_uniforms
+from game.render.effects.base import DrawItem, Effect, SceneView, cull_faces_of, light_uniforms
 from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
 from game.render.resources import Mesh
@@ -226,7 +226,7 @@ class ToonEffect(Effect):
         ctx, gl = self.ctx, self.ctx.gl
         normal_matrices = [math3d.normal_matrix(view.view @ item.model) for item in items]
         ctx.enable(GL.GL_DEPTH_TEST)
-        ctx.disable(GL.GL_BLEND, GL.GL_CULL_FACE)  # open meshes (planes) stay visible from both sides
+        ctx.disable(GL.GL_BLEND)  # open meshes (planes) are drawn on both sides, closed ones front only
         ctx.depth_mask(True)
         self._toon_pass(items, view, normal_matrices)
         run = ["toon"]
@@ -257,7 +257,9 @@ class ToonEffect(Effect):
                             "u_use_texture": int(material.texture is not None)})
             if material.texture is not None:
                 material.texture.use(0)
+            cull_faces_of(self.ctx, item, view)
             item.mesh.render(program)
+        self.ctx.disable(GL.GL_CULL_FACE)
 
     def _outline_pass(self, outlined: Sequence[tuple[DrawItem, np.ndarray]], view: SceneView) -> None:
         ctx = self.ctx
@@ -277,9 +279,11 @@ class ToonEffect(Effect):
     def _hull(self, mesh: Mesh) -> Mesh | None:
         """The mesh with averaged normals for the outline, when ``mesh`` has hard edges (split normals).
 
-        Built once per mesh from its vertex buffer (meshes are immutable once made) and kept until
-        ``release``; None when the mesh's own normals already give a closed hull.
+        Built once per mesh from its vertex buffer and kept until ``release``; None when the mesh's own
+        normals already give a closed hull, and for dynamic meshes (rewritten every frame, smooth by contract).
         """
+        if mesh.dynamic:
+            return None
         if mesh in self._hulls:
             return self._hulls[mesh]
         hull = None
