@@ -14,6 +14,8 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+import numpy as np
+
 from game.bench.scenes import offscreen_target, release_target
 from game.bench.timers import FrameTimer, median_ms, pass_timing
 
@@ -42,7 +44,8 @@ def bench_chart(songs_dir: Path = SONGS) -> Chart | None:
 class Extras:
     """The per-frame additions to a stage: the dancer (``game.dancer``) and the arrow track, either optional."""
 
-    def __init__(self, ctx: RenderContext, chart: Chart | None, dancer: bool, track: bool) -> None:
+    def __init__(self, ctx: RenderContext, chart: Chart | None, dancer: bool, track: bool,
+                 placement: np.ndarray | None = None) -> None:
         self.ctx = ctx
         self.dancer = self.track = self.frame = self.session = None
         self.notes: list[str] = []
@@ -56,7 +59,7 @@ class Extras:
             except ImportError as exc:
                 self.notes.append(f"dancer not importable ({exc}); frames without it")
             else:
-                self.dancer = DancerView(ctx, DancerMotion.from_chart(chart))
+                self.dancer = DancerView(ctx, DancerMotion.from_chart(chart), placement)
         if track:
             self._open_track(chart)
 
@@ -93,6 +96,13 @@ class Extras:
             self.frame.batch.release()
 
 
+def stage_placement(descriptor: StageDescriptor) -> np.ndarray:
+    """Where the stage puts the dancer (its ``[dancer]`` table), as gameplay places it."""
+    from game.dancer.layout import placement_of
+
+    return placement_of(descriptor.dancer)
+
+
 def _drawer(renderer: StageRenderer, extras: Extras, target: Any, size: tuple[int, int],
             fresh_map: bool) -> Callable[[int], None]:
     def draw(k: int) -> None:
@@ -116,7 +126,8 @@ def stage_frames(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
 
     renderer = StageRenderer(ctx, descriptor, None, shadow_params if descriptor.effect == "shadow" else None)
     target = offscreen_target(ctx, size, "bench:frames")
-    extras = {flag: Extras(ctx, chart, dancer=flag, track=False) for flag in (False, True)}
+    extras = {flag: Extras(ctx, chart, dancer=flag, track=False, placement=stage_placement(descriptor))
+              for flag in (False, True)}
     shadowed = any("shadow" in name for name in renderer.effect.passes)
     runs = []
     try:
@@ -155,7 +166,7 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
     """
     from game.render.stage_renderer import StageRenderer
 
-    extras = Extras(ctx, chart, dancer=True, track=True)
+    extras = Extras(ctx, chart, dancer=True, track=True, placement=stage_placement(descriptor))
     target = offscreen_target(ctx, size, "bench:target")
     renderers: dict[str, StageRenderer] = {}
     samples: dict[str, list[dict[str, Any]]] = {}

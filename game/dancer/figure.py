@@ -81,18 +81,21 @@ class DancerFigure:
         self.placement = placement_matrix() if placement is None else np.asarray(placement, np.float64)
         self.meshes: list[Mesh] = []
         self.palette: Texture | None = None
-        parts = body_parts()
-        self._joints = np.concatenate([np.full(len(part[0]), joint_index(joint)) for joint, _, part in parts])
-        rest, self._indices = merge([(material, part) for _, material, part in parts])
-        self._local = np.c_[rest["in_position"], np.ones(len(self._joints))]  # (V, 4) in the joints' frames
-        self._local_normals = rest["in_normal"]
-        self._uvs = rest["in_uv"]
+        parts = sorted(body_parts(), key=lambda part: joint_index(part[0]))  # each joint's vertices in one run
+        rest, indices = merge([(material, part) for _, material, part in parts])
+        joints = np.concatenate([np.full(len(part[0]), joint_index(joint)) for joint, _, part in parts])
+        starts = np.flatnonzero(np.r_[True, joints[1:] != joints[:-1]])
+        self._runs = [(int(joints[a]), int(a), int(b)) for a, b in zip(starts, [*starts[1:], len(joints)], strict=True)]
+        self._rest = rest  # in the joints' frames
+        # each run's reach from its joint: world bounds from the joints' positions, not from every vertex
+        self._reach = np.array([np.linalg.norm(rest["in_position"][a:b], axis=1).max() for _, a, b in self._runs])
+        self._run_joints = np.array([joint for joint, _, _ in self._runs])
         self._lit: tuple[bool, ...] | None = None
         pieces = mat_parts()
         try:
             self.palette = ctx.texture2d((len(TEXELS), 1), 4, "f4", data=self._palette_image((False,) * 4),
                                          filter="nearest", label="dancer:palette")
-            self.body = self._item(ctx.mesh(rest, self._indices, dynamic=True, label="dancer/body"), np.eye(4),
+            self.body = self._item(ctx.mesh(rest, indices, dynamic=True, label="dancer/body"), np.eye(4),
                                    static=False, casts_shadow=True, outline=True, name="dancer/body")
             boxes = [(name, part) for name, part in pieces if not name.startswith("arrow")]
             arrows = [("arrow", part) for name, part in pieces if name.startswith("arrow")]
@@ -127,12 +130,17 @@ class DancerFigure:
         if not self.meshes:
             raise RuntimeError("dancer figure: items after release")
         world = self.placement @ skeleton.world  # (J, 4, 4)
-        per_vertex = world[self._joints]  # (V, 4, 4)
-        positions = np.einsum("vij,vj->vi", per_vertex[:, :3], self._local)
-        normals = np.einsum("vij,vj->vi", cofactors(world[:, :3, :3])[self._joints], self._local_normals)
-        normals /= np.maximum(np.linalg.norm(normals, axis=1, keepdims=True), 1e-12)
-        self.body.mesh.write({"in_position": positions, "in_normal": normals, "in_uv": self._uvs})
-        self.body.bounds = np.stack([positions.min(axis=0), positions.max(axis=0)])
+        turns = cofactors(world[:, :3, :3])  # rigid joints: the rotations themselves, scaled by det^(2/3)
+        turns /= np.maximum(np.abs(np.linalg.det(world[:, :3, :3])), 1e-30)[:, None, None] ** (2.0 / 3.0)
+        rest_positions, rest_normals = self._rest["in_position"], self._rest["in_normal"]
+        positions, normals = np.empty_like(rest_positions), np.empty_like(rest_normals)
+        for joint, a, b in self._runs:  # ~20 runs: a small matrix product each, no per-vertex matrices
+            positions[a:b] = rest_positions[a:b] @ world[joint, :3, :3].T + world[joint, :3, 3]
+            normals[a:b] = rest_normals[a:b] @ turns[joint].T  # unit under rigid (and uniformly scaled) joints
+        self.body.mesh.write({"in_position": positions, "in_normal": normals, "in_uv": self._rest["in_uv"]})
+        scale = np.abs(np.linalg.det(world[self._run_joints, :3, :3])) ** (1.0 / 3.0)
+        centres, reach = world[self._run_joints, :3, 3], (self._reach * scale)[:, None]
+        self.body.bounds = np.stack([(centres - reach).min(axis=0), (centres + reach).max(axis=0)])
         return [self.body]
 
     def items(self, skeleton: Skeleton, lit: Sequence[bool] = (False,) * 4) -> list[DrawItem]:

@@ -120,6 +120,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     from game.chart.library import find_song, scan_songs
     from game.cli import BUNDLED_SONGS
     from game.dancer.figure import DancerView
+    from game.dancer.layout import placement_of
     from game.dancer.motion import DancerMotion
     from game.render.stage_renderer import StageRenderer
     from game.render.window import Window
@@ -136,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         ctx = window.ctx
         stage = StageRenderer(ctx, find_stage(args.stage), args.effect)
-        view = DancerView(ctx, DancerMotion.from_chart(chart))
+        view = DancerView(ctx, DancerMotion.from_chart(chart), placement_of(stage.descriptor.dancer))
         try:
             times = args.start + np.arange(int(args.seconds * args.fps)) / args.fps
             paths = render_dancer_frames(ctx, stage, view, chart, times, args.out, size)

@@ -197,6 +197,27 @@ def test_buffer_write_and_orphan_grow(ctx: RenderContext) -> None:
     assert buffer.glo == name and buffer.capacity == 4096 and buffer.size == 4000
 
 
+def test_dynamic_mesh_takes_new_vertices_of_the_same_shape(ctx: RenderContext) -> None:
+    positions = np.zeros((3, 3))
+    mesh = ctx.mesh({"in_position": positions, "in_uv": np.zeros((3, 2))}, [[0, 1, 2]], dynamic=True, label="m")
+    still = ctx.mesh({"in_position": positions}, [[0, 1, 2]], label="s")
+    try:
+        mesh.write({"in_position": np.eye(3), "in_uv": np.ones((3, 2))})
+        rows = np.frombuffer(mesh.vertices.read(), np.float32).reshape(3, 5)
+        assert np.array_equal(rows, np.c_[np.eye(3), np.ones((3, 2))])
+        with pytest.raises(ValueError, match="layout"):
+            mesh.write({"in_position": np.eye(3), "in_uv": np.ones((3, 3))})
+        with pytest.raises(ValueError, match="vertices"):
+            mesh.write({"in_position": np.zeros((4, 3)), "in_uv": np.ones((4, 2))})
+        with pytest.raises(ValueError, match="made with"):
+            mesh.write({"in_uv": np.ones((3, 2)), "in_position": np.eye(3)})
+        with pytest.raises(ValueError, match="static"):
+            still.write({"in_position": np.eye(3)})
+    finally:
+        mesh.release()
+        still.release()
+
+
 def test_layout_parsing() -> None:
     layout = parse_layout("3f 2f 4nu1 4x 1i /i")
     assert [(a.components, a.offset) for a in layout.attributes] == [(3, 0), (2, 12), (4, 20), (1, 28)]

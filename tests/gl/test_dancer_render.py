@@ -81,3 +81,34 @@ def test_lit_panels_and_moving_feet_change_the_picture(ctx: RenderContext, motio
     assert not figure.meshes
     with pytest.raises(RuntimeError):
         figure.items(motion.pose(0.0))
+
+
+def test_the_body_is_one_skinned_mesh_inside_its_bounds(ctx: RenderContext, motion: DancerMotion) -> None:
+    """One draw for the whole body: vertices rewritten per pose, all inside the item's bounds, every joint's
+    part where the skeleton puts it, the colours looked up in the palette."""
+    from game.dancer.figure import PALETTE, TEXELS, panel_rgba
+    from game.dancer.geometry import body_parts
+    from game.dancer.skeleton import joint_index
+
+    figure = DancerFigure(ctx)
+    try:
+        for t in (0.0, 1.25):
+            pose = motion.pose(t)
+            items = figure.items(pose, (True, False, False, True))
+            assert [i.name for i in items] == ["dancer/body", "mat/boxes", "mat/arrows"]
+            body = items[0]
+            assert body.mesh.dynamic and not body.static and body.casts_shadow and body.cull_back
+            rows = np.frombuffer(body.mesh.vertices.read(), np.float32).reshape(body.mesh.vertex_count, -1)
+            lo, hi = body.bounds
+            assert (rows[:, :3] >= lo - 1e-4).all() and (rows[:, :3] <= hi + 1e-4).all()
+            assert np.allclose(np.linalg.norm(rows[:, 3:6], axis=1), 1.0, atol=1e-4)
+            head = next(part for joint, _, part in body_parts() if joint == "head")
+            expected = (np.c_[head[0], np.ones(len(head[0]))] @ pose.world[joint_index("head")].T)[:, :3]
+            found = np.linalg.norm(rows[:, None, :3] - expected[None, :8], axis=2).min(axis=0)
+            assert found.max() < 1e-5  # the head's vertices moved with the head joint
+        texels = figure.palette.read()[0]
+        assert np.allclose(texels[TEXELS.index("shirt")], PALETTE["shirt"], atol=1e-6)
+        assert np.allclose(texels[TEXELS.index("panel0"):], panel_rgba((True, False, False, True)), atol=1e-6)
+    finally:
+        figure.release()
+    assert figure.palette is None

@@ -400,3 +400,43 @@ def test_a_shader_error_leaks_no_shadow_map(ctx: RenderContext, tmp_path) -> Non
         ShadowEffect(own, {"map_size": 256})
     assert own.stats()["texture"]["created"] >= 1  # the map was made before the failing compile
     assert not own.live_objects()
+
+
+def _sphere_item(mesh, position, radius: float = 0.7) -> DrawItem:
+    item = _item(mesh, math3d.translate(*position), static=False)
+    item.bounds = np.array([np.subtract(position, radius), np.add(position, radius)])
+    return item
+
+
+@pytest.mark.parametrize("update", ["blit", "copy"])
+def test_a_moving_caster_restores_only_its_rectangle_and_leaves_no_trail(ctx: RenderContext, stage, target,
+                                                                         update: str) -> None:
+    """A bounded caster moved frame by frame: each frame's map equals one redrawn from scratch (nothing left
+    where it was), while far fewer texels than the whole map are copied back."""
+    effect = ShadowEffect(ctx, {"map_size": 512, "filter": "bilinear", "dynamic_update": update})
+    fresh = ShadowEffect(ctx, {"map_size": 512, "filter": "bilinear", "dynamic_update": "redraw"})
+    static = [_item(stage["ground"]), _item(stage["box"], math3d.translate(1.0, 1.5, 0))]
+    view = _view(SIDE_LIGHT)
+    try:
+        for k, x in enumerate((-1.5, -0.5, 0.5, -1.0)):
+            mover = _sphere_item(stage["sphere"], (x, 1.2, 0.3 * k))
+            _frame(effect, [*static, mover], view, target)
+            _frame(fresh, [*static, mover], view, target)
+            assert np.array_equal(effect.shadow_map.texture.read(), fresh.shadow_map.texture.read()), k
+            if k:  # the first frame copies the whole map; later ones the old and new rectangles only
+                assert 0 < effect.shadow_map.restored_texels < 512 * 512 // 4
+    finally:
+        effect.release()
+        fresh.release()
+
+
+def test_an_unbounded_caster_restores_the_whole_map(ctx: RenderContext, stage, target) -> None:
+    effect = ShadowEffect(ctx, {"map_size": 256, "filter": "bilinear"})
+    static = [_item(stage["ground"])]
+    try:
+        for x in (-1.0, 1.0):
+            _frame(effect, [*static, _item(stage["sphere"], math3d.translate(x, 1.2, 0), static=False)],
+                   _view(SIDE_LIGHT), target)
+            assert effect.shadow_map.restored_texels == 256 * 256
+    finally:
+        effect.release()
