@@ -12,7 +12,7 @@ def test_the_noise_is_deterministic_and_spans_the_unit_range() -> None:
     assert a.dtype == np.float32 and a.shape == (128, 128)
     assert np.array_equal(a, b)
     assert not np.array_equal(a, cloud_noise(128, 8, 4, seed=12))
-    assert 0.0 <= a.min() and a.max() <= 1.0 and 0.4 < a.mean() < 0.6 and a.std() > 0.08
+    assert a.min() >= 0.0 and a.max() <= 1.0 and 0.4 < a.mean() < 0.6 and a.std() > 0.08
 
 
 def test_the_noise_tiles_without_a_seam() -> None:
