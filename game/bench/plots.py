@@ -7,7 +7,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from game.bench.shadow_sweep import DEFAULT_SETTING, pareto_front, recommend, time_key
+from game.bench.shadow_sweep import default_setting, pareto_front, recommend, time_key
 
 
 def _pyplot() -> Any:
@@ -33,10 +33,11 @@ def pareto_plot(records: Sequence[dict[str, Any]], out: Path, error: str = "cove
     knee = recommend(front, error)
     ax.scatter([time_key(knee)], [knee[error]], s=160, facecolors="none", edgecolors="green", lw=2,
                label=f"knee {knee['filter']} {knee['size']}")
-    default = [r for r in records if (r["filter"], r["size"]) == DEFAULT_SETTING]
+    setting = default_setting(records[0]["scene"])
+    default = [r for r in records if (r["filter"], r["size"]) == setting]
     if default:
         ax.scatter([time_key(default[0])], [default[0][error]], marker="*", s=220, c="red", zorder=5,
-                   label=f"default {DEFAULT_SETTING[0]} {DEFAULT_SETTING[1]}")
+                   label=f"default {setting[0]} {setting[1]}")
     unit = "GPU ms" if records[0].get("gpu_ms") is not None else "frame ms (glFinish)"
     ax.set_xlabel(f"{unit} per frame (cached map + one moving caster)")
     ax.set_ylabel(error.replace("_pct", " %").replace("_", " "))

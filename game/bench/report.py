@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from game.atomic import write_text_atomic
-from game.bench.shadow_sweep import DEFAULT_SETTING, pareto_front, recommend
+from game.bench.shadow_sweep import default_setting, pareto_front, recommend
 
 
 def summarise(results: dict[str, Any]) -> dict[str, Any]:
@@ -23,11 +23,16 @@ def summarise(results: dict[str, Any]) -> dict[str, Any]:
             rows = [r for r in shadow if r["scene"] == scene]
             front = pareto_front(rows)
             knee = recommend(front)
-            on_front = any((r["filter"], r["size"]) == DEFAULT_SETTING for r in front)
+            default = default_setting(scene)
+            on_front = any((r["filter"], r["size"]) == default for r in front)
             pareto[scene] = {"front": [[r["filter"], r["size"]] for r in front], "knee": [knee["filter"], knee["size"]],
-                             "default": list(DEFAULT_SETTING), "default_on_front": on_front}
+                             "default": list(default), "default_on_front": on_front}
         results["pareto"] = pareto
     return results
+
+
+GPU_TARGET_CPU_MS = 2.0  # the H100 targets for the target check's game frame (1920x1080, 2048, gauss3)
+GPU_TARGET_GPU_MS = 1.0
 
 
 def _fmt(value: Any, digits: int = 2) -> str:
@@ -107,6 +112,12 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                 f"game {target['game']['frame_ms']:.1f} ms/frame ({target['game']['gl_calls']} GL calls), "
                 f"from scratch (map redrawn every frame, no culling) {target['from_scratch']['frame_ms']:.1f} ms: "
                 f"**{target['speedup']:.2f}x** (target >= 2x: {'met' if target['met'] else 'NOT met'}).", ""]
+        game = target["game"]
+        if game.get("gpu_ms") is not None:
+            met = game["cpu_ms"] < GPU_TARGET_CPU_MS and game["gpu_ms"] < GPU_TARGET_GPU_MS
+            out += [f"The game's frame: {game['cpu_ms']:.2f} ms CPU, {game['gpu_ms']:.2f} ms GPU (GPU-machine target "
+                    f"< {GPU_TARGET_CPU_MS:g} ms CPU and < {GPU_TARGET_GPU_MS:g} ms GPU: "
+                    f"{'met' if met else 'NOT met'}).", ""]
     shadow = results.get("shadow")
     if isinstance(shadow, list):
         out += ["## Shadows", "", "Times of the shadow effect alone with one moving caster blitted into the cached "
@@ -133,7 +144,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                                                           "stage_file_bytes"))):
         section = results.get(name)
         out += ["", f"## {title}", ""]
-        out += _table(section, columns) if isinstance(section, list) else [f"failed: {_error_or(section)}"]
+        out += _table(section, columns) if isinstance(section, list) else [_skipped_or_failed(section)]
     frames = results.get("frames")
     out += ["", "## Frames per stage", ""]
     if isinstance(frames, list):

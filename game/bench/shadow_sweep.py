@@ -26,7 +26,18 @@ from game.render.effects.shadow import FILTERS, ShadowEffect, ShadowParams
 if TYPE_CHECKING:
     from game.render.context import RenderContext
 
-DEFAULT_SETTING = (ShadowParams.filter, ShadowParams.map_size)
+DEFAULT_SETTING = (ShadowParams.filter, ShadowParams.map_size)  # the shadow effect's own defaults
+
+
+def default_setting(scene: str) -> tuple[str, int]:
+    """(filter, map size) a scene is drawn with by default: a bundled stage's own parameters where it names
+    them (Stonehenge), else the shadow effect's defaults (the synthetic scene, any stage without them)."""
+    from game.scenes import BUNDLED_STAGES, find_stage
+
+    if not (BUNDLED_STAGES / f"{scene}.toml").exists():
+        return DEFAULT_SETTING
+    params = find_stage(scene).effect_params
+    return str(params.get("filter", DEFAULT_SETTING[0])), int(params.get("map_size", DEFAULT_SETTING[1]))
 BIAS_SCALES = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 
 

@@ -12,7 +12,7 @@ from game.bench.command import FILTERS, config_from_args
 from game.bench.plots import bias_plot, pareto_plot, passes_plot
 from game.bench.report import markdown, summarise, write_reports
 from game.bench.run import QUICK, BenchConfig
-from game.bench.shadow_sweep import DEFAULT_SETTING, pareto_front, recommend
+from game.bench.shadow_sweep import DEFAULT_SETTING, default_setting, pareto_front, recommend
 from game.bench.timing import audio_clock, judgment_error
 
 
@@ -103,3 +103,11 @@ def test_scripted_judgment_error_is_zero_and_frame_rate_independent() -> None:
 def test_audio_clock_follows_the_sample_position() -> None:
     result = audio_clock(30.0)
     assert result["monotonic"] and result["max_abs_ms"] < 5.0 and result["samples"] > 1000
+
+
+def test_a_bundled_stage_is_judged_by_its_own_shadow_setting() -> None:
+    from game.scenes import find_stage
+
+    params = find_stage("stonehenge").effect_params
+    assert default_setting("stonehenge") == (params["filter"], params["map_size"])
+    assert default_setting("synthetic") == DEFAULT_SETTING
