@@ -12,10 +12,22 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["FeetRules", "FootModel", "LEFT", "DOWN", "UP", "RIGHT"]
+__all__ = ["FeetRules", "FootModel", "LEFT", "DOWN", "UP", "RIGHT", "pick_jump", "pick_panel"]
 
 LEFT, DOWN, UP, RIGHT = range(4)
-_JUMPS = ((LEFT, RIGHT), (LEFT, UP), (DOWN, RIGHT), (LEFT, DOWN), (UP, RIGHT))
+JUMPS = ((LEFT, RIGHT), (LEFT, UP), (DOWN, RIGHT), (LEFT, DOWN), (UP, RIGHT))  # (left foot, right foot)
+
+
+def pick_panel(rng: np.random.Generator, weights: dict[int, float]) -> int:
+    """A panel drawn with probability proportional to its weight (panels of weight 0 never)."""
+    panels = [p for p, w in sorted(weights.items()) if w > 0]
+    p = np.array([weights[q] for q in panels])
+    return int(rng.choice(panels, p=p / p.sum()))
+
+
+def pick_jump(rng: np.random.Generator) -> tuple[int, int]:
+    """The (left, right) panels of a jump that keeps the body facing the screen."""
+    return JUMPS[int(rng.integers(len(JUMPS)))]
 
 
 @dataclass(frozen=True)
@@ -48,16 +60,14 @@ class FootModel:
         if here in weights:
             weights[here] *= 0.3  # prefer moving to stamping on one panel
         weights.pop(self.on[1 - foot], None)
-        panels = [p for p, w in sorted(weights.items()) if w > 0]
-        p = np.array([weights[q] for q in panels])
-        panel = int(self.rng.choice(panels, p=p / p.sum()))
+        panel = pick_panel(self.rng, weights)
         self.on[foot] = panel
         self.last = foot
         return foot, panel
 
     def jump(self) -> tuple[int, int]:
         """Both feet land: ``(left panel, right panel)``."""
-        left, right = _JUMPS[int(self.rng.integers(len(_JUMPS)))]
+        left, right = pick_jump(self.rng)
         self.on = [left, right]
         self.last = 1
         return left, right

@@ -17,6 +17,7 @@ from fractions import Fraction
 import numpy as np
 
 from game.audio.compose import Composition, MusicEvent
+from game.chart.autochart_feet import pick_jump, pick_panel
 from game.chart.notes import PANELS, NoteKind
 
 __all__ = ["DIFFICULTIES", "METER_RANGES", "Foot", "StepChart", "StepNote", "generate", "generate_all"]
@@ -60,8 +61,6 @@ _RULES = {
                    (3.6, 4.2)),
 }
 _HOLD_PARTS = ("lead", "bass")
-_JUMPS = ((LEFT_PANEL, RIGHT_PANEL), (LEFT_PANEL, UP_PANEL), (DOWN_PANEL, RIGHT_PANEL),
-          (LEFT_PANEL, DOWN_PANEL), (UP_PANEL, RIGHT_PANEL))
 
 
 @dataclass(frozen=True)
@@ -129,15 +128,13 @@ class _Feet:
             weights[self.on[foot]] *= 0.5  # prefer moving to stamping on the same panel
         other = Foot.RIGHT if foot == Foot.LEFT else Foot.LEFT
         weights.pop(self.on[other], None)  # the other foot stands there
-        panels = [p for p, w in sorted(weights.items()) if w > 0]
-        p = np.array([weights[q] for q in panels])
-        panel = int(self.rng.choice(panels, p=p / p.sum()))
+        panel = pick_panel(self.rng, weights)
         self.on[foot] = panel
         self.last = foot
         return foot, panel
 
     def jump(self) -> tuple[int, int]:
-        left, right = _JUMPS[int(self.rng.integers(len(_JUMPS)))]
+        left, right = pick_jump(self.rng)
         self.on = {Foot.LEFT: left, Foot.RIGHT: right}
         self.last = Foot.RIGHT
         return left, right
