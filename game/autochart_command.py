@@ -11,10 +11,11 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
+from game.progress_text import bar_text
+
 __all__ = ["DEFAULT_OUT", "add_autochart_parser", "cmd_autochart"]
 
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "assets" / "songs" / "Autochart"
-BAR_WIDTH = 24
 
 
 def add_autochart_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
@@ -29,9 +30,7 @@ def add_autochart_parser(subparsers: argparse._SubParsersAction) -> argparse.Arg
 
 
 def _bar(out: TextIO, index: int, total: int, name: str, done: float, what: str) -> None:
-    filled = int(round(done * BAR_WIDTH))
-    line = f"\r[{index}/{total}] {name[:32]:<32} [{'#' * filled}{'.' * (BAR_WIDTH - filled)}] {what:<16}"
-    out.write(line)
+    out.write(f"\r[{index}/{total}] {name[:32]:<32} {bar_text(done)} {what:<16}")
     out.flush()
 
 

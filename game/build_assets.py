@@ -15,6 +15,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
+from game.progress_text import BAR_WIDTH, bar_text
+
 ASSET_ROOT = Path(__file__).resolve().parents[1] / "assets"
 Task = tuple[str, Callable[[], list[Path]]]
 
@@ -48,12 +50,12 @@ def asset_tasks(root: Path) -> list[Task]:
 class ProgressBar:
     """A one-line text progress bar (``[#####-----] 3/6 label``), redrawn in place on ``stream``."""
 
-    def __init__(self, total: int, stream: TextIO, width: int = 24) -> None:
+    def __init__(self, total: int, stream: TextIO, width: int = BAR_WIDTH) -> None:
         self.total, self.stream, self.width, self.done = total, stream, width, 0
 
     def show(self, label: str) -> None:
-        filled = self.width * self.done // max(self.total, 1)
-        self.stream.write(f"\r[{'#' * filled}{'-' * (self.width - filled)}] {self.done}/{self.total} {label:<16}")
+        fraction = self.done / max(self.total, 1)
+        self.stream.write(f"\r{bar_text(fraction, self.width)} {self.done}/{self.total} {label:<16}")
         self.stream.flush()
 
     def step(self, label: str) -> None:
