@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import importlib
 import os
 import sys
 from pathlib import Path
@@ -10,6 +11,15 @@ from pathlib import Path
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 BUNDLED_SONGS = ASSETS / "songs"
 OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench"})  # never open a window
+# command -> (module, function): the module is imported only when its command runs (pygame, GL, librosa are heavy)
+HANDLERS = {
+    "play": ("game.commands", "cmd_play"), "solo": ("game.commands", "cmd_solo"),
+    "songs": ("game.commands", "cmd_songs"), "demo": ("game.demo", "cmd_demo"),
+    "stages": ("game.render_commands", "cmd_stages"), "render": ("game.render_commands", "cmd_render"),
+    "build-assets": ("game.build_assets", "cmd_build_assets"), "calibrate": ("game.tracker_commands", "cmd_calibrate"),
+    "tracker-check": ("game.tracker_commands", "cmd_tracker_check"),
+    "autochart": ("game.autochart_command", "cmd_autochart"), "bench": ("game.bench.command", "cmd_bench"),
+}
 
 
 def _size(text: str) -> tuple[int, int]:
@@ -117,34 +127,5 @@ def _dispatch(args: argparse.Namespace) -> int:
     if os.environ.get("SDL_VIDEODRIVER") == "offscreen":
         # SDL's offscreen driver makes EGL contexts; PyOpenGL must pick EGL before its first import.
         os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
-    if command == "songs":
-        from game.commands import cmd_songs
-
-        return cmd_songs(args)
-    if command in ("stages", "render"):
-        from game.render_commands import cmd_render, cmd_stages
-
-        return (cmd_stages if command == "stages" else cmd_render)(args)
-    if command in ("calibrate", "tracker-check"):
-        from game.tracker_commands import cmd_calibrate, cmd_tracker_check
-
-        return (cmd_calibrate if command == "calibrate" else cmd_tracker_check)(args)
-    if command == "bench":
-        from game.bench.command import cmd_bench
-
-        return cmd_bench(args)
-    if command == "autochart":
-        from game.autochart_command import cmd_autochart
-
-        return cmd_autochart(args)
-    if command == "build-assets":
-        from game.build_assets import cmd_build_assets
-
-        return cmd_build_assets(args)
-    if command == "demo":
-        from game.demo import cmd_demo
-
-        return cmd_demo(args)
-    from game.commands import cmd_play
-
-    return cmd_play(args, solo=command == "solo")
+    module, name = HANDLERS[command]
+    return getattr(importlib.import_module(module), name)(args)

@@ -76,7 +76,12 @@ def cmd_songs(args: argparse.Namespace) -> int:
     return 0
 
 
-def cmd_play(args: argparse.Namespace, solo: bool) -> int:
+def cmd_solo(args: argparse.Namespace) -> int:
+    """``solo``: the game with the keyboard standing in for the cameras."""
+    return cmd_play(args, solo=True)
+
+
+def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
     """Open the game window (or an offscreen one) at the title screen."""
     from game.app import App, WallClock
     from game.audio.music import MusicPlayer
