@@ -5,7 +5,9 @@ whole body is one dynamic mesh, skinned on the CPU each frame (every vertex foll
 vertices, one upload) so the dancer costs one draw per pass instead of one per part; its colours come
 from a small palette texture that every effect already samples (white base colour times the texel of the
 vertex's material). The body moves (``static=False``), casts shadows and gets outlines; the mat is static,
-casts none, and each panel glows while lit (its palette texel changes). ``DancerView`` ties it to a
+casts none, and each panel glows while lit: there is one palette per set of lit panels (16, made once), so
+lighting a panel swaps a texture instead of uploading one (an upload into a texture still being drawn with
+stalls a software renderer for a whole frame). ``DancerView`` ties it to a
 DancerMotion: ``items(t, player_panels)``.
 """
 
@@ -80,7 +82,7 @@ class DancerFigure:
         self.ctx = ctx
         self.placement = placement_matrix() if placement is None else np.asarray(placement, np.float64)
         self.meshes: list[Mesh] = []
-        self.palette: Texture | None = None
+        self.palettes: list[Texture] = []  # by lit-panel mask: bit p set while panel p is lit
         parts = sorted(body_parts(), key=lambda part: joint_index(part[0]))  # each joint's vertices in one run
         rest, indices = merge([(material, part) for _, material, part in parts])
         joints = np.concatenate([np.full(len(part[0]), joint_index(joint)) for joint, _, part in parts])
@@ -90,11 +92,12 @@ class DancerFigure:
         # each run's reach from its joint: world bounds from the joints' positions, not from every vertex
         self._reach = np.array([np.linalg.norm(rest["in_position"][a:b], axis=1).max() for _, a, b in self._runs])
         self._run_joints = np.array([joint for joint, _, _ in self._runs])
-        self._lit: tuple[bool, ...] | None = None
         pieces = mat_parts()
         try:
-            self.palette = ctx.texture2d((len(TEXELS), 1), 4, "f4", data=self._palette_image((False,) * 4),
-                                         filter="nearest", label="dancer:palette")
+            for mask in range(16):
+                lit = [bool(mask >> p & 1) for p in range(4)]
+                self.palettes.append(ctx.texture2d((len(TEXELS), 1), 4, "f4", data=self._palette_image(lit),
+                                                   filter="nearest", label=f"dancer:palette{mask}"))
             self.body = self._item(ctx.mesh(rest, indices, dynamic=True, label="dancer/body"), np.eye(4),
                                    static=False, casts_shadow=True, outline=True, name="dancer/body")
             boxes = [(name, part) for name, part in pieces if not name.startswith("arrow")]
@@ -112,7 +115,7 @@ class DancerFigure:
 
     def _item(self, mesh: Mesh, model: np.ndarray, closed: bool = True, **flags: object) -> DrawItem:
         self.meshes.append(mesh)
-        material = Material(SURFACE.base_color.copy(), SURFACE.specular.copy(), SURFACE.shininess, self.palette)
+        material = Material(SURFACE.base_color.copy(), SURFACE.specular.copy(), SURFACE.shininess, self.palettes[0])
         return DrawItem(mesh=mesh, model=model, material=material, cull_back=closed, **flags)
 
     def _place(self, item: DrawItem, attributes: dict[str, np.ndarray]) -> DrawItem:
@@ -146,20 +149,17 @@ class DancerFigure:
     def items(self, skeleton: Skeleton, lit: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
         """This frame's draw items: the posed body, and the mat with the panels in ``lit`` glowing."""
         body = self.body_items(skeleton)
-        lit = tuple(bool(v) for v in lit)
-        if lit != self._lit:  # a four-texel upload only when a panel changes
-            self.palette.write(self._palette_image(lit))
-            self._lit = lit
+        self.mat.material.texture = self.palettes[sum(1 << p for p, on in enumerate(lit) if on)]
         return [*body, self.mat, self.arrows]
 
     def release(self) -> None:
-        """Release every mesh and the palette (idempotent)."""
+        """Release every mesh and the palettes (idempotent)."""
         for mesh in self.meshes:
             mesh.release()
         self.meshes.clear()
-        if self.palette is not None:
-            self.palette.release()
-            self.palette = None
+        for palette in self.palettes:
+            palette.release()
+        self.palettes.clear()
 
 
 class DancerView:

@@ -106,9 +106,11 @@ def test_the_body_is_one_skinned_mesh_inside_its_bounds(ctx: RenderContext, moti
             expected = (np.c_[head[0], np.ones(len(head[0]))] @ pose.world[joint_index("head")].T)[:, :3]
             found = np.linalg.norm(rows[:, None, :3] - expected[None, :8], axis=2).min(axis=0)
             assert found.max() < 1e-5  # the head's vertices moved with the head joint
-        texels = figure.palette.read()[0]
+        mat = items[1]
+        assert mat.material.texture is figure.palettes[0b1001] and body.material.texture is figure.palettes[0]
+        texels = mat.material.texture.read()[0]
         assert np.allclose(texels[TEXELS.index("shirt")], PALETTE["shirt"], atol=1e-6)
         assert np.allclose(texels[TEXELS.index("panel0"):], panel_rgba((True, False, False, True)), atol=1e-6)
     finally:
         figure.release()
-    assert figure.palette is None
+    assert not figure.palettes
