@@ -10,6 +10,7 @@ times is the speed-up.
 from __future__ import annotations
 
 import statistics
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -104,14 +105,23 @@ def stage_placement(descriptor: StageDescriptor) -> np.ndarray:
 
 
 def _drawer(renderer: StageRenderer, extras: Extras, target: Any, size: tuple[int, int],
-            fresh_map: bool) -> Callable[[int], None]:
+            fresh_map: bool, split: dict[str, list[float]] | None = None) -> Callable[[int], None]:
+    """One frame's drawing at frame index k; ``split`` collects the CPU seconds of its parts."""
     def draw(k: int) -> None:
         t = START_S + k * FRAME_STEP_S
         if fresh_map and renderer.effect is not None:
             renderer.effect.invalidate_static()
         target.use()
-        renderer.render(t, size, extras.items(t))
+        start = time.perf_counter()
+        items = extras.items(t)
+        posed = time.perf_counter()
+        renderer.render(t, size, items)
+        staged = time.perf_counter()
         extras.draw_track(t, size)
+        if split is not None:
+            for part, seconds in (("dancer", posed - start), ("stage", staged - posed),
+                                  ("track", time.perf_counter() - staged)):
+                split.setdefault(part, []).append(seconds)
     return draw
 
 
@@ -170,17 +180,19 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
     target = offscreen_target(ctx, size, "bench:target")
     renderers: dict[str, StageRenderer] = {}
     samples: dict[str, list[dict[str, Any]]] = {}
+    split: dict[str, list[float]] = {}  # the game frame's CPU time by part
     try:
         for name, update, culling in (("game", {}, True), ("from_scratch", {"dynamic_update": "redraw"}, False)):
             renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update}, culling)
         for k in range(frames + 1):
             for name, renderer in renderers.items():
-                draw = _drawer(renderer, extras, target, size, False)
+                draw = _drawer(renderer, extras, target, size, False, split if name == "game" and k else None)
                 figures = timer.measure(lambda _, _draw=draw, _k=k: _draw(_k), 1, warmup=0)
                 if k:  # the first frame of each renders the static map and compiles: not timed
                     samples.setdefault(name, []).append(figures)
         results = {name: _medians(rows) | {"passes": list(renderers[name].last_passes)}
                    for name, rows in samples.items()}
+        results["game"]["cpu_split_ms"] = {part: median_ms(values) for part, values in split.items()}
     finally:
         for renderer in renderers.values():
             renderer.release()
