@@ -20,6 +20,7 @@ import numpy as np
 
 from game.dancer.geometry import Part, body_parts, mat_parts
 from game.dancer.layout import placement_matrix
+from game.dancer.motion import PoseCache
 from game.dancer.skeleton import Skeleton, joint_index
 from game.render.effects.base import DrawItem, Material
 
@@ -167,15 +168,15 @@ class DancerView:
 
     def __init__(self, ctx: RenderContext, motion: DancerMotion, placement: np.ndarray | None = None) -> None:
         self.motion = motion
+        self.poses = PoseCache(motion)
         self.figure = DancerFigure(ctx, placement)
 
     def items(self, t: float, player_panels: Sequence[bool] = (False,) * 4) -> list[DrawItem]:
         """DrawItems at song time ``t``; a panel lights where the dancer or the player (``player_panels``,
         e.g. the panels held down in play) stands."""
-        feet = self.motion.feet(t)
-        own = self.motion.pressed_panels(t, feet)
+        own = self.motion.pressed_panels(t)
         lit = [a or bool(b) for a, b in zip(own, player_panels, strict=True)]
-        return self.figure.items(self.motion.pose(t, feet), lit)
+        return self.figure.items(self.poses.pose(t), lit)
 
     def release(self) -> None:
         """Release the figure's GL objects."""

@@ -33,7 +33,7 @@ from game.dancer.skeleton import (
 if TYPE_CHECKING:
     from game.chart.song import Chart
 
-__all__ = ["Feet", "DancerMotion"]
+__all__ = ["Feet", "DancerMotion", "PoseCache"]
 
 PELVIS_HEIGHT = 0.925  # standing height of the pelvis joint, knees a little soft
 BOB = 0.028  # depth of the dip on the beat, m
@@ -128,9 +128,15 @@ class DancerMotion:
 
     def pressed_panels(self, t: float, feet: Feet | None = None) -> tuple[bool, bool, bool, bool]:
         """Which of the four panels a foot of the dancer stands on at song time ``t`` (``feet``: ``feet(t)``
-        when already at hand)."""
-        panels = (feet or self.feet(t)).panel[0]
-        return tuple(bool((panels == p).any()) for p in range(4))  # type: ignore[return-value]
+        when already at hand; without it only the plans are searched)."""
+        panels = feet.panel[0] if feet is not None else [self._standing_panel(f, t) for f in (0, 1)]
+        return tuple(any(panel == p for panel in panels) for p in range(4))  # type: ignore[return-value]
+
+    def _standing_panel(self, f: int, t: float) -> int:
+        """The panel foot ``f`` is planted on at time ``t``, -1 while it swings or stands at home (as ``_foot``)."""
+        plan = self.plan.feet[f]
+        k = min(max(int(np.searchsorted(plan.down, t, side="right")) - 1, 0), len(plan.down) - 1)
+        return int(plan.panel[k]) if t < plan.up[k] else -1
 
     # ---- beat --------------------------------------------------------------------------------------------
 
@@ -214,3 +220,32 @@ class DancerMotion:
     def pose(self, t: float, feet: Feet | None = None) -> Skeleton:
         """The skeleton at one song time: world matrices (J, 4, 4)."""
         return Skeleton(self.pose_batch(t, feet).world[0])
+
+
+class PoseCache:
+    """``pose(t)`` of a DancerMotion for a frame loop: poses computed in batches on a fixed time grid and
+    blended linearly between the two grid samples around ``t``.
+
+    One batched call (``BLOCK`` samples, ~0.13 s of song) costs a few single poses, so a frame pays a blend
+    of two (J, 4, 4) arrays most of the time (~0.15 against ~0.75 ms here). At ``GRID_HZ`` the blend is
+    within ~2e-6 m of the exact pose (median) and 1 mm at worst, in the grid step where a foot lifts off (its
+    upward speed starts there at once); the grid is absolute, so the result is still a pure function of ``t``.
+    """
+
+    GRID_HZ = 480.0
+    BLOCK = 64
+
+    def __init__(self, motion: DancerMotion) -> None:
+        self.motion = motion
+        self._first = 0  # grid index of the cached block's first sample
+        self._world: np.ndarray | None = None  # (BLOCK + 1, J, 4, 4)
+
+    def pose(self, t: float) -> Skeleton:
+        """The skeleton at song time ``t`` (world (J, 4, 4))."""
+        x = float(t) * self.GRID_HZ
+        i = int(np.floor(x))
+        if self._world is None or not self._first <= i < self._first + self.BLOCK:
+            self._first = i
+            self._world = self.motion.pose_batch((i + np.arange(self.BLOCK + 1)) / self.GRID_HZ).world
+        j, w = i - self._first, x - i
+        return Skeleton(self._world[j] * (1.0 - w) + self._world[j + 1] * w)

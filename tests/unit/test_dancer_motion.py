@@ -162,3 +162,23 @@ def test_the_report_measures_the_motion_not_the_plan() -> None:
     report = dancer_report(chart, Late(motion.plan, motion.timing))
     assert report["contacts"] == len(PATTERN)
     assert 7.5 < report["contact_error_ms"]["mean"] < 8.5
+
+
+def test_the_pose_cache_matches_the_exact_pose_and_the_standing_panels_the_feet() -> None:
+    """PoseCache blends grid poses: joints within 1.5 mm (the worst is a foot's lift-off, where its speed
+    jumps) and rotation entries within 5e-3 of the exact pose, at any time (also far into the song and going
+    backwards), and within 1e-4 m at most times; the lean standing-panel lookup agrees with the foot model."""
+    from game.dancer.motion import PoseCache
+
+    motion, _ = motion_of([(i * 0.5, PATTERN[i % len(PATTERN)]) for i in range(64)])
+    cache = PoseCache(motion)
+    rng = np.random.default_rng(5)
+    times = np.concatenate([np.arange(0.0, 9.0, 1 / 60), rng.uniform(0.0, 40.0, 200), [36_000.0, 3.0]])
+    errors = []
+    for t in times:
+        exact, blended = motion.pose(t).world, cache.pose(t).world
+        errors.append(np.abs(blended[:, :3, 3] - exact[:, :3, 3]).max())
+        assert errors[-1] < 1.5e-3, t
+        assert np.abs(blended[:, :3, :3] - exact[:, :3, :3]).max() < 5e-3, t
+        assert motion.pressed_panels(t) == motion.pressed_panels(t, motion.feet(t)), t
+    assert np.median(errors) < 1e-4
