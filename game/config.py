@@ -21,8 +21,9 @@ from game.input.keyboard import BindingError, KeyBindings
 
 JUDGE_PRESETS = ("stepmania", "itg")
 # Shadow quality presets: (map size, filter) given to stages with the shadow effect; "stage" keeps the stage's own.
-SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium": (1024, "gauss3"),
-                                              "high": (2048, "poisson")}
+# graphics presets over every stage's own setting, each on the benchmark's Pareto front (docs/bench)
+SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium": (1024, "bilinear"),
+                                              "high": (4096, "gauss3")}
 SHADOW_QUALITIES = ("stage", *SHADOW_PRESETS)
 RESOLUTIONS = ((800, 600), (1024, 768), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
 

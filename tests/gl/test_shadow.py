@@ -19,7 +19,7 @@ from game.bench.dynamic import measure
 from game.render import math3d
 from game.render.context import RenderContext
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
-from game.render.effects.shadow import FILTERS, ShadowEffect
+from game.render.effects.shadow import FILTERS, ShadowEffect, ShadowParams
 from game.render.shadow_map import DEFAULT_DYNAMIC_UPDATE, light_view_projection
 from game.render.textures import Framebuffer
 from tests.gl.test_shadow_truth import Mask, render_mask
@@ -210,8 +210,10 @@ def test_zero_bias_shows_acne(ctx: RenderContext, stage, filter_name: str) -> No
 def _contact_strip(ctx: RenderContext, stage, mesh, height: float,
                    **params: object) -> tuple[Mask, np.ndarray]:
     """Mask of a box of ``height`` resting on the ground, and its ground pixels on the shadow side by
-    distance from the box's face (-x; the light is at +x), within the box's z extent."""
+    distance from the box's face (-x; the light is at +x), within the box's z extent. A 2048 map unless
+    ``params`` name another."""
     items = [_item(stage["ground"]), _item(mesh, math3d.translate(0.0, height / 2, 0.0))]
+    params = {"map_size": 2048, **params}
     mask = render_mask(ctx, items, _view(SIDE_LIGHT, eye=(-2.5, 2.0, 2.5), target=(-0.7, 0.0, 0.0)), **params)
     x, z = mask.world[..., 0], mask.world[..., 2]
     distance = np.where(_ground_points(mask) & (np.abs(z) < 0.4) & (x < -0.5), -0.5 - x, np.inf)
@@ -221,7 +223,7 @@ def _contact_strip(ctx: RenderContext, stage, mesh, height: float,
 @pytest.mark.parametrize("filter_name", FILTERS)
 def test_shadow_touches_a_resting_box(ctx: RenderContext, stage, filter_name: str) -> None:
     mask, distance = _contact_strip(ctx, stage, stage["box"], 1.0, filter=filter_name)
-    contact = distance < 0.05  # ~6 texels of the default 2048 map: all truly in the box's shadow
+    contact = distance < 0.05  # ~6 texels of a 2048 map: all truly in the box's shadow
     assert contact.sum() >= 40 and (mask.visibility[contact] < 0.5).all()
 
 
@@ -234,6 +236,16 @@ def test_thin_plate_keeps_its_shadow(ctx: RenderContext, filter_name: str, stage
     assert contact.sum() >= 30 and (mask.visibility[contact] < 0.5).all()
     detached, distance = _contact_strip(ctx, stage, plate, 0.1, filter=filter_name, bias_slope=20.0)
     assert (detached.visibility[distance < 0.04] >= 0.5).mean() > 0.5  # an exaggerated bias loses it
+    plate.release()
+
+
+def test_the_default_setting_keeps_a_thin_plates_shadow(ctx: RenderContext, stage) -> None:
+    """The effect's default (poisson on a 1024 map, from the benchmark's front) still shadows beside a 0.1 plate."""
+    plate = _box(ctx, (1.0, 0.1, 1.0))
+    defaults = ShadowParams()
+    mask, distance = _contact_strip(ctx, stage, plate, 0.1, map_size=defaults.map_size, filter=defaults.filter)
+    contact = distance < 0.04
+    assert contact.sum() >= 30 and (mask.visibility[contact] < 0.5).mean() > 0.95
     plate.release()
 
 

@@ -59,7 +59,10 @@ def test_summary_report_and_plots_are_written(tmp_path) -> None:
     summarise(results)
     assert results["passes"] == {"s": ["toon"]}
     tiny = results["pareto"]["tiny"]
-    assert tiny["default"] == list(DEFAULT_SETTING) and tiny["default_on_front"]
+    assert tiny["default"] == list(DEFAULT_SETTING)
+    assert tiny["default_on_front"] == (list(DEFAULT_SETTING) in tiny["front"])
+    marked = summarise({"meta": results["meta"], "shadow": [*RECORDS, _record(*DEFAULT_SETTING, 0.5, 0.1)]})
+    assert marked["pareto"]["tiny"]["default_on_front"]  # the fastest and the least error: on the front
     plots = [pareto_plot(RECORDS, tmp_path / "pareto.png"), bias_plot(results["bias"], tmp_path / "bias.png"),
              passes_plot(results["frames"], tmp_path / "passes.png")]
     assert all(p.stat().st_size > 5000 and p.read_bytes()[:4] == b"\x89PNG" for p in plots)

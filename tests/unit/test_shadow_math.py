@@ -124,7 +124,7 @@ def test_poisson_disk_needs_a_point() -> None:
 
 def test_default_parameters() -> None:
     p = ShadowParams.parse({})
-    assert (p.map_size, p.filter, p.poisson_taps, p.output) == (2048, "gauss3", 16, "color")
+    assert (p.map_size, p.filter, p.poisson_taps, p.output) == (1024, "poisson", 16, "color")
     assert p.light_size > 0 and p.bias_slope > 0 and p.normal_offset > 0
 
 

@@ -45,8 +45,12 @@ MAX_POISSON_TAPS = 64
 class ShadowParams:
     """The shadow effect's parameters (stage TOML ``[effect]`` keys), validated."""
 
-    map_size: int = 2048
-    filter: str = "gauss3"
+    # Chosen from the benchmark's Pareto front of the synthetic stage-sized scene (docs/bench): the front's
+    # least coverage error on llvmpipe and on the H100 (2048 maps had more there, their larger bias); the
+    # front's knee, gauss3 512, saves ~0.1 ms of GPU time for a third more error. A stage with its own light
+    # and extent names its setting in its TOML (Stonehenge: bilinear 2048, from its own front).
+    map_size: int = 1024
+    filter: str = "poisson"
     # Bias defaults, measured (tests/gl/test_shadow.py): the slope-scaled polygon offset alone removes acne on
     # planes at any angle; a small normal offset is kept for curved, low-poly receivers. Larger values lose
     # the shadows of thin casters (a 0.1-thick plate vanishes at 256 with every filter but "none").
