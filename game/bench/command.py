@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import json
 from pathlib import Path
 from typing import Any
 
@@ -37,6 +38,9 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
                         "timing, loading, soak, fuzz")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
     p.add_argument("--map-size", type=int, default=None, help="shadow map size of the frame sections' stages")
+    p.add_argument("--from-json", action="append", type=Path, default=None, metavar="BENCH_JSON",
+                   help="run nothing: write the report and plots of earlier runs' bench.json files (repeatable; "
+                        "sections merge, the first file's machine is named)")
     p.set_defaults(handler=cmd_bench)
     return p
 
@@ -57,6 +61,16 @@ def config_from_args(args: argparse.Namespace) -> Any:
     return dataclasses.replace(config, **changes)
 
 
+def merge_results(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """One result from several runs' (e.g. a GPU run split in two processes): later sections win, the first
+    run's ``meta`` is kept, section seconds are merged; derived keys are recomputed by ``summarise``."""
+    merged: dict[str, Any] = {"meta": parts[0]["meta"], "seconds": {}}
+    for part in parts:
+        merged.update({k: v for k, v in part.items() if k not in ("meta", "seconds", "passes", "pareto")})
+        merged["seconds"].update(part.get("seconds", {}))
+    return merged
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and write its files; 1 when no GL context can be made."""
     from game.bench.plots import bias_plot, pareto_plot, passes_plot
@@ -66,11 +80,14 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
-    try:
-        results = summarise(run_bench(config_from_args(args)))
-    except GLUnavailableError as exc:
-        print(exc)
-        return 1
+    if args.from_json:
+        results = summarise(merge_results([json.loads(path.read_text()) for path in args.from_json]))
+    else:
+        try:
+            results = summarise(run_bench(config_from_args(args)))
+        except GLUnavailableError as exc:
+            print(exc)
+            return 1
     plots = []
     shadow = results.get("shadow")
     if isinstance(shadow, list):

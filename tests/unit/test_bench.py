@@ -114,3 +114,26 @@ def test_a_bundled_stage_is_judged_by_its_own_shadow_setting() -> None:
     params = find_stage("stonehenge").effect_params
     assert default_setting("stonehenge") == (params["filter"], params["map_size"])
     assert default_setting("synthetic") == DEFAULT_SETTING
+
+
+def test_runs_split_in_parts_merge_into_one_report(tmp_path: Path) -> None:
+    from game.bench.command import add_bench_parser, merge_results
+
+    meta = {"date": "now", "renderer": {"renderer": "tiny GL", "vendor": "v", "version": "4.5"}, "python": "3",
+            "machine": "x", "notes": []}
+    first = {"meta": meta, "shading": [{"effect": "phong", "pixels": 1, "max_error_255": 0.1, "within_2_pct": 100}],
+             "seconds": {"shading": 0.5}, "passes": {"stale": []}}
+    second = {"meta": {**meta, "renderer": {"renderer": "other"}}, "shadow": RECORDS, "seconds": {"shadow": 2.0}}
+    merged = merge_results([first, second])
+    assert merged["meta"]["renderer"]["renderer"] == "tiny GL" and "passes" not in merged
+    assert merged["seconds"] == {"shading": 0.5, "shadow": 2.0} and merged["shadow"] is RECORDS
+    for name, part in (("a.json", first), ("b.json", second)):
+        (tmp_path / name).write_text(json.dumps(part))
+    parser = argparse.ArgumentParser()
+    add_bench_parser(parser.add_subparsers(dest="command"))
+    args = parser.parse_args(["bench", "--out", str(tmp_path / "out"), "--from-json", str(tmp_path / "a.json"),
+                              "--from-json", str(tmp_path / "b.json")])
+    assert args.handler(args) == 0
+    report = json.loads((tmp_path / "out" / "bench.json").read_text())
+    assert set(report["pareto"]) == {"tiny"} and report["shading"] == first["shading"]
+    assert (tmp_path / "out" / "pareto_tiny.png").exists()
