@@ -3,7 +3,8 @@
 A synthetic stage of about ``static_vertices`` static vertices (icospheres on a ground plane) and one
 moving caster (a 5k-triangle sphere standing in for the dancer, moved every frame) is rendered from a
 spotlight; each strategy's per-frame shadow-map update is timed with ``glFinish`` around it, so the
-figure is the GPU's work as well as the CPU's. ``python run_game.py bench`` runs it (``"dynamic_update"``).
+figure is the GPU's work as well as the CPU's. The mover carries its world bounds, as the dancer does, so
+blit and copy restore only the rectangle it covered and covers (``shadow_map.caster_rect``). ``python run_game.py bench`` runs it (``"dynamic_update"``).
 A third way, a separate dynamic map sampled beside the static one, is not built: it saves the copy but
 doubles the filter's taps in every lit fragment: on llvmpipe, this stage's 1280x720 lit pass took 341 ms with
 4 Poisson taps and 500 ms with 8, against at most ~9 ms for the copy.
@@ -32,6 +33,7 @@ if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.resources import Mesh
 
+MOVER_RADIUS = 0.5
 LIGHT = SpotLight(position=np.array([-4.0, 9.0, 5.0]), target=np.zeros(3), inner_deg=35.0, outer_deg=45.0,
                   near=1.0, far=40.0)
 
@@ -41,7 +43,7 @@ def bench_scene(ctx: RenderContext, static_vertices: int = 60_000) -> tuple[list
     import trimesh
 
     ball = trimesh.creation.icosphere(subdivisions=3, radius=0.3)
-    dancer = trimesh.creation.icosphere(subdivisions=4, radius=0.5)
+    dancer = trimesh.creation.icosphere(subdivisions=4, radius=MOVER_RADIUS)
     ground = trimesh.creation.box((12.0, 0.1, 12.0))
     meshes = [ctx.mesh({"in_position": m.vertices, "in_normal": m.vertex_normals}, m.faces, label=f"bench:{name}")
               for name, m in (("ball", ball), ("dancer", dancer), ("ground", ground))]
@@ -60,7 +62,9 @@ def time_updates(shadow: ShadowMapPass, static: Sequence[DrawItem], moving: Draw
     light_vp, key = light_view_projection(LIGHT), light_key(LIGHT)
     times = []
     for frame in range(frames + 1):
-        moving.model = math3d.translate(np.sin(frame * 0.3), 1.5, np.cos(frame * 0.3))
+        centre = np.array([np.sin(frame * 0.3), 1.5, np.cos(frame * 0.3)])
+        moving.model = math3d.translate(*centre)
+        moving.bounds = np.stack([centre - MOVER_RADIUS, centre + MOVER_RADIUS])  # as the dancer's, per frame
         shadow.ctx.gl.glFinish()
         start = time.perf_counter()
         shadow.update(static, [moving], light_vp, key)

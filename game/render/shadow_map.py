@@ -37,10 +37,10 @@ if TYPE_CHECKING:
 
 MAP_SIZES = (256, 512, 1024, 2048, 4096)
 DYNAMIC_UPDATES = ("blit", "copy", "redraw")
-# Measured with game.bench.dynamic on llvmpipe (2 shared cores; medians of 11-21 frames over two runs, a
-# 5k-triangle moving caster): ~60k static vertices in 94 items, map 512/1024/2048/4096: blit 2.9/1.4/5.5/28 ms,
-# copy 1.0/1.1/8.6/25 ms, redraw 61/72/80/171 ms; a 1k-vertex stage, map 1024/2048: blit 1.2/7.8, copy 1.2/7.2,
-# redraw 4.7/14 ms. Blit and copy are equal within the noise and 4-50x cheaper than redraw; blit needs only OpenGL 3.3.
+# Measured with game.bench.dynamic on llvmpipe (2 shared cores, medians; ~60k static vertices in 94 items, a
+# 5k-triangle moving caster with its bounds), map 512/2048/4096: blit 1.0/1.7/2.7 ms, copy 0.9/2.0/2.5 ms,
+# redraw 27/28/42 ms (restoring the whole map instead of the caster's rectangle: blit 1.7/5.0/14.5 ms). Blit
+# and copy are equal within the noise and 15-30x cheaper than redraw; blit needs only OpenGL 3.3.
 DEFAULT_DYNAMIC_UPDATE = "blit"
 MAX_FOV_DEG = 170.0  # a wider frustum wastes nearly all texels; the cone beyond it counts as lit
 UP = np.array([0.0, 1.0, 0.0])

@@ -165,10 +165,10 @@ def is_closed(positions: np.ndarray, faces: np.ndarray) -> bool:
     welded = welded[(welded[:, 0] != welded[:, 1]) & (welded[:, 1] != welded[:, 2]) & (welded[:, 0] != welded[:, 2])]
     n = int(weld.max()) + 1
     tails, heads = welded.reshape(-1), welded[:, [1, 2, 0]].reshape(-1)
-    forward, backward = tails * n + heads, heads * n + tails
-    if len(np.unique(forward)) != len(forward):
+    forward, backward = np.sort(tails * n + heads), np.sort(heads * n + tails)
+    if (forward[1:] == forward[:-1]).any():
         return False  # an edge walked twice in one direction: inconsistent winding or more than two faces
-    if not np.array_equal(np.sort(forward), np.sort(backward)):
+    if not np.array_equal(forward, backward):
         return False  # an edge without its opposite: a hole or border
     a, b, c = (positions[faces[:, i]] for i in range(3))
     return float(np.einsum("ij,ij->", a, np.cross(b, c))) > 0.0
