@@ -35,7 +35,7 @@ class BenchConfig:
     frame_size: tuple[int, int] = (1280, 720)
     frames: int = 5
     target_size: tuple[int, int] = (1280, 720)
-    target_frames: int = 5
+    target_frames: int = 15  # the ratio's median over this many alternating frame pairs (the machine's load varies)
     gpu_timers: bool = False
     judgment_charts: int = 6
     clock_s: float = 600.0
