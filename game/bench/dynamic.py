@@ -4,7 +4,8 @@ A synthetic stage of about ``static_vertices`` static vertices (icospheres on a 
 moving caster (a 5k-triangle sphere standing in for the dancer, moved every frame) is rendered from a
 spotlight; each strategy's per-frame shadow-map update is timed with ``glFinish`` around it, so the
 figure is the GPU's work as well as the CPU's. The mover carries its world bounds, as the dancer does, so
-blit and copy restore only the rectangle it covered and covers (``shadow_map.caster_rect``). ``python run_game.py bench`` runs it (``"dynamic_update"``).
+blit and copy restore only the rectangle it covered and covers (``shadow_map.caster_rect``).
+``python run_game.py bench`` runs it (``"dynamic_update"``).
 A third way, a separate dynamic map sampled beside the static one, is not built: it saves the copy but
 doubles the filter's taps in every lit fragment: on llvmpipe, this stage's 1280x720 lit pass took 341 ms with
 4 Poisson taps and 500 ms with 8, against at most ~9 ms for the copy.

@@ -309,6 +309,14 @@ class RenderContext:
             self.gl.glBindFramebuffer(GL.GL_FRAMEBUFFER, glo)
             self._framebuffer = glo
 
+    @property
+    def draw_framebuffer(self) -> int:
+        """The framebuffer bound for drawing: the cached binding, asked of GL only when it is not known (a
+        glGet in the frame loop can make a threaded driver wait for its queue)."""
+        if self._framebuffer < 0:
+            self._framebuffer = int(self.gl.glGetIntegerv(GL.GL_DRAW_FRAMEBUFFER_BINDING))
+        return self._framebuffer
+
     def invalidate_framebuffer_binding(self) -> None:
         """Forget the cached framebuffer binding after read/draw targets were bound separately."""
         self._framebuffer = -1

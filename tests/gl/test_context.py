@@ -252,3 +252,19 @@ def test_headless_refuses_a_non_egl_opengl_platform(monkeypatch) -> None:
     monkeypatch.setitem(sys.modules, "OpenGL.platform", FakePlatformModule())
     with pytest.raises(GLUnavailableError, match="PYOPENGL_PLATFORM=egl before anything imports OpenGL"):
         prepare_headless_environment()
+
+
+def test_the_draw_framebuffer_is_known_without_asking_gl(ctx: RenderContext) -> None:
+    color = ctx.texture2d((8, 8), 4)
+    target = ctx.framebuffer([color], label="fb")
+    try:
+        target.use()
+        ctx.begin_frame()
+        assert ctx.draw_framebuffer == target.glo
+        assert "glGetIntegerv" not in ctx.frame_stats()["by_function"]
+        ctx.invalidate_framebuffer_binding()  # e.g. after a blit bound read and draw apart
+        assert ctx.draw_framebuffer == target.glo  # asked of GL once, then cached again
+        assert ctx.frame_stats()["by_function"]["glGetIntegerv"] == 1
+    finally:
+        target.release()
+        color.release()

@@ -161,7 +161,7 @@ class ShadowEffect(Effect):
         # the cached map's signature follows the order (the stage's DrawItems live as long as the stage)
         static = sorted((item for item in items if item.casts_shadow and item.static), key=id)
         moving = [item for item in items if item.casts_shadow and not item.static]
-        target = int(ctx.gl.glGetIntegerv(GL.GL_DRAW_FRAMEBUFFER_BINDING))
+        target = ctx.draw_framebuffer
         viewport = ctx.viewport
         ran = self.shadow_map.update(static, moving, light_vp, light_key(light))
         if ran:

@@ -166,8 +166,8 @@ class EdgePass:
 
     def render(self, items: Sequence[DrawItem], view: SceneView, normal_matrices: Sequence[np.ndarray]) -> None:
         """Fill the normal+depth buffer, then ink its edges into the framebuffer bound before the call."""
-        ctx, gl = self.ctx, self.ctx.gl
-        target = int(gl.glGetIntegerv(GL.GL_DRAW_FRAMEBUFFER_BINDING))
+        ctx = self.ctx
+        target = ctx.draw_framebuffer
         viewport = ctx.viewport
         framebuffer = self._ensure_target((int(view.size[0]), int(view.size[1])))
         framebuffer.clear((0.0, 0.0, 0.0, 0.0))
