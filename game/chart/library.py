@@ -8,7 +8,7 @@ from pathlib import Path
 from game.chart.loader import SIMFILE_SUFFIXES, SongLoadError, load_song, music_warning
 from game.chart.song import BrokenSong, Song
 
-__all__ = ["scan_songs", "find_song"]
+__all__ = ["scan_songs", "find_song", "library_key"]
 
 
 def scan_songs(dirs: Iterable[Path]) -> tuple[list[Song], list[BrokenSong]]:
@@ -31,10 +31,15 @@ def scan_songs(dirs: Iterable[Path]) -> tuple[list[Song], list[BrokenSong]]:
             if isinstance(result, BrokenSong):
                 broken.append(result)
             else:
-                songs.append(((pack.casefold(), result.title.casefold(), folder.name.casefold()), result))
+                songs.append((library_key(result, pack), result))
     songs.sort(key=lambda item: item[0])
     broken.sort(key=lambda b: str(b.folder).casefold())
     return [song for _, song in songs], broken
+
+
+def library_key(song: Song, pack: str) -> tuple[str, str, str]:
+    """Where a song sorts in the library: pack (its folder's parent under a songs folder), title, folder name."""
+    return pack.casefold(), song.title.casefold(), song.folder.name.casefold()
 
 
 def find_song(songs: Sequence[Song], name: str) -> Song | None:

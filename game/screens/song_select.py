@@ -24,11 +24,6 @@ VISIBLE_ROWS = 9
 SCORE_ROWS = 3
 
 
-def _order(song: Song) -> tuple[str, str, str]:
-    """The library's order: pack (the folder above the song's), title, folder name."""
-    return song.folder.parent.name.casefold(), song.title.casefold(), song.folder.name.casefold()
-
-
 class SongSelectScreen:
     """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
 
@@ -95,7 +90,7 @@ class SongSelectScreen:
 
     def add_song(self, simfile: Path) -> None:
         """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
-        from game.chart.library import scan_songs
+        from game.chart.library import library_key, scan_songs
 
         services = self.app.services
         folder = simfile.parent.resolve()
@@ -107,7 +102,8 @@ class SongSelectScreen:
             self.app.notify(broken[0].reason if broken else f"{folder}: no song was written")
             return
         song = songs[0]
-        self.index = bisect.bisect_right([_order(s) for s in services.songs], _order(song))
+        keys = [library_key(s, s.folder.parent.name) for s in services.songs]  # the pack: the folder above
+        self.index = bisect.bisect_right(keys, library_key(song, song.folder.parent.name))
         services.songs.insert(self.index, song)
         self.chart_index = 0
         self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {song.folder}")
