@@ -26,6 +26,7 @@ from game.chart.song import Chart, Song
 from game.input.events import PanelEvent
 from game.input.replay import ReplayHeader, ReplayRecorder
 from game.services import UserDirs
+from game.strict_json import loads_finite
 
 __all__ = ["ScoreBook", "ScoreEntry", "chart_key", "notes_hash", "SCORES_FILE", "REPLAY_DIR", "TOP_N"]
 
@@ -211,7 +212,7 @@ class ScoreBook:
 def _parse(text: str) -> dict[str, list[ScoreEntry]]:
     """The tables of a scores file (raises _Corrupt with the reason)."""
     try:
-        document = json.loads(text, parse_constant=_reject_constant)
+        document = loads_finite(text)
     except (ValueError, RecursionError) as exc:
         raise _Corrupt(f"bad JSON: {exc}") from None
     if not isinstance(document, dict) or document.get("format") != FORMAT:
@@ -228,6 +229,3 @@ def _parse(text: str) -> dict[str, list[ScoreEntry]]:
         tables[key] = sorted((ScoreEntry.from_json(e) for e in entries), key=lambda e: -e.percent)
     return tables
 
-
-def _reject_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a finite number")

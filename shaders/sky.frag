@@ -13,11 +13,10 @@ uniform vec3 u_bottom;
 #ifdef SKY_CLOUDS
 uniform float u_cloud_coverage;  // 0..1
 uniform vec3 u_cloud_color;
-uniform float u_cloud_scale;     // feature size, metres
 uniform float u_cloud_height;    // height of the cloud plane above the camera, metres
 uniform vec2 u_cloud_offset;     // wind drift so far, metres (x, z)
-uniform sampler2D u_cloud_noise; // fbm in [0, 1], repeating every u_cloud_period noise cells
-uniform float u_cloud_period;
+uniform sampler2D u_cloud_noise; // fbm in [0, 1], tiling the cloud plane
+uniform float u_cloud_period_m;  // metres of cloud plane one texture repeat covers (feature size x cells)
 #endif
 
 out vec4 frag_color;
@@ -32,7 +31,7 @@ void main() {
                           : mix(u_horizon, u_bottom, pow(-e, 0.35));
 #ifdef SKY_CLOUDS
     // looked up for every pixel, with no branch around it: the mip level needs derivatives from all neighbours
-    vec2 uv = (dir.xz / max(e, 0.01) * u_cloud_height + u_cloud_offset) / (u_cloud_scale * u_cloud_period);
+    vec2 uv = (dir.xz / max(e, 0.01) * u_cloud_height + u_cloud_offset) / u_cloud_period_m;
     float n = texture(u_cloud_noise, uv).r;
     float edge = 1.0 - u_cloud_coverage;
     float density = smoothstep(edge - 0.08, edge + 0.12, n);

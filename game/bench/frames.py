@@ -19,6 +19,7 @@ import numpy as np
 
 from game.bench.scenes import offscreen_target, release_target
 from game.bench.timers import FrameTimer, median_ms, pass_timing
+from game.cli import BUNDLED_SONGS
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
@@ -26,12 +27,11 @@ if TYPE_CHECKING:
     from game.render.stage_renderer import StageRenderer
     from game.scenes.stage import StageDescriptor
 
-SONGS = Path(__file__).resolve().parents[2] / "assets" / "songs"
 FRAME_STEP_S = 1.0 / 60.0
 START_S = 12.0  # song time of the first timed frame: notes on screen, the dancer mid-song
 
 
-def bench_chart(songs_dir: Path = SONGS) -> Chart | None:
+def bench_chart(songs_dir: Path = BUNDLED_SONGS) -> Chart | None:
     """A chart of the first bundled song (Medium where there is one), or None without songs."""
     from game.chart.library import scan_songs
 
@@ -184,12 +184,15 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
     try:
         for name, update, culling in (("game", {}, True), ("from_scratch", {"dynamic_update": "redraw"}, False)):
             renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update}, culling)
+        draws = {name: _drawer(renderer, extras, target, size, False, split if name == "game" else None)
+                 for name, renderer in renderers.items()}
         for k in range(frames + 1):
-            for name, renderer in renderers.items():
-                draw = _drawer(renderer, extras, target, size, False, split if name == "game" and k else None)
+            for name, draw in draws.items():
                 figures = timer.measure(lambda _, _draw=draw, _k=k: _draw(_k), 1, warmup=0)
                 if k:  # the first frame of each renders the static map and compiles: not timed
                     samples.setdefault(name, []).append(figures)
+            if not k:
+                split.clear()
         results = {name: _medians(rows) | {"passes": list(renderers[name].last_passes)}
                    for name, rows in samples.items()}
         results["game"]["cpu_split_ms"] = {part: median_ms(values) for part, values in split.items()}

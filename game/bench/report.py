@@ -161,7 +161,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                                         "draw_calls", "uniform_calls", "pass_ms")) + [""]
             out += [f"- note: {note}" for note in stage["notes"]]
     else:
-        out += [f"failed: {_error_or(frames)}"]
+        out += [_skipped_or_failed(frames)]
     timing = results.get("timing")
     out += ["", "## Timing", ""]
     if isinstance(timing, dict) and "judgment" in timing:
@@ -172,7 +172,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                 f"- audio clock over {c['duration_s']:.0f} s: max |deviation| {c['max_abs_ms']:.3f} ms, p99 "
                 f"{c['p99_abs_ms']:.3f} ms, mean {c['mean_ms']:.3f} ms, monotonic {c['monotonic']}"]
     else:
-        out += [f"failed: {_error_or(timing)}"]
+        out += [_skipped_or_failed(timing)]
     out += _reliability(results)
     if plots:
         out += ["", "## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots]

@@ -15,7 +15,7 @@ from typing import Any
 import numpy as np
 
 from game.audio.clock import simulate_audio_clock
-from game.bench.frames import SONGS
+from game.cli import BUNDLED_SONGS
 from game.input.autoplay import AutoplaySource
 from game.play import PlaySession, TimingWindows
 
@@ -35,7 +35,7 @@ def _play(chart: Any, fps: float) -> list:
     return [event for _, event in judged]
 
 
-def judgment_error(songs_dir: Path = SONGS, limit: int = 3) -> dict[str, Any]:
+def judgment_error(songs_dir: Path = BUNDLED_SONGS, limit: int = 3) -> dict[str, Any]:
     """Largest |tap offset| of autoplay over up to ``limit`` bundled charts, and frame-rate independence."""
     from game.chart.library import scan_songs
 

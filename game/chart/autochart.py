@@ -23,7 +23,6 @@ from game.chart.notes import NoteKind
 __all__ = ["LEVELS", "AutoChart", "AutoNote", "Level", "SlotFeatures", "generate_charts", "measure_slots"]
 
 SLOTS_PER_BEAT = 4
-ONSET_MIN = 0.12  # normalised strength below which a slot has no onset
 SUSTAIN_RATIO = 0.55  # a sound whose tonal level stays above this share of its attack level sustains
 
 

@@ -69,12 +69,6 @@ def merge(parts: Sequence[tuple[str, Part]]) -> tuple[dict[str, np.ndarray], np.
     return attributes, np.concatenate(indices)
 
 
-def cofactors(m: np.ndarray) -> np.ndarray:
-    """(J, 3, 3) -> the cofactor matrices (inverse-transpose times det): normal matrices defined at zero scale."""
-    c0, c1, c2 = m[:, :, 0], m[:, :, 1], m[:, :, 2]
-    return np.stack([np.cross(c1, c2), np.cross(c2, c0), np.cross(c0, c1)], axis=-1)
-
-
 class DancerFigure:
     """The figure and mat meshes on one RenderContext, placed on the stage by ``placement`` (stage from
     dancer frame; default ``placement_matrix()``: at the origin, back to the camera)."""
@@ -134,16 +128,16 @@ class DancerFigure:
         if not self.meshes:
             raise RuntimeError("dancer figure: items after release")
         world = self.placement @ skeleton.world  # (J, 4, 4)
-        turns = cofactors(world[:, :3, :3])  # rigid joints: the rotations themselves, scaled by det^(2/3)
-        turns /= np.maximum(np.abs(np.linalg.det(world[:, :3, :3])), 1e-30)[:, None, None] ** (2.0 / 3.0)
+        # every joint is a rotation times the placement's uniform scale: its normals turn by the rotation alone
+        scale = np.maximum(np.cbrt(np.abs(np.linalg.det(world[:, :3, :3]))), 1e-30)
+        turns = world[:, :3, :3] / scale[:, None, None]
         rest_positions, rest_normals = self._rest["in_position"], self._rest["in_normal"]
         positions, normals = np.empty_like(rest_positions), np.empty_like(rest_normals)
         for joint, a, b in self._runs:  # ~20 runs: a small matrix product each, no per-vertex matrices
             positions[a:b] = rest_positions[a:b] @ world[joint, :3, :3].T + world[joint, :3, 3]
-            normals[a:b] = rest_normals[a:b] @ turns[joint].T  # unit under rigid (and uniformly scaled) joints
+            normals[a:b] = rest_normals[a:b] @ turns[joint].T  # stay unit length
         self.body.mesh.write({"in_position": positions, "in_normal": normals, "in_uv": self._rest["in_uv"]})
-        scale = np.abs(np.linalg.det(world[self._run_joints, :3, :3])) ** (1.0 / 3.0)
-        centres, reach = world[self._run_joints, :3, 3], (self._reach * scale)[:, None]
+        centres, reach = world[self._run_joints, :3, 3], (self._reach * scale[self._run_joints])[:, None]
         self.body.bounds = np.stack([(centres - reach).min(axis=0), (centres + reach).max(axis=0)])
         return [self.body]
 

@@ -18,7 +18,7 @@ import numpy as np
 
 from game.dancer import ik
 from game.dancer.layout import GROUND, SOLE_FORWARD
-from game.dancer.planner import StepPlan, plan_steps
+from game.dancer.planner import FootPlan, StepPlan, plan_steps
 from game.dancer.skeleton import (
     ANKLE_HEIGHT,
     JOINTS,
@@ -73,6 +73,12 @@ def _smooth_min(a: np.ndarray, b: np.ndarray, k: float) -> np.ndarray:
     return np.minimum(a, b) - h * h * k / 4.0
 
 
+def _plant_at(plan: FootPlan, t: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+    """(index of the last plant touching down by ``t``, clamped to the plan; whether the foot is still down)."""
+    k = np.clip(np.searchsorted(plan.down, t, side="right") - 1, 0, len(plan.down) - 1)
+    return k, t < plan.up[k]
+
+
 @dataclass(frozen=True)
 class Feet:
     """Both feet at a batch of times: arrays (N, 2, …), foot 0 left, 1 right (dancer frame)."""
@@ -107,9 +113,8 @@ class DancerMotion:
 
     def _foot(self, f: int, t: np.ndarray) -> tuple[np.ndarray, ...]:
         plan = self.plan.feet[f]
-        k = np.clip(np.searchsorted(plan.down, t, side="right") - 1, 0, len(plan.down) - 1)
+        k, planted = _plant_at(plan, t)
         nxt = np.minimum(k + 1, len(plan.down) - 1)
-        planted = t < plan.up[k]
         duration = np.maximum(plan.down[nxt] - plan.up[k], 1e-6)
         s = np.where(planted, 0.0, np.clip((t - plan.up[k]) / duration, 0.0, 1.0))
         start, end = plan.xz[k], plan.xz[nxt]
@@ -135,8 +140,8 @@ class DancerMotion:
     def _standing_panel(self, f: int, t: float) -> int:
         """The panel foot ``f`` is planted on at time ``t``, -1 while it swings or stands at home (as ``_foot``)."""
         plan = self.plan.feet[f]
-        k = min(max(int(np.searchsorted(plan.down, t, side="right")) - 1, 0), len(plan.down) - 1)
-        return int(plan.panel[k]) if t < plan.up[k] else -1
+        k, planted = _plant_at(plan, t)
+        return int(plan.panel[k]) if planted else -1
 
     # ---- beat --------------------------------------------------------------------------------------------
 
@@ -152,12 +157,11 @@ class DancerMotion:
 
     # ---- whole body --------------------------------------------------------------------------------------
 
-    def pose_batch(self, times: np.ndarray | float, feet: Feet | None = None) -> Skeleton:
-        """The skeleton at each song time: world matrices (N, J, 4, 4) in the dancer frame (``feet``:
-        ``feet(times)`` when already at hand)."""
+    def pose_batch(self, times: np.ndarray | float) -> Skeleton:
+        """The skeleton at each song time: world matrices (N, J, 4, 4) in the dancer frame."""
         t = np.atleast_1d(np.asarray(times, np.float64))
         n = t.shape[0]
-        feet = feet or self.feet(t)
+        feet = self.feet(t)
         phase = self.bounce_phase(t)
         dip = 0.5 + 0.5 * np.cos(2.0 * np.pi * phase)  # 1 on the beat
         # weight shift: a swinging foot gives its weight to the standing one (less for quick swings)
@@ -217,9 +221,9 @@ class DancerMotion:
             local[:, _J[knee]] = np.swapaxes(thigh, -1, -2) @ shin
             local[:, _J[ankle]] = np.swapaxes(shin, -1, -2) @ feet.rotation[:, f]
 
-    def pose(self, t: float, feet: Feet | None = None) -> Skeleton:
+    def pose(self, t: float) -> Skeleton:
         """The skeleton at one song time: world matrices (J, 4, 4)."""
-        return Skeleton(self.pose_batch(t, feet).world[0])
+        return Skeleton(self.pose_batch(t).world[0])
 
 
 class PoseCache:

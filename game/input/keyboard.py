@@ -7,6 +7,7 @@ no display, unlike ``pygame.key.name``, which fails before the video system is u
 
 from __future__ import annotations
 
+import functools
 import math
 from collections import deque
 from collections.abc import Mapping
@@ -25,6 +26,7 @@ class BindingError(ValueError):
     """A key binding table that cannot be used (unknown key, player or panel; a key bound twice)."""
 
 
+@functools.cache  # pygame's constants never change: the tables are made once (read-only by contract)
 def _key_codes() -> dict[str, int]:
     """Every accepted key name (all pygame aliases, lower case) -> key code."""
     import pygame.constants as pc  # lazy: keeps pygame (and its banner) out of plain imports
@@ -32,8 +34,10 @@ def _key_codes() -> dict[str, int]:
     return {n[2:].lower(): getattr(pc, n) for n in dir(pc) if n.startswith("K_") and n != "K_UNKNOWN"}
 
 
-def _canonical_names(codes: Mapping[str, int]) -> dict[int, str]:
+@functools.cache
+def _canonical_names() -> dict[int, str]:
     """Key code -> one stable name: the shortest alias, then the first alphabetically."""
+    codes = _key_codes()
     names: dict[int, str] = {}
     for name in sorted(codes, key=lambda s: (len(s), s)):
         names.setdefault(codes[name], name)
@@ -52,7 +56,7 @@ def key_code(name: str) -> int:
 def key_name(code: int) -> str:
     """The canonical name of a pygame key code (inverse of :func:`key_code`)."""
     try:
-        return _canonical_names(_key_codes())[code]
+        return _canonical_names()[code]
     except KeyError:
         raise BindingError(f"unknown key code {code}") from None
 
@@ -77,7 +81,7 @@ class KeyBindings:
 
         A panel with one key maps to its name, with several to a list, with none to ``[]``.
         """
-        names = _canonical_names(_key_codes())
+        names = _canonical_names()
         table: dict[str, dict[str, str | list[str]]] = {}
         for player in range(PLAYERS):
             row: dict[str, str | list[str]] = {}

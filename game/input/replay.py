@@ -29,6 +29,7 @@ from game.atomic import write_text_atomic
 from game.chart.notes import PANELS
 from game.chart.song import Chart, Song
 from game.input.events import InputSource, PanelEvent
+from game.strict_json import loads_finite
 
 FORMAT = "cam2dance-replay"
 VERSION = 1
@@ -180,7 +181,7 @@ def load_replay(path: str | os.PathLike[str]) -> Replay:
 
     def parse(n: int) -> Any:
         try:
-            return json.loads(lines[n - 1].decode("utf-8"), parse_constant=_reject_constant)
+            return loads_finite(lines[n - 1].decode("utf-8"))
         except UnicodeDecodeError:
             raise fail(n, "not UTF-8 text") from None
         except ValueError as e:
@@ -210,10 +211,6 @@ def load_replay(path: str | os.PathLike[str]) -> Replay:
 
 class _Problem(Exception):
     """A field-level problem, turned into a ReplayError with the file and line."""
-
-
-def _reject_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a finite number")
 
 
 def _field(obj: dict[str, Any], key: str, kind: type | tuple[type, ...], what: str) -> Any:

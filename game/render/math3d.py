@@ -125,7 +125,3 @@ def transform_points(m: np.ndarray, points: np.ndarray) -> np.ndarray:
     w = p @ m[3, :3] + m[3, 3]
     return h / np.where(np.abs(w) < EPS, EPS, w)[:, None]
 
-
-def as_gl(m: np.ndarray) -> np.ndarray:
-    """A float32 contiguous copy ready for upload (column-major via transpose=GL_TRUE is up to the caller)."""
-    return np.ascontiguousarray(m, dtype=np.float32)

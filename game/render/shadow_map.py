@@ -220,6 +220,9 @@ class ShadowMapPass:
             self.dynamic_updates += 1
             return ["shadow_dynamic"]
         ran = []
+        # in a fixed order: callers sort items by distance, which changes as the camera moves, and the signature
+        # follows the order (a stage's DrawItems live as long as the stage)
+        static = sorted(static, key=id)
         key = (light, static_signature(static))
         if key != self._static_key:
             self._draw(self.static_target, static, light_vp, clear=True)

@@ -85,9 +85,11 @@ class Sky:
         if clouds is not None:
             self.noise = ctx.texture2d((CLOUD_TEXELS, CLOUD_TEXELS), 1, "f2", data=cloud_noise(), filter="mipmap",
                                        wrap="repeat", label="sky:clouds")
-            self.program.update({"u_cloud_coverage": clouds.coverage, "u_cloud_scale": clouds.scale,
+            # the texture repeats every CLOUD_PERIOD noise cells: one texture period is scale * CLOUD_PERIOD metres
+            self.program.update({"u_cloud_coverage": clouds.coverage,
+                                 "u_cloud_period_m": clouds.scale * CLOUD_PERIOD,
                                  "u_cloud_color": np.asarray(clouds.color), "u_cloud_height": clouds.height,
-                                 "u_cloud_noise": 0, "u_cloud_period": float(CLOUD_PERIOD)})
+                                 "u_cloud_noise": 0})
 
     def render(self, view: SceneView) -> None:
         """Fill the bound framebuffer's viewport with the sky seen through ``view`` at ``view.time``."""

@@ -107,9 +107,9 @@ class StageRenderer:
         except BaseException:
             self.release()
             raise
-        self._keeps_casters = any("shadow" in name for name in self.effect.passes)
+        keeps_casters = any("shadow" in name for name in self.effect.passes)
         # the light never moves for a stage: the cone that keeps moving casters is computed once
-        self._light_planes = frustum_planes(light_view_projection(self.light)) if self._keeps_casters else None
+        self._light_planes = frustum_planes(light_view_projection(self.light)) if keeps_casters else None
 
     # ---- loading ---------------------------------------------------------------------------------------
 

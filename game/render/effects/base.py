@@ -24,10 +24,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render.math3d import normalize
+from game.render.math3d import normal_matrix, normalize
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
+    from game.render.program import Program
     from game.render.resources import Mesh
     from game.render.textures import Texture
 
@@ -110,6 +111,32 @@ def cull_faces_of(ctx: RenderContext, item: DrawItem, view: SceneView) -> None:
         ctx.enable(GL.GL_CULL_FACE)
     else:
         ctx.disable(GL.GL_CULL_FACE)
+
+
+def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView,
+                   normal_matrices: Sequence[np.ndarray] | None = None, fallback: Texture | None = None) -> None:
+    """Set each item's matrices and material (the conventions above) and draw it with ``program``, back faces
+    culled for closed items; culling is off afterwards.
+
+    ``normal_matrices``: per item, when the caller has them already (else computed from ``view``);
+    ``fallback``: bound on unit 0 for untextured items (else unit 0 is left as it is).
+    """
+    for k, item in enumerate(items):
+        material = item.material
+        program.update({
+            "u_model": item.model,
+            "u_normal_matrix": normal_matrix(view.view @ item.model) if normal_matrices is None
+            else normal_matrices[k],
+            "u_base_color": np.asarray(material.base_color, np.float64),
+            "u_specular": np.asarray(material.specular, np.float64),
+            "u_shininess": float(material.shininess),
+            "u_use_texture": int(material.texture is not None),
+        })
+        if (material.texture or fallback) is not None:
+            (material.texture or fallback).use(0)
+        cull_faces_of(program.ctx, item, view)
+        item.mesh.render(program)
+    program.ctx.disable(GL.GL_CULL_FACE)
 
 
 class Effect(ABC):

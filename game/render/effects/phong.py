@@ -10,33 +10,12 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING, Any, ClassVar
 
-import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, cull_faces_of, light_uniforms
-from game.render.math3d import normal_matrix
+from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
-    from game.render.program import Program
-
-
-def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView) -> None:
-    """Set each item's matrices and material (base.py conventions) and draw it with ``program``."""
-    for item in items:
-        material = item.material
-        program.update({
-            "u_model": item.model,
-            "u_normal_matrix": normal_matrix(view.view @ item.model),
-            "u_base_color": np.asarray(material.base_color, np.float64),
-            "u_specular": np.asarray(material.specular, np.float64),
-            "u_shininess": float(material.shininess),
-            "u_use_texture": int(material.texture is not None),
-        })
-        if material.texture is not None:
-            material.texture.use(0)
-        cull_faces_of(program.ctx, item, view)
-        item.mesh.render(program)
 
 
 class PhongEffect(Effect):

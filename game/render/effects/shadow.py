@@ -14,8 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, cull_faces_of, light_uniforms
-from game.render.math3d import normal_matrix
+from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
 from game.render.shadow_map import (
     DEFAULT_DYNAMIC_UPDATE,
     DYNAMIC_UPDATES,
@@ -157,9 +156,7 @@ class ShadowEffect(Effect):
         ctx = self.ctx
         light = view.light
         light_vp = light_view_projection(light)
-        # in a fixed order: the stage renderer sorts items by distance, which changes as the camera moves, and
-        # the cached map's signature follows the order (the stage's DrawItems live as long as the stage)
-        static = sorted((item for item in items if item.casts_shadow and item.static), key=id)
+        static = [item for item in items if item.casts_shadow and item.static]
         moving = [item for item in items if item.casts_shadow and not item.static]
         target = ctx.draw_framebuffer
         viewport = ctx.viewport
@@ -188,18 +185,7 @@ class ShadowEffect(Effect):
         texture.use(MAP_UNIT)
         texture.use(DEPTH_UNIT)
         self.depth_sampler.bind(DEPTH_UNIT)
-        for item in items:
-            material = item.material
-            program["u_model"] = item.model
-            program["u_normal_matrix"] = normal_matrix(view.view @ item.model)
-            program["u_base_color"] = tuple(float(v) for v in material.base_color)
-            program["u_specular"] = tuple(float(v) for v in material.specular)
-            program["u_shininess"] = float(material.shininess)
-            program["u_use_texture"] = int(material.texture is not None)
-            (material.texture or self.white).use(0)
-            cull_faces_of(ctx, item, view)
-            item.mesh.render(program)
-        ctx.disable(GL.GL_CULL_FACE)
+        draw_lit_items(program, items, view, fallback=self.white)
         self.depth_sampler.unbind(DEPTH_UNIT)
 
     def release(self) -> None:

@@ -32,7 +32,7 @@ from OpenGL import GL
 
 from game.render import math3d
 from game.render.context import RenderContext
-from game.render.effects.base import DrawItem, Effect, SceneView, cull_faces_of, light_uniforms
+from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
 from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
 from game.render.resources import Mesh
@@ -248,18 +248,7 @@ class ToonEffect(Effect):
         program.update({"u_view": view.view, "u_proj": view.proj, **light_uniforms(view.light, view.view)})
         self.diffuse_texture.use(_RAMP_UNIT["u_diffuse_ramp"])
         self.specular_texture.use(_RAMP_UNIT["u_specular_ramp"])
-        for item, normals in zip(items, normal_matrices, strict=True):
-            material = item.material
-            program.update({"u_model": item.model, "u_normal_matrix": normals,
-                            "u_base_color": np.asarray(material.base_color, np.float64),
-                            "u_specular": np.asarray(material.specular, np.float64),
-                            "u_shininess": float(material.shininess),
-                            "u_use_texture": int(material.texture is not None)})
-            if material.texture is not None:
-                material.texture.use(0)
-            cull_faces_of(self.ctx, item, view)
-            item.mesh.render(program)
-        self.ctx.disable(GL.GL_CULL_FACE)
+        draw_lit_items(program, items, view, normal_matrices)
 
     def _outline_pass(self, outlined: Sequence[tuple[DrawItem, np.ndarray]], view: SceneView) -> None:
         ctx = self.ctx
