@@ -8,20 +8,18 @@ from decimal import Decimal
 from pathlib import Path
 
 import numpy as np
-from simfile.notes import Note, NoteData, NoteType
-from simfile.ssc import SSCChart, SSCSimfile
+from simfile.ssc import SSCSimfile
 from simfile.timing import Beat, BeatValue, BeatValues
 
 from game.atomic import write_bytes_atomic, write_text_atomic
 from game.audio.beats import BeatGrid, BeatSettings, analyze_beats
 from game.audio.decode import AudioError, load_audio
 from game.chart.autochart import AutoChart, generate_charts
-from game.chart.notes import PANELS, NoteKind
+from game.chart.ssc_writer import PREVIEW_S, add_charts
 
 __all__ = ["CREDIT", "autochart_file", "make_simfile", "song_folder_name"]
 
 CREDIT = "Cam2Dance autochart"
-PREVIEW_S = 12.0
 Progress = Callable[[float, str], None]  # (fraction done, what is happening)
 
 
@@ -33,14 +31,6 @@ def song_folder_name(audio_path: Path) -> str:
 
 def _beat(b: float) -> Beat:
     return Beat(round(b * 48), 48)
-
-
-def _note_data(chart: AutoChart) -> str:
-    kinds = {NoteKind.TAP: NoteType.TAP, NoteKind.HOLD: NoteType.HOLD_HEAD}
-    notes = [Note(Beat(n.beat.numerator, n.beat.denominator), n.panel, kinds[n.kind]) for n in chart.notes]
-    notes += [Note(Beat(n.end_beat.numerator, n.end_beat.denominator), n.panel, NoteType.TAIL)
-              for n in chart.notes if n.kind == NoteKind.HOLD]
-    return str(NoteData.from_notes(sorted(notes), PANELS))
 
 
 def make_simfile(title: str, music: str, grid: BeatGrid, charts: list[AutoChart], length_s: float) -> SSCSimfile:
@@ -57,15 +47,7 @@ def make_simfile(title: str, music: str, grid: BeatGrid, charts: list[AutoChart]
     sm.samplestart = f"{max(0.0, min(length_s * 0.35, length_s - PREVIEW_S)):.3f}"
     sm.samplelength = f"{PREVIEW_S:.3f}"
     sm.musiclength = f"{length_s:.3f}"
-    for chart in charts:
-        c = SSCChart.blank()
-        c.stepstype = "dance-single"
-        c.difficulty = chart.difficulty
-        c.meter = str(chart.meter)
-        c.description = f"{chart.difficulty} (autochart)"
-        c.credit = CREDIT
-        c.notes = _note_data(chart)
-        sm.charts.append(c)
+    add_charts(sm, charts, CREDIT, "autochart")
     return sm
 
 

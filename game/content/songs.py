@@ -17,14 +17,13 @@ from pathlib import Path
 
 import numpy as np
 import soundfile as sf
-from simfile.notes import Note, NoteData, NoteType
-from simfile.ssc import SSCChart, SSCSimfile
-from simfile.timing import Beat, BeatValue, BeatValues
+from simfile.ssc import SSCSimfile
+from simfile.timing import BeatValue, BeatValues
 
 from game.atomic import write_bytes_atomic, write_text_atomic
 from game.audio.compose import SONGS, Composition, SongSpec, compose, render_composition
 from game.audio.synth import SAMPLE_RATE
-from game.chart.notes import PANELS, NoteKind
+from game.chart.ssc_writer import PREVIEW_S, add_charts, ssc_beat
 from game.chart.stepgen import StepChart, generate_all
 
 __all__ = ["ARTIST", "DEFAULT_OUT_DIR", "STAGES", "build_song", "build_songs", "encode_ogg", "make_simfile"]
@@ -35,7 +34,6 @@ STAGES = {"GearShift": "stonehenge", "NeonArcade": "showcase", "NightCircuit": "
 DEFAULT_OUT_DIR = Path(__file__).resolve().parents[2] / "assets" / "songs" / "Cam2Dance"
 OGG_COMPRESSION = 0.6  # libsndfile's scale: Vorbis quality 0.4 (~80 kbit/s mono), under 1 MB a song
 OGG_CHUNK = 1 << 15  # frames per write: one huge write overflows libvorbis's stack (it allocas per call)
-PREVIEW_S = 12.0
 
 Progress = Callable[[str], None]
 
@@ -87,18 +85,6 @@ def encode_ogg(audio: np.ndarray, serial: int, sr: int = SAMPLE_RATE) -> bytes:
     return _set_ogg_serial(buf.getvalue(), serial & 0xFFFFFFFF)
 
 
-def _beat(b: Fraction) -> Beat:
-    return Beat(b.numerator, b.denominator)
-
-
-def _note_data(chart: StepChart) -> str:
-    """The chart's notes as .ssc note data, through the simfile library's note serializer."""
-    kinds = {NoteKind.TAP: NoteType.TAP, NoteKind.HOLD: NoteType.HOLD_HEAD, NoteKind.MINE: NoteType.MINE}
-    notes = [Note(_beat(n.beat), n.panel, kinds[n.kind]) for n in chart.notes]
-    notes += [Note(_beat(n.end_beat), n.panel, NoteType.TAIL) for n in chart.notes if n.kind == NoteKind.HOLD]
-    return str(NoteData.from_notes(sorted(notes), PANELS))
-
-
 def _ms(value: Fraction | float) -> str:
     """Three decimals, as .ssc timing is written (the tempo map is exact to the millisecond)."""
     return f"{float(value):.3f}"
@@ -119,8 +105,8 @@ def make_simfile(composition: Composition, charts: tuple[StepChart, ...], music:
     sm.credit = "Cam2Dance stepgen"
     sm.music = music
     sm.offset = _ms(-tempo.lead_in)
-    sm.bpms = str(BeatValues(BeatValue(_beat(b), Decimal(_ms(v))) for b, v in tempo.bpms))
-    sm.stops = str(BeatValues(BeatValue(_beat(b), Decimal(_ms(v))) for b, v in tempo.stops))
+    sm.bpms = str(BeatValues(BeatValue(ssc_beat(b), Decimal(_ms(v))) for b, v in tempo.bpms))
+    sm.stops = str(BeatValues(BeatValue(ssc_beat(b), Decimal(_ms(v))) for b, v in tempo.stops))
     low, high = min(v for _, v in tempo.bpms), max(v for _, v in tempo.bpms)
     sm.displaybpm = _bpm_text(low) if low == high else f"{_bpm_text(low)}:{_bpm_text(high)}"
     preview_beat = next(b for name, b in composition.section_starts if name == spec.preview)  # the first one
@@ -128,15 +114,7 @@ def make_simfile(composition: Composition, charts: tuple[StepChart, ...], music:
     sm.samplelength = _ms(PREVIEW_S)
     sm.musiclength = _ms(composition.length_s)
     sm["CAM2DANCESTAGE"] = STAGES[spec.folder]
-    for chart in charts:
-        c = SSCChart.blank()
-        c.stepstype = "dance-single"
-        c.difficulty = chart.difficulty
-        c.meter = str(chart.meter)
-        c.description = f"{chart.difficulty} (generated)"
-        c.credit = "Cam2Dance stepgen"
-        c.notes = _note_data(chart)
-        sm.charts.append(c)
+    add_charts(sm, charts, "Cam2Dance stepgen", "generated")
     return sm
 
 
