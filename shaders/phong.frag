@@ -19,7 +19,7 @@ void main() {
     if (u_use_texture != 0) {
         base *= texture(u_texture, v_uv);
     }
-    LightTerms t = light_terms(v_pos_eye, v_normal_eye);
+    LightTerms t = light_terms(v_pos_eye, safe_normalize(v_normal_eye));
     vec3 color = phong(base.rgb, u_specular, u_shininess, t, 1.0);
     frag_color = vec4(clamp(color, 0.0, 1.0), base.a);  // clamped so float targets match 8-bit ones
 }

@@ -28,13 +28,13 @@ void main() {
     vec3 n = safe_normalize(v_normal_eye);
     LightTerms t = light_terms(v_pos_eye, n);
 #ifdef SHADOW_MASK
-    float visibility = shadow_visibility(v_pos_eye, n);
+    float visibility = shadow_visibility(v_pos_eye, n, t.n_dot_l);
     frag_color = vec4(visibility, t.n_dot_l, t.spot, 1.0);
     frag_world = u_view_inverse * vec4(v_pos_eye, 1.0);
     frag_normal = vec4(mat3(u_view_inverse) * n, 1.0);
 #else
     // where no direct light arrives the shadow lookup cannot change the colour: skip its taps
-    float visibility = t.n_dot_l * t.spot > 0.0 ? shadow_visibility(v_pos_eye, n) : 1.0;
+    float visibility = t.n_dot_l * t.spot > 0.0 ? shadow_visibility(v_pos_eye, n, t.n_dot_l) : 1.0;
     vec4 base = u_base_color;
     if (u_use_texture != 0) {
         base *= texture(u_texture, v_uv);

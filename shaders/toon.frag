@@ -25,7 +25,7 @@ void main() {
     if (u_use_texture != 0) {
         base *= texture(u_texture, v_uv);
     }
-    LightTerms t = light_terms(v_pos_eye, v_normal_eye);
+    LightTerms t = light_terms(v_pos_eye, safe_normalize(v_normal_eye));
     float u_d = t.n_dot_l * t.spot;
     float spec = t.r_dot_v > 0.0 ? pow(t.r_dot_v, max(u_shininess, 1.0)) : 0.0;
     float u_s = spec * t.spot;

@@ -29,9 +29,10 @@ float shadow_texel_world(vec3 pos_eye) {
     return u_shadow_texel * max(dot(pos_eye - u_light_pos_eye, u_light_dir_eye), 1e-4);
 }
 
-// Shadow texture coordinates (xyz) of the receiver pushed along its normal; w < 0 marks "behind the light".
-vec4 shadow_coord(vec3 pos_eye, vec3 n, float radius_texels) {
-    float cos_t = clamp(dot(n, safe_normalize(u_light_pos_eye - pos_eye)), 0.0, 1.0);
+// Shadow texture coordinates (xyz) of the receiver pushed along its unit normal n; w < 0 marks "behind the
+// light". n_dot_l is max(N.L, 0) from light_terms.
+vec4 shadow_coord(vec3 pos_eye, vec3 n, float n_dot_l, float radius_texels) {
+    float cos_t = min(n_dot_l, 1.0);
     float sin_t = sqrt(1.0 - cos_t * cos_t);
     float push = u_normal_offset * (1.0 + radius_texels) * sin_t * shadow_texel_world(pos_eye);
     vec4 c = u_eye_to_shadow * vec4(pos_eye + n * push, 1.0);
@@ -87,9 +88,9 @@ float shadow_linear_depth(float depth) {
 // Percentage-closer soft shadows: the average blocker depth found around the receiver sets the penumbra
 // width of an area light u_light_size wide, W * (d_receiver - d_blocker) / d_blocker, so shadows are hard
 // where the caster touches the receiver and soften with distance.
-float pcss(vec3 pos_eye, vec3 n) {
+float pcss(vec3 pos_eye, vec3 n, float n_dot_l) {
     float light_texels = u_light_size / shadow_texel_world(pos_eye);  // the light's width, texels at receiver
-    vec4 c = shadow_coord(pos_eye, n, 1.0);
+    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 1.0);
     if (outside_light(c)) {
         return 1.0;
     }
@@ -111,22 +112,22 @@ float pcss(vec3 pos_eye, vec3 n) {
     float receiver = shadow_linear_depth(c.z);
     float blocker = shadow_linear_depth(blocker_sum / blockers);
     float radius = clamp(0.5 * light_texels * (receiver - blocker) / blocker, 1.0, u_pcss_max_radius);
-    return poisson_pcf(shadow_coord(pos_eye, n, radius), radius, rotation);
+    return poisson_pcf(shadow_coord(pos_eye, n, n_dot_l, radius), radius, rotation);
 }
 
-float shadow_visibility(vec3 pos_eye, vec3 normal_eye) {
-    vec3 n = safe_normalize(normal_eye);
+// Visibility of the receiver at pos_eye with unit normal n and n_dot_l = max(N.L, 0) (from light_terms).
+float shadow_visibility(vec3 pos_eye, vec3 n, float n_dot_l) {
 #if defined(SHADOW_FILTER_PCSS)
-    return pcss(pos_eye, n);
+    return pcss(pos_eye, n, n_dot_l);
 #else
 #if defined(SHADOW_FILTER_NONE)
-    vec4 c = shadow_coord(pos_eye, n, 0.0);
+    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 0.0);
 #elif defined(SHADOW_FILTER_BILINEAR)
-    vec4 c = shadow_coord(pos_eye, n, 1.0);
+    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 1.0);
 #elif defined(SHADOW_FILTER_GAUSS3)
-    vec4 c = shadow_coord(pos_eye, n, 1.5);
+    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 1.5);
 #else
-    vec4 c = shadow_coord(pos_eye, n, u_filter_radius);
+    vec4 c = shadow_coord(pos_eye, n, n_dot_l, u_filter_radius);
 #endif
     if (outside_light(c)) {
         return 1.0;
