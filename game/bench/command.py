@@ -34,8 +34,8 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--gpu-timers", action="store_true", help="GL_TIME_ELAPSED timer queries per frame and pass")
     p.add_argument("--size", type=_size, default=None, help="frame size WxH of the frame sections")
     p.add_argument("--section", action="append", default=None,
-                   help="run only this section (repeatable): shadow, bias, shading, dynamic_update, frames, target, "
-                        "timing, loading, soak, fuzz")
+                   help="run only this section (repeatable): shadow, bias, shading, dynamic_update, sky, frames, "
+                        "target, timing, loading, soak, fuzz")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
     p.add_argument("--map-size", type=int, default=None, help="shadow map size of the frame sections' stages")
     p.add_argument("--from-json", action="append", type=Path, default=None, metavar="BENCH_JSON",

@@ -143,6 +143,9 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                                     "acne_pct", "light_leak_pct", "misclassified_pct", "edge_error")),
             ("shading", "Shading accuracy", ("effect", "pixels", "max_error_255", "within_2_pct")),
             ("dynamic_update", "Moving casters into the cached map", ("update", "size", "ms")),
+            ("sky", "Sky resolution (shaded at a fraction of the frame per axis, scaled up; error against 1.0)",
+             ("stage", "resolution", "cpu_ms", "frame_ms", "gpu_ms", "max_error_255", "mean_error_255",
+              "within_2_pct")),
             ("loading", "Loading (disk to first frame)", ("stage", "seconds_to_first_frame", "parse_s", "build_s",
                                                           "first_frame_s", "vertices", "triangles",
                                                           "stage_file_bytes"))):

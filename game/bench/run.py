@@ -46,8 +46,8 @@ class BenchConfig:
     soak_play_cap_s: float | None = None  # each play cut here (None: whole songs)
     soak_fps: float = 10.0
     fuzz_cases: int | None = None  # per fuzz target; None: the test suite's counts (game.bench.fuzz.CASES)
-    sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "frames", "target",
-                                               "timing", "loading", "soak", "fuzz"))
+    sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "sky", "frames",
+                                               "target", "timing", "loading", "soak", "fuzz"))
 
 
 QUICK = BenchConfig(
@@ -110,7 +110,7 @@ def _fuzz(config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
 
 
 def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
-    from game.bench import dynamic, frames, loading, shading, shadow_sweep, timing
+    from game.bench import dynamic, frames, loading, shading, shadow_sweep, sky, timing
     from game.bench.frames import bench_chart
     from game.bench.scenes import stage_scene, synthetic_scene
     from game.bench.timers import FrameTimer
@@ -159,6 +159,8 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
         "bias": bias,
         "shading": lambda: [shading.phong_accuracy(ctx), shading.toon_accuracy(ctx)],
         "dynamic_update": dynamic_update,
+        "sky": lambda: [record for d in descriptors
+                        for record in sky.sky_resolutions(ctx, d, config.frame_size, config.frames, timer)],
         "frames": lambda: [frames.stage_frames(ctx, d, config.frame_size, config.frames, timer, chart,
                                                config.gpu_timers, config.stage_params) for d in descriptors],
         "target": lambda: frames.target_check(ctx, find_stage(STONEHENGE), config.target_size,

@@ -6,12 +6,18 @@ the effect draws next covers it. The sky belongs to the stage, not to the toon o
 
 Clouds are value-noise fbm on a plane above the camera. The noise is baked once into a tileable,
 mipmapped texture (``cloud_noise``), so a sky pixel costs one filtered lookup instead of five octaves of
-hashing (on llvmpipe the clouded sky went from ~12.7 to ~7 ms at 1280x720), and the mipmaps keep the
-plane from aliasing towards the horizon.
+hashing, and the mipmaps keep the plane from aliasing towards the horizon.
+
+The sky is smooth, so it is shaded at ``SkyDesc.resolution`` of the frame per axis into a target of its own
+and scaled up over the viewport with bilinear filtering (``shaders/sky_upscale.frag``), still before the
+effect draws. At 0.5, a quarter of the pixels run the sky shader; on llvmpipe at 1280x720 the sky went from
+~13.8 to ~7-8 ms (the upscale is one texture lookup a pixel). The bench's ``sky`` section measures time
+and error per resolution.
 """
 
 from __future__ import annotations
 
+import math
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -20,6 +26,7 @@ from OpenGL import GL
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.effects.base import SceneView
+    from game.render.textures import Framebuffer, Texture
     from game.scenes.stage import SkyDesc
 
 
@@ -65,26 +72,37 @@ def sky_inverse_view_projection(view: np.ndarray, proj: np.ndarray) -> np.ndarra
 
 
 class Sky:
-    """A gradient sky (``kind = "gradient"``); owns its program and an attribute-less vertex array."""
+    """A gradient sky (``kind = "gradient"``); owns its programs, an attribute-less vertex array per program and,
+    below full resolution, the reduced-resolution target (made for the viewport's size, remade when it changes).
+    """
 
     def __init__(self, ctx: RenderContext, desc: SkyDesc) -> None:
         if desc.kind != "gradient":
             raise ValueError(f"sky kind {desc.kind!r} draws nothing; make no Sky for it")
         self.ctx = ctx
         self.desc = desc
+        self.noise: Texture | None = None
+        self.low: Framebuffer | None = None
+        self.triangle = self.upscale = self.upscale_program = None
         self.program = ctx.load_program("sky", defines={"SKY_CLOUDS": desc.clouds is not None})
         try:
             self.triangle = ctx.vertex_array(self.program, [], label="sky:triangle")
+            if desc.resolution < 1.0:
+                self.upscale_program = ctx.load_program("sky_upscale", vertex="sky")
+                self.upscale = ctx.vertex_array(self.upscale_program, [], label="sky:upscale")
+                self.upscale_program["u_sky"] = 0
+            self._set_constants()
         except Exception:
-            self.program.release()
+            self.release()
             raise
+
+    def _set_constants(self) -> None:
+        desc, clouds = self.desc, self.desc.clouds
         self.program.update({"u_top": np.asarray(desc.top), "u_horizon": np.asarray(desc.horizon),
                              "u_bottom": np.asarray(desc.bottom)})
-        clouds = desc.clouds
-        self.noise = None
         if clouds is not None:
-            self.noise = ctx.texture2d((CLOUD_TEXELS, CLOUD_TEXELS), 1, "f2", data=cloud_noise(), filter="mipmap",
-                                       wrap="repeat", label="sky:clouds")
+            self.noise = self.ctx.texture2d((CLOUD_TEXELS, CLOUD_TEXELS), 1, "f2", data=cloud_noise(),
+                                            filter="mipmap", wrap="repeat", label="sky:clouds")
             # the texture repeats every CLOUD_PERIOD noise cells: one texture period is scale * CLOUD_PERIOD metres
             self.program.update({"u_cloud_coverage": clouds.coverage,
                                  "u_cloud_period_m": clouds.scale * CLOUD_PERIOD,
@@ -96,17 +114,50 @@ class Sky:
         ctx = self.ctx
         ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
         ctx.depth_mask(False)
+        target, viewport = ctx.draw_framebuffer, ctx.viewport
+        # the reduced target first: making its texture binds it, which would unbind the noise
+        low = self._low_target(viewport[2:]) if self.upscale is not None else None
         program = self.program
         program["u_inv_view_proj"] = sky_inverse_view_projection(view.view, view.proj)
         if self.noise is not None:
             program["u_cloud_offset"] = np.asarray(self.desc.clouds.wind, np.float64) * float(view.time)
             self.noise.use(0)
-        self.triangle.render(vertices=3)
+        if low is None:
+            self.triangle.render(vertices=3)
+        else:
+            low.use()
+            self.triangle.render(vertices=3)
+            ctx.bind_framebuffer(target)
+            ctx.set_viewport(viewport)
+            low.color[0].use(0)
+            self.upscale.render(vertices=3)
         ctx.depth_mask(True)
 
+    def _low_target(self, size: tuple[int, int]) -> Framebuffer:
+        """The reduced-resolution colour target for a viewport of ``size`` (remade when the size changes)."""
+        scale = self.desc.resolution
+        low_size = (max(1, math.ceil(size[0] * scale)), max(1, math.ceil(size[1] * scale)))
+        if self.low is None or self.low.size != low_size:
+            self._release_low()
+            color = self.ctx.texture2d(low_size, 4, filter="linear", label="sky:low")
+            try:
+                self.low = self.ctx.framebuffer([color], label="sky:low")
+            except Exception:
+                color.release()
+                raise
+        return self.low
+
+    def _release_low(self) -> None:
+        if self.low is not None:
+            color = self.low.color[0]
+            self.low.release()
+            color.release()
+            self.low = None
+
     def release(self) -> None:
-        """Release the vertex array, the cloud texture and the program."""
-        self.triangle.release()
-        if self.noise is not None:
-            self.noise.release()
-        self.program.release()
+        """Release the vertex arrays, the reduced-resolution target, the cloud texture and the programs."""
+        self._release_low()
+        for obj in (self.triangle, self.upscale, self.upscale_program, self.noise, self.program):
+            if obj is not None:
+                obj.release()
+        self.triangle = self.upscale = self.upscale_program = self.noise = None

@@ -26,6 +26,7 @@ from game.scenes.model import FORMATS
 # The effects a stage may select; game.render.effects maps each name to its class (a test keeps them equal).
 EFFECT_NAMES = ("phong", "toon", "shadow")
 SKY_KINDS = ("gradient", "none")
+SKY_MIN_RESOLUTION = 0.125  # coarser than 1/8 of the frame the clouds smear
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _FILE_NAME = re.compile(r"^\S+\.[A-Za-z][A-Za-z0-9]{0,4}$")
 Vec3 = tuple[float, float, float]
@@ -124,6 +125,7 @@ class SkyDesc:
     horizon: Vec3 = (0.70, 0.78, 0.88)
     bottom: Vec3 = (0.20, 0.20, 0.22)
     clouds: CloudsDesc | None = None
+    resolution: float = 0.5  # shaded at this fraction of the frame per axis, then scaled up (see game.render.sky)
 
 
 @dataclass(frozen=True)
@@ -396,6 +398,7 @@ class _Parser:
             horizon=self.color(t.get("horizon", list(d.horizon)), "sky.horizon"),
             bottom=self.color(t.get("bottom", list(d.bottom)), "sky.bottom"),
             clouds=None if clouds is None else self.clouds(clouds),
+            resolution=self.number(t.get("resolution", d.resolution), "sky.resolution", SKY_MIN_RESOLUTION, 1.0),
         )
 
     def clouds(self, t: Any) -> CloudsDesc:

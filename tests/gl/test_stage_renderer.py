@@ -97,11 +97,13 @@ def test_pass_lists_per_effect(ctx: RenderContext, effect: str, first: list, sec
         renderer.release()
 
 
-def test_sky_matches_its_gradient(ctx: RenderContext, assets: Path) -> None:
+@pytest.mark.parametrize("resolution, tolerance", [(1.0, 2.5), (0.5, 3.0)])
+def test_sky_matches_its_gradient(ctx: RenderContext, assets: Path, resolution: float, tolerance: float) -> None:
+    """Full resolution within 8-bit rounding; half resolution, scaled up, within half a step more (smooth rows)."""
     stage = load_stage(write_stage(assets, "sky", '[[models]]\npath = "models/box.glb"\ntranslate = [0, 0, -50]\n'
                                    '[camera]\nposition = [0, 1, 0]\ntarget = [0, 1.2, -1]\nfov = 70\n'
                                    '[sky]\ntop = [0.1, 0.2, 0.9]\nhorizon = [0.9, 0.8, 0.7]\n'
-                                   'bottom = [0.2, 0.1, 0.0]\n'))
+                                   f'bottom = [0.2, 0.1, 0.0]\nresolution = {resolution}\n'))
     renderer = StageRenderer(ctx, stage)
     try:
         frame = draw(ctx, renderer).astype(float) / 255.0
@@ -118,7 +120,7 @@ def test_sky_matches_its_gradient(ctx: RenderContext, assets: Path) -> None:
         sky = stage.sky
         expected = (np.add(sky.horizon, (np.subtract(sky.top, sky.horizon)) * e**0.5) if e >= 0 else
                     np.add(sky.horizon, np.subtract(sky.bottom, sky.horizon) * (-e) ** 0.35))
-        np.testing.assert_allclose(frame[row, col], expected, atol=2.5 / 255)
+        np.testing.assert_allclose(frame[row, col], expected, atol=tolerance / 255)
 
 
 def test_no_sky_means_no_sky_pass(ctx: RenderContext, assets: Path) -> None:

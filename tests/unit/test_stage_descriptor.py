@@ -52,6 +52,7 @@ top = [0.1, 0.2, 0.5]
 horizon = [0.8, 0.8, 0.9]
 bottom = [0.2, 0.2, 0.2]
 clouds = { coverage = 0.5, scale = 30 }
+resolution = 0.25
 
 [effect_params]
 map_size = 1024
@@ -92,6 +93,7 @@ def test_full_stage(assets: Path) -> None:
     assert stage.light.ambient == (0.1, 0.1, 0.1) and stage.light.inner_deg == 20.0
     assert stage.camera.fov == 50.0 and stage.camera.orbit_deg_per_s == 90.0
     assert stage.sky.clouds is not None and stage.sky.clouds.coverage == 0.5 and stage.sky.clouds.scale == 30.0
+    assert stage.sky.resolution == 0.25
     params = stage.effect_params
     assert params["map_size"] == 1024 and params["filter"] == "pcss"  # passed through as written
     assert params["ramp"] == (assets / "ramps" / "bands.png").resolve()  # file names become asset paths
@@ -101,7 +103,7 @@ def test_full_stage(assets: Path) -> None:
 def test_minimal_stage_defaults(assets: Path) -> None:
     stage = load_stage(write(assets, MINIMAL, "tiny"))
     assert (stage.name, stage.title, stage.effect) == ("tiny", "tiny", "phong")
-    assert stage.sky.kind == "gradient" and stage.sky.clouds is None
+    assert stage.sky.kind == "gradient" and stage.sky.clouds is None and stage.sky.resolution == 0.5
     assert stage.light.outer_deg >= stage.light.inner_deg and stage.effect_params == {}
     position, target = stage.camera.pose(123.0)
     np.testing.assert_allclose(position, stage.camera.position)  # no orbit: the camera stands still
@@ -148,6 +150,8 @@ def test_camera_path_passes_through_its_keys(assets: Path) -> None:
     ("[light]\npozition = [0, 1, 0]", r"unknown key\(s\) pozition in \[light\]"),
     ('[sky]\nkind = "cubemap"', "sky.kind 'cubemap' is not one of gradient, none"),
     ("[sky]\nclouds = { coverage = 2 }", r"sky.clouds.coverage must be in \[0, 1\]"),
+    ("[sky]\nresolution = 0.01", r"sky.resolution must be in \[0.125, 1\]"),
+    ("[sky]\nresolution = 2", r"sky.resolution must be in \[0.125, 1\]"),
     ("effect_params = 3", r"\[effect_params\] must be a table"),
     ('name = "Bad Name"', "name 'Bad Name' must be lowercase"),
     ("colour = 1", r"unknown key\(s\) colour in the stage file"),
