@@ -139,23 +139,25 @@ class Program(GLObject):
         return frozenset(self._setters)
 
     def set(self, name: str, value: object) -> None:
-        """Set uniform ``name``; binds the program. Repeated scalar/tuple values skip the GL call."""
+        """Set uniform ``name``; binds the program. A value equal to the one last set skips the GL call
+        (scalars and tuples compared as they are, arrays by dtype, shape and bytes): items sharing a
+        material or an identity model matrix cost no uniform calls after the first."""
         setter = self._setters.get(name)
         if setter is None:
             if self.ctx.debug and name not in self.declared:
                 raise ShaderError(f"program {self.label!r} declares no uniform {name!r} "
                                   f"(declared: {', '.join(sorted(self.declared)) or 'none'})")
             return
-        cacheable = isinstance(value, _SCALARS) or (
-            isinstance(value, tuple) and all(isinstance(v, _SCALARS) for v in value))
-        if cacheable and self._last.get(name) == value:
+        if isinstance(value, _SCALARS) or (isinstance(value, tuple) and all(isinstance(v, _SCALARS) for v in value)):
+            key = value
+        else:
+            array = np.asarray(value)
+            key = (array.dtype.str, array.shape, array.tobytes())
+        if self._last.get(name) == key:
             return
         self.ctx.use_program(self)
         setter(value)
-        if cacheable:
-            self._last[name] = value
-        else:
-            self._last.pop(name, None)
+        self._last[name] = key
 
     __setitem__ = set
 

@@ -92,13 +92,10 @@ class Buffer(GLObject):
         self.size = max(self.size, end) if offset else arr.nbytes
 
     def orphan_write(self, data: np.ndarray | bytes) -> None:
-        """Replace the contents, orphaning the old storage (the GPU may still read it) and growing x2."""
+        """Replace the contents with new storage of the data's size (the GPU may still read the old one):
+        one glBufferData call that orphans and uploads."""
         arr = _as_bytes_array(data)
-        if arr.nbytes > self.capacity:
-            self.capacity = max(256, 1 << (arr.nbytes - 1).bit_length())
-        self.ctx.bind_buffer(self._EDIT, self.glo)
-        self.ctx.gl.glBufferData(self._EDIT, self.capacity, None, self.usage)
-        self.ctx.gl.glBufferSubData(self._EDIT, 0, arr.nbytes, arr)
+        self._allocate(arr.nbytes, arr)
         self.size = arr.nbytes
 
     def read(self) -> bytes:

@@ -186,15 +186,18 @@ def test_framebuffer_errors(ctx: RenderContext) -> None:
         ctx.framebuffer()
 
 
-def test_buffer_write_and_orphan_grow(ctx: RenderContext) -> None:
+def test_buffer_write_and_orphan_write(ctx: RenderContext) -> None:
     buffer = ctx.buffer(np.arange(4, dtype=np.float32), dynamic=True)
     buffer.write(np.array([9.0], np.float32), offset=4)
     assert np.frombuffer(buffer.read(), np.float32).tolist() == [0, 9, 2, 3]
     with pytest.raises(ValueError, match="overflows"):
         buffer.write(np.zeros(4, np.float32), offset=8)
     name = buffer.glo
-    buffer.orphan_write(np.zeros(1000, np.float32))
-    assert buffer.glo == name and buffer.capacity == 4096 and buffer.size == 4000
+    buffer.orphan_write(np.arange(1000, dtype=np.float32))
+    assert buffer.glo == name and buffer.capacity == buffer.size == 4000
+    assert np.array_equal(np.frombuffer(buffer.read(), np.float32), np.arange(1000))
+    buffer.orphan_write(np.ones(2, np.float32))  # smaller: the storage follows the data
+    assert buffer.size == 8 and np.frombuffer(buffer.read(), np.float32).tolist() == [1, 1]
 
 
 def test_dynamic_mesh_takes_new_vertices_of_the_same_shape(ctx: RenderContext) -> None:
