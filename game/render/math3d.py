@@ -47,6 +47,12 @@ def orthographic(left: float, right: float, bottom: float, top: float, near: flo
     return m
 
 
+def cross3(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """``a x b`` of two 3-vectors, written out (np.cross costs ~10 us a call at this size; views run per frame)."""
+    (a0, a1, a2), (b0, b1, b2) = np.asarray(a, np.float64).tolist(), np.asarray(b, np.float64).tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def orthonormal_basis(forward: np.ndarray, up_hint: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Right, up, forward axes for a view along ``forward``.
 
@@ -56,13 +62,13 @@ def orthonormal_basis(forward: np.ndarray, up_hint: np.ndarray) -> tuple[np.ndar
     """
     f = normalize(forward, np.array([0.0, 0.0, -1.0]))
     up = normalize(up_hint, np.array([0.0, 1.0, 0.0]))
-    right = np.cross(f, up)
+    right = cross3(f, up)
     if np.linalg.norm(right) < 1e-6:
         axis = np.zeros(3)
         axis[int(np.argmin(np.abs(f)))] = 1.0
-        right = np.cross(f, axis)
+        right = cross3(f, axis)
     right = normalize(right)
-    return right, np.cross(right, f), f
+    return right, cross3(right, f), f
 
 
 def look_at(eye: np.ndarray, target: np.ndarray, up: np.ndarray = (0.0, 1.0, 0.0)) -> np.ndarray:
