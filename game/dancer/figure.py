@@ -84,6 +84,8 @@ class DancerFigure:
         starts = np.flatnonzero(np.r_[True, joints[1:] != joints[:-1]])
         self._runs = [(int(joints[a]), int(a), int(b)) for a, b in zip(starts, [*starts[1:], len(joints)], strict=True)]
         self._rest = rest  # in the joints' frames
+        # the skinned vertices, interleaved as the body mesh holds them (position, normal, uv): written in place
+        self._rows = np.hstack([rest["in_position"], rest["in_normal"], rest["in_uv"]]).astype(np.float32)
         # each run's reach from its joint: world bounds from the joints' positions, not from every vertex
         self._reach = np.array([np.linalg.norm(rest["in_position"][a:b], axis=1).max() for _, a, b in self._runs])
         self._run_joints = np.array([joint for joint, _, _ in self._runs])
@@ -131,12 +133,11 @@ class DancerFigure:
         # every joint is a rotation times the placement's uniform scale: its normals turn by the rotation alone
         scale = np.maximum(np.cbrt(np.abs(np.linalg.det(world[:, :3, :3]))), 1e-30)
         turns = world[:, :3, :3] / scale[:, None, None]
-        rest_positions, rest_normals = self._rest["in_position"], self._rest["in_normal"]
-        positions, normals = np.empty_like(rest_positions), np.empty_like(rest_normals)
+        rest_positions, rest_normals, rows = self._rest["in_position"], self._rest["in_normal"], self._rows
         for joint, a, b in self._runs:  # ~20 runs: a small matrix product each, no per-vertex matrices
-            positions[a:b] = rest_positions[a:b] @ world[joint, :3, :3].T + world[joint, :3, 3]
-            normals[a:b] = rest_normals[a:b] @ turns[joint].T  # stay unit length
-        self.body.mesh.write({"in_position": positions, "in_normal": normals, "in_uv": self._rest["in_uv"]})
+            rows[a:b, 0:3] = rest_positions[a:b] @ world[joint, :3, :3].T + world[joint, :3, 3]
+            rows[a:b, 3:6] = rest_normals[a:b] @ turns[joint].T  # stay unit length
+        self.body.mesh.write_rows(rows)
         centres, reach = world[self._run_joints, :3, 3], (self._reach * scale[self._run_joints])[:, None]
         self.body.bounds = np.stack([(centres - reach).min(axis=0), (centres + reach).max(axis=0)])
         return [self.body]

@@ -234,6 +234,17 @@ class Mesh:
                              f"{self.vertex_count} of {self.layout!r}")
         self.vertices.write(rows)
 
+    def write_rows(self, rows: np.ndarray) -> None:
+        """New vertex data for a dynamic mesh, already interleaved: float32 (vertex_count, floats per vertex)
+        in the attribute order the mesh was made with (skinning writes into such rows in place)."""
+        if not self.dynamic:
+            raise ValueError(f"mesh {self.label!r}: write to a static mesh")
+        floats = sum(int(w[:-1]) for w in self.layout.split())
+        if rows.dtype != np.float32 or rows.shape != (self.vertex_count, floats):
+            raise ValueError(f"mesh {self.label!r}: rows of {rows.dtype} {rows.shape}, made with float32 "
+                             f"({self.vertex_count}, {floats})")
+        self.vertices.write(rows)
+
     def vertex_array(self, program: Program) -> VertexArray:
         """The (cached) vertex array binding this mesh to ``program``."""
         array = self._arrays.get(program)

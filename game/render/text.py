@@ -125,12 +125,13 @@ class TextRenderer:
         """Draw ``text`` with its ``anchor`` point (pygame.Rect names) at (x, y); returns the pixel rect."""
         if anchor not in ANCHORS:
             raise ValueError(f"text anchor must be one of {ANCHORS}, got {anchor!r}")
-        width, height = self.measure(text, size)
+        # a cached texture knows its size: measuring would lay the text out again every frame
+        texture = self.texture(text, size, color) if text and self._font(int(size)) is not None else None
+        width, height = texture.size if texture is not None else self.measure(text, size)
         rect = pygame.Rect(0, 0, width, height)
         setattr(rect, anchor, (round(x), round(y)))  # whole pixels keep glyphs crisp
-        if text and width > 0:
+        if texture is not None and width > 0:
             alpha = float(color[3]) if len(color) > 3 else 1.0
-            texture = self.texture(text, size, color)
             self.batch.draw_textured(texture, (rect.x, rect.y, rect.w, rect.h), color=(1.0, 1.0, 1.0, alpha))
         return (rect.x, rect.y, rect.w, rect.h)
 

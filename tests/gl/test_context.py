@@ -216,6 +216,14 @@ def test_dynamic_mesh_takes_new_vertices_of_the_same_shape(ctx: RenderContext) -
             mesh.write({"in_uv": np.ones((3, 2)), "in_position": np.eye(3)})
         with pytest.raises(ValueError, match="static"):
             still.write({"in_position": np.eye(3)})
+        interleaved = np.arange(15, dtype=np.float32).reshape(3, 5)
+        mesh.write_rows(interleaved)  # rows as the mesh holds them, no interleaving
+        assert np.array_equal(np.frombuffer(mesh.vertices.read(), np.float32).reshape(3, 5), interleaved)
+        for bad in (interleaved[:, :4].copy(), interleaved.astype(np.float64)):
+            with pytest.raises(ValueError, match="made with float32"):
+                mesh.write_rows(bad)
+        with pytest.raises(ValueError, match="static"):
+            still.write_rows(np.zeros((3, 3), np.float32))
     finally:
         mesh.release()
         still.release()
