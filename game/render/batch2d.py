@@ -15,7 +15,8 @@ px (0 = filled). Arrows point left at rotation 0; ``PANEL_ROTATIONS`` turns them
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from enum import IntEnum
 from typing import TYPE_CHECKING
 
@@ -104,16 +105,43 @@ class Batch2D:
         self.program["u_texture"] = 0
         self.program["u_uv_rect"] = FULL_UV
         self._one = np.zeros((1, FLOATS_PER_INSTANCE), dtype=np.float32)
+        self._pending: list[np.ndarray] | None = None  # a list inside ``batched``: draws waiting to be made
+
+    @contextmanager
+    def batched(self) -> Iterator[None]:
+        """Inside the block, ``draw`` calls collect into one instanced call, made before the next textured
+        quad and at the end of the block: the painter's order stays, the draw and upload calls shrink (the
+        arrow track: ~10 draws a frame to the number of its texts + 1). Nothing may draw into the framebuffer
+        by other means inside the block. Blocks do not nest."""
+        if self._pending is not None:
+            raise RuntimeError("Batch2D.batched blocks do not nest")
+        self._pending = []
+        try:
+            yield
+        finally:
+            self.flush()
+            self._pending = None
+
+    def flush(self) -> None:
+        """Make the draws collected inside ``batched`` (none outside it)."""
+        if self._pending:
+            floats = self._pending[0] if len(self._pending) == 1 else np.concatenate(self._pending)
+            self._pending.clear()
+            self._draw(floats, FULL_UV)
 
     def draw(self, instances: np.ndarray) -> None:
-        """Draw every instance with one instanced call into the current framebuffer."""
+        """Draw every instance with one instanced call into the current framebuffer (or collect them, inside
+        ``batched``); instances with Shape.TEXTURED sample what is on texture unit 0 when the call is made."""
         floats = as_instance_floats(instances)
         if not floats.shape[0]:
             return
         if not np.isfinite(floats).all():
             bad = int(np.flatnonzero(~np.isfinite(floats).all(axis=1))[0])
             raise ValueError(f"Batch2D instance {bad} has a non-finite value: {floats[bad].tolist()}")
-        self._draw(floats, FULL_UV)
+        if self._pending is not None:
+            self._pending.append(floats)
+        else:
+            self._draw(floats, FULL_UV)
 
     def draw_textured(self, texture: Texture, rect: Sequence[float],
                       color: Sequence[float] = (1.0, 1.0, 1.0, 1.0), uv: Sequence[float] = FULL_UV,
@@ -130,6 +158,7 @@ class Batch2D:
         one[0, 4] = rotation
         one[0, 5:9] = color
         one[0, 9] = Shape.TEXTURED
+        self.flush()  # what was drawn before lies under the quad
         texture.use(0)
         self._draw(one, tuple(float(v) for v in uv))
 

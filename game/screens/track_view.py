@@ -71,15 +71,16 @@ class TrackView:
     def draw(self, frame: Frame, session: PlaySession, shown_t: float, now: float, progress: float) -> None:
         """Draw over what the frame already holds (the stage, or the cleared background)."""
         players = len(self.charts)
-        for p, chart in enumerate(self.charts):
-            layout = TrackLayout(frame, p, players, self.speed)
-            beat = float(chart.timing.beat_at(shown_t))
-            self._draw_lane_backdrop(frame, layout)
-            self._draw_receptors(frame, layout, session, p, beat)
-            self._draw_holds(frame, layout, session, p, beat, now)
-            self._draw_notes(frame, layout, session, p, beat)
-            self._draw_hud(frame, layout, session, p, now)
-        ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
+        with frame.batch.batched():  # the shapes between two texts go in one draw
+            for p, chart in enumerate(self.charts):
+                layout = TrackLayout(frame, p, players, self.speed)
+                beat = float(chart.timing.beat_at(shown_t))
+                self._draw_lane_backdrop(frame, layout)
+                self._draw_receptors(frame, layout, session, p, beat)
+                self._draw_holds(frame, layout, session, p, beat, now)
+                self._draw_notes(frame, layout, session, p, beat)
+                self._draw_hud(frame, layout, session, p, now)
+            ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
 
     def _draw_lane_backdrop(self, frame: Frame, lay: TrackLayout) -> None:
         ui.rect(frame, lay.left - 6, 0, lay.width + 12, frame.height, LANE_BACKDROP, radius=0.0)

@@ -132,6 +132,43 @@ def test_one_instanced_draw_per_call_and_buffer_reused(ctx: RenderContext, batch
     assert ctx.stats()["buffer"]["created"] == buffers_before
 
 
+def test_batched_draws_are_one_call_in_the_painters_order(ctx: RenderContext, batch: Batch2D) -> None:
+    under = one(Shape.RECT, (60, 60), (80, 80), color=(0.0, 0.0, 1.0, 1.0))
+    middle = one(Shape.RECT, (60, 60), (40, 40), color=(0.0, 1.0, 0.0, 0.5))
+    over = one(Shape.CIRCLE, (60, 60), 20, color=RED)
+    white = ctx.texture2d((1, 1), data=np.full((1, 1, 4), 255, np.uint8), filter="nearest")
+
+    def scene(batched: bool) -> tuple[np.ndarray, int]:
+        ctx.screen.clear((0.0, 0.0, 0.0, 1.0))
+        ctx.begin_frame()
+        if batched:
+            with batch.batched():
+                batch.draw(under)
+                batch.draw(middle)
+                batch.draw_textured(white, (90, 90, 20, 20))  # over the first two, under the circle
+                batch.draw(one(Shape.RECT, (100, 100), (10, 10), color=RED))
+                batch.draw(over)
+        else:
+            for part in (under, middle):
+                batch.draw(part)
+            batch.draw_textured(white, (90, 90, 20, 20))
+            batch.draw(one(Shape.RECT, (100, 100), (10, 10), color=RED))
+            batch.draw(over)
+        return ctx.screen.read_rgb(), ctx.frame_stats()["draw_calls"]
+
+    try:
+        separate, separate_draws = scene(False)
+        together, together_draws = scene(True)
+    finally:
+        white.release()
+    assert np.array_equal(separate, together)
+    assert (separate_draws, together_draws) == (5, 3)  # [under, middle], textured, [rect, circle]
+    assert tuple(together[60, 60]) == (255, 0, 0) and together[40, 40, 1] > 100  # blended green over blue
+    with pytest.raises(RuntimeError, match="do not nest"), batch.batched(), batch.batched():
+        pass
+    batch.flush()  # outside a block: nothing pending, nothing drawn
+
+
 def test_structured_records_match_float_rows(ctx: RenderContext, batch: Batch2D) -> None:
     rows = pack_instances([(40, 40), (120, 80)], (30, 50), [0.3, 2.0], RED, [Shape.ARROW, Shape.RECT], 3.0)
     records = np.zeros(2, dtype=INSTANCE_DTYPE)
