@@ -121,12 +121,19 @@ def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView,
     ``normal_matrices``: per item, when the caller has them already (else computed from ``view``);
     ``fallback``: bound on unit 0 for untextured items (else unit 0 is left as it is).
     """
+    by_model: dict[bytes, np.ndarray] = {}  # items placed alike (many stages bake placement in) share one
     for k, item in enumerate(items):
         material = item.material
+        if normal_matrices is None:
+            key = item.model.tobytes()
+            if key not in by_model:
+                by_model[key] = normal_matrix(view.view @ item.model)
+            normals = by_model[key]
+        else:
+            normals = normal_matrices[k]
         program.update({
             "u_model": item.model,
-            "u_normal_matrix": normal_matrix(view.view @ item.model) if normal_matrices is None
-            else normal_matrices[k],
+            "u_normal_matrix": normals,
             "u_base_color": np.asarray(material.base_color, np.float64),
             "u_specular": np.asarray(material.specular, np.float64),
             "u_shininess": float(material.shininess),
