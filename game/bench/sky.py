@@ -26,13 +26,11 @@ WITHIN = 2.0  # steps of 1/255
 def sky_resolutions(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int], frames: int,
                     timer: FrameTimer) -> list[dict[str, Any]]:
     """One record per resolution of the stage's sky (none for a stage without one)."""
-    from game.render.stage_renderer import StageRenderer
+    from game.render.stage_renderer import spot_light, stage_view
 
     if descriptor.sky.kind == "none":
         return []
-    renderer = StageRenderer(ctx, descriptor)
-    view = renderer.scene_view(START_S, size)
-    renderer.release()
+    view = stage_view(descriptor, spot_light(descriptor), START_S, size)
     target = offscreen_target(ctx, size, "bench:sky")
     records, reference = [], None
     try:

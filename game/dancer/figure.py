@@ -84,8 +84,9 @@ class DancerFigure:
         starts = np.flatnonzero(np.r_[True, joints[1:] != joints[:-1]])
         self._runs = [(int(joints[a]), int(a), int(b)) for a, b in zip(starts, [*starts[1:], len(joints)], strict=True)]
         self._rest = rest  # in the joints' frames
-        # the skinned vertices, interleaved as the body mesh holds them (position, normal, uv): written in place
-        self._rows = np.hstack([rest["in_position"], rest["in_normal"], rest["in_uv"]]).astype(np.float32)
+        # the skinned vertices, interleaved as the body mesh holds them (in merge's order: position, normal, uv,
+        # so body_items writes columns 0:3 and 3:6), written in place each frame
+        self._rows = np.hstack(list(rest.values())).astype(np.float32)
         # each run's reach from its joint: world bounds from the joints' positions, not from every vertex
         self._reach = np.array([np.linalg.norm(rest["in_position"][a:b], axis=1).max() for _, a, b in self._runs])
         self._run_joints = np.array([joint for joint, _, _ in self._runs])

@@ -118,8 +118,8 @@ class Batch2D:
         self._pending = []
         try:
             yield
-        finally:
             self.flush()
+        finally:
             self._pending = None
 
     def flush(self) -> None:
@@ -131,17 +131,21 @@ class Batch2D:
 
     def draw(self, instances: np.ndarray) -> None:
         """Draw every instance with one instanced call into the current framebuffer (or collect them, inside
-        ``batched``); instances with Shape.TEXTURED sample what is on texture unit 0 when the call is made."""
+        ``batched``); instances with Shape.TEXTURED sample what is on texture unit 0 now (inside ``batched``
+        they are drawn at once, after what was collected)."""
         floats = as_instance_floats(instances)
         if not floats.shape[0]:
             return
         if not np.isfinite(floats).all():
             bad = int(np.flatnonzero(~np.isfinite(floats).all(axis=1))[0])
             raise ValueError(f"Batch2D instance {bad} has a non-finite value: {floats[bad].tolist()}")
-        if self._pending is not None:
-            self._pending.append(floats)
-        else:
+        if self._pending is None:
             self._draw(floats, FULL_UV)
+        elif (floats[:, 9] == Shape.TEXTURED).any():
+            self.flush()
+            self._draw(floats, FULL_UV)
+        else:
+            self._pending.append(floats.copy())  # the caller may reuse its array before the flush
 
     def draw_textured(self, texture: Texture, rect: Sequence[float],
                       color: Sequence[float] = (1.0, 1.0, 1.0, 1.0), uv: Sequence[float] = FULL_UV,

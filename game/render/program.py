@@ -148,11 +148,12 @@ class Program(GLObject):
                 raise ShaderError(f"program {self.label!r} declares no uniform {name!r} "
                                   f"(declared: {', '.join(sorted(self.declared)) or 'none'})")
             return
+        # keys lead with the value's type: comparing a tuple key with a numpy scalar one never reaches numpy
         if isinstance(value, _SCALARS) or (isinstance(value, tuple) and all(isinstance(v, _SCALARS) for v in value)):
-            key = value
+            key = (type(value), value)
         else:
             array = np.asarray(value)
-            key = (array.dtype.str, array.shape, array.tobytes())
+            key = (np.ndarray, array.dtype.str, array.shape, array.tobytes())
         if self._last.get(name) == key:
             return
         self.ctx.use_program(self)

@@ -203,6 +203,7 @@ class Mesh:
         self.names = tuple(attributes)
         rows, widths = self._interleave(attributes)
         self.layout = " ".join(f"{width}f" for width in widths)
+        self.floats = sum(widths)  # per vertex
         self.vertex_count = count = len(rows)
         self.vertices = ctx.buffer(rows, dynamic=dynamic, label=f"{label}:vertices")
         self.indices: Buffer | None = None
@@ -239,10 +240,9 @@ class Mesh:
         in the attribute order the mesh was made with (skinning writes into such rows in place)."""
         if not self.dynamic:
             raise ValueError(f"mesh {self.label!r}: write to a static mesh")
-        floats = sum(int(w[:-1]) for w in self.layout.split())
-        if rows.dtype != np.float32 or rows.shape != (self.vertex_count, floats):
+        if rows.dtype != np.float32 or rows.shape != (self.vertex_count, self.floats):
             raise ValueError(f"mesh {self.label!r}: rows of {rows.dtype} {rows.shape}, made with float32 "
-                             f"({self.vertex_count}, {floats})")
+                             f"({self.vertex_count}, {self.floats})")
         self.vertices.write(rows)
 
     def vertex_array(self, program: Program) -> VertexArray:

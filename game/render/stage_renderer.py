@@ -79,6 +79,18 @@ def light_view_projection(light: SpotLight) -> np.ndarray:
     return perspective(fov, 1.0, light.near, light.far) @ look_at(light.position, light.target)
 
 
+def stage_view(descriptor: StageDescriptor, light: SpotLight, t: float, size: tuple[int, int],
+               cull_back_faces: bool = True) -> SceneView:
+    """The stage camera's view at song time ``t`` for a ``size`` viewport, lit by ``light``."""
+    camera = descriptor.camera
+    position, target = camera.pose(t)
+    width, height = int(size[0]), int(size[1])
+    return SceneView(view=look_at(position, target), proj=perspective(camera.fov, width / max(height, 1),
+                                                                      camera.near, camera.far),
+                     camera_position=position, size=(width, height), time=float(t), light=light,
+                     cull_back_faces=cull_back_faces)
+
+
 class StageRenderer:
     """Owns a stage's meshes, textures, sky and effect; draws one frame of it per ``render`` call."""
 
@@ -154,13 +166,7 @@ class StageRenderer:
 
     def scene_view(self, t: float, size: tuple[int, int]) -> SceneView:
         """Camera matrices at song time ``t`` (a pure function of ``t``) for a ``size`` viewport."""
-        camera = self.descriptor.camera
-        position, target = camera.pose(t)
-        width, height = int(size[0]), int(size[1])
-        return SceneView(view=look_at(position, target), proj=perspective(camera.fov, width / max(height, 1),
-                                                                          camera.near, camera.far),
-                         camera_position=position, size=(width, height), time=float(t), light=self.light,
-                         cull_back_faces=self.culling)
+        return stage_view(self.descriptor, self.light, t, size, self.culling)
 
     def visible_items(self, items: Sequence[DrawItem], view: SceneView) -> list[DrawItem]:
         """``items`` minus those whose world AABB lies outside the camera's frustum (order kept).

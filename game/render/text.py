@@ -97,18 +97,26 @@ class TextRenderer:
         font = self._font(int(size))
         return font.size(text) if font is not None else (0, int(size))
 
-    def texture(self, text: str, size: int, color: Sequence[float] = (1.0, 1.0, 1.0)) -> Texture:
-        """The cached texture of ``text`` (rendered on a miss; the least recently used entry is evicted)."""
-        rgb = tuple(int(round(255 * min(max(float(c), 0.0), 1.0))) for c in color[:3])
-        key = (text, int(size), rgb)
+    @staticmethod
+    def _key(text: str, size: int, color: Sequence[float]) -> tuple[str, int, tuple[int, ...]]:
+        return text, int(size), tuple(int(round(255 * min(max(float(c), 0.0), 1.0))) for c in color[:3])
+
+    def _cached(self, key: tuple[str, int, tuple[int, ...]]) -> Texture | None:
         texture = self._cache.get(key)
         if texture is not None:
             self._cache.move_to_end(key)
+        return texture
+
+    def texture(self, text: str, size: int, color: Sequence[float] = (1.0, 1.0, 1.0)) -> Texture:
+        """The cached texture of ``text`` (rendered on a miss; the least recently used entry is evicted)."""
+        key = self._key(text, size, color)
+        texture = self._cached(key)
+        if texture is not None:
             return texture
         font = self._font(int(size))
         if font is None:
             raise RuntimeError("no font is available to render text")
-        surface = font.render(text, True, rgb)
+        surface = font.render(text, True, key[2])
         width, height = surface.get_size()
         pixels = np.frombuffer(pygame.image.tobytes(surface, "RGBA"), dtype=np.uint8)
         pixels = pixels.reshape(height, width, 4)
@@ -126,8 +134,13 @@ class TextRenderer:
         if anchor not in ANCHORS:
             raise ValueError(f"text anchor must be one of {ANCHORS}, got {anchor!r}")
         # a cached texture knows its size: measuring would lay the text out again every frame
-        texture = self.texture(text, size, color) if text and self._font(int(size)) is not None else None
-        width, height = texture.size if texture is not None else self.measure(text, size)
+        texture = self._cached(self._key(text, size, color))
+        if texture is not None:
+            width, height = texture.size
+        else:
+            width, height = self.measure(text, size)
+            if text and width > 0:  # zero-width text (e.g. only joiners) has nothing to render
+                texture = self.texture(text, size, color)
         rect = pygame.Rect(0, 0, width, height)
         setattr(rect, anchor, (round(x), round(y)))  # whole pixels keep glyphs crisp
         if texture is not None and width > 0:

@@ -1,5 +1,5 @@
 // Shadow-map visibility of a fragment for the spotlight: 1 = lit, 0 = in shadow, fractions in penumbrae.
-// Include after common/lighting.glsl (uses u_light_pos_eye, u_light_dir_eye, safe_normalize). The effect
+// Include after common/lighting.glsl (uses u_light_pos_eye, u_light_dir_eye). The effect
 // defines exactly one SHADOW_FILTER_{NONE,BILINEAR,GAUSS3,POISSON,PCSS}, and POISSON_TAPS.
 //
 // Bias against acne has two parts. The depth pass pushes stored depth away from the light with a

@@ -203,6 +203,24 @@ def test_repeated_scalar_values_skip_the_upload(ctx: RenderContext) -> None:
     assert ctx.frame_stats()["uniform_calls"] == 2
 
 
+def test_repeated_array_values_skip_the_upload_and_changes_do_not(ctx: RenderContext) -> None:
+    program = ctx.program(UNIFORM_VS, UNIFORM_FS)
+    m4 = np.arange(16, dtype=np.float64).reshape(4, 4)
+    ctx.begin_frame()
+    program["u_mat4"] = m4
+    program["u_mat4"] = m4.copy()  # equal values: no call
+    assert ctx.frame_stats()["uniform_calls"] == 1
+    m4[0, 0] = 9.0  # changed in place: uploaded again
+    program["u_mat4"] = m4
+    program["u_mat4"] = m4.astype(np.float32)  # another dtype: uploaded again (the bytes differ)
+    assert ctx.frame_stats()["uniform_calls"] == 3
+    assert read_uniform(program, "u_mat4", 16)[0] == 9.0
+    program["u_float"] = np.array(1.5)  # an array, then scalars of other types: each compared safely
+    program["u_float"] = np.float64(1.5)
+    program["u_float"] = 1.5
+    assert ctx.frame_stats()["uniform_calls"] == 6 and read_uniform(program, "u_float", 1) == [1.5]
+
+
 def test_unknown_uniforms_ignored_but_typos_caught_in_debug(ctx: RenderContext) -> None:
     quiet = RenderContext(screen_size=ctx.screen.size, debug=False)
     program = quiet.program(UNIFORM_VS, UNIFORM_FS)

@@ -53,13 +53,15 @@ def test_the_sky_fills_the_bound_viewport_and_restores_it(ctx: RenderContext) ->
     sky = Sky(ctx, CLOUDY)
     try:
         target.clear((0.0, 0.0, 0.0, 1.0))
-        ctx.set_viewport((40, 0, 80, 96))  # the right half of the target's left three quarters
+        ctx.set_viewport((40, 0, 80, 96))  # the middle half of the target's width
         sky.render(view_of((80, 96)))
         assert ctx.draw_framebuffer == target.glo and ctx.viewport == (40, 0, 80, 96)
         assert sky.low is not None and sky.low.size == (40, 48)
-        image = target.read(3)
+        image = target.read(3).astype(np.int16)
         assert image[:, :40].max() == 0 and image[:, 120:].max() == 0  # outside the viewport: untouched
-        assert image[:, 40:120].min(axis=2).min() > 0  # inside: all sky
+        # inside: the same sky as an 80x96 frame of its own (a shifted or flipped upscale would differ a lot)
+        alone = sky_image(ctx, CLOUDY, (80, 96))
+        assert np.abs(image[:, 40:120] - alone).max() <= 1
         target.use()
         sky.render(view_of(size))
         assert sky.low.size == (80, 48)  # remade for the new viewport

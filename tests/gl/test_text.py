@@ -44,6 +44,9 @@ def test_anchor_and_colour(ctx: RenderContext, batch: Batch2D) -> None:
     with pytest.raises(ValueError, match="anchor"):
         text.draw("x", 0, 0, anchor="middle")
     assert text.draw("", 5, 5)[2] == 0  # empty strings draw nothing
+    assert text.draw("\u200b", 5, 5)[2] == 0 and len(text) == 1  # zero-width text too (pygame cannot render it)
+    first = text.draw("MISS", 128, 96, 32, (1.0, 0.0, 0.0, 1.0), anchor="center")
+    assert first == (x, y, w, h)  # the box from the cached texture is the measured one
     text.release()
 
 

@@ -125,7 +125,7 @@ def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView,
     for k, item in enumerate(items):
         material = item.material
         if normal_matrices is None:
-            key = item.model.tobytes()
+            key = item.model.dtype.str.encode() + item.model.tobytes()
             if key not in by_model:
                 by_model[key] = normal_matrix(view.view @ item.model)
             normals = by_model[key]

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render.effects.base import DrawItem, Effect, SceneView, SpotLight, draw_lit_items, light_uniforms
+from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
 from game.render.shadow_map import (
     DEFAULT_DYNAMIC_UPDATE,
     DYNAMIC_UPDATES,
@@ -115,8 +115,8 @@ class ShadowEffect(Effect):
     def __init__(self, ctx: RenderContext, params: Mapping[str, Any]) -> None:
         super().__init__(ctx, params)
         self.settings = p = ShadowParams.parse(params)
-        self._light: SpotLight | None = None
-        self._light_vp = self._light_key = None
+        self._light_key: tuple[float, ...] | None = None
+        self._light_vp: np.ndarray | None = None
         slope, constant, _ = p.bias
         self.shadow_map = ShadowMapPass(ctx, p.map_size, slope, constant, p.dynamic_update)
         defines = {f"SHADOW_FILTER_{p.filter.upper()}": True, "POISSON_TAPS": p.poisson_taps,
@@ -157,8 +157,9 @@ class ShadowEffect(Effect):
         """Update the shadow map as needed, then draw ``items`` lit into the caller's framebuffer."""
         ctx = self.ctx
         light = view.light
-        if light is not self._light:  # a SpotLight is frozen: its matrices are made once per light
-            self._light, self._light_vp, self._light_key = light, light_view_projection(light), light_key(light)
+        key = light_key(light)
+        if key != self._light_key:  # the light's matrices, made again only when the light changes
+            self._light_key, self._light_vp = key, light_view_projection(light)
         light_vp = self._light_vp
         static = [item for item in items if item.casts_shadow and item.static]
         moving = [item for item in items if item.casts_shadow and not item.static]
