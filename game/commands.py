@@ -32,7 +32,8 @@ def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Ser
     for d in args.songs_dir:
         if not d.is_dir():
             services.warn(f"{d}: songs folder not found")
-    services.songs, services.broken = scan_songs(d for d in songs_dirs(args.songs_dir) if d.is_dir())
+    services.song_roots = [d for d in songs_dirs(args.songs_dir) if d.is_dir()]
+    services.songs, services.broken = scan_songs(services.song_roots)
     return services
 
 

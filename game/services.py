@@ -42,6 +42,7 @@ class Services:
     settings: Settings
     dirs: UserDirs
     songs: list[Song] = field(default_factory=list)
+    song_roots: list[Path] = field(default_factory=list)  # the songs folders scanned (packs are named from them)
     broken: list[BrokenSong] = field(default_factory=list)
     music: MusicPlayer | None = None
     messages: list[str] = field(default_factory=list)

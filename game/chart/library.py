@@ -8,7 +8,7 @@ from pathlib import Path
 from game.chart.loader import SIMFILE_SUFFIXES, SongLoadError, load_song, music_warning
 from game.chart.song import BrokenSong, Song
 
-__all__ = ["scan_songs", "find_song", "library_key"]
+__all__ = ["scan_songs", "find_song", "library_key", "pack_of"]
 
 
 def scan_songs(dirs: Iterable[Path]) -> tuple[list[Song], list[BrokenSong]]:
@@ -35,6 +35,20 @@ def scan_songs(dirs: Iterable[Path]) -> tuple[list[Song], list[BrokenSong]]:
     songs.sort(key=lambda item: item[0])
     broken.sort(key=lambda b: str(b.folder).casefold())
     return [song for _, song in songs], broken
+
+
+def pack_of(folder: Path, roots: Iterable[Path]) -> str:
+    """The pack a song folder belongs to in a scan of ``roots`` (as ``scan_songs`` names it): none for a song
+    directly in a songs folder (or one that is the folder itself), the folder above it for
+    ``<root>/<pack>/<song>``, and the folder above it too for a song outside every root."""
+    folder = folder.resolve()
+    for root in roots:
+        root = Path(root).resolve()
+        if root in (folder, folder.parent):
+            return ""
+        if folder.parent.parent == root:
+            return folder.parent.name
+    return folder.parent.name
 
 
 def library_key(song: Song, pack: str) -> tuple[str, str, str]:

@@ -90,7 +90,7 @@ class SongSelectScreen:
 
     def add_song(self, simfile: Path) -> None:
         """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
-        from game.chart.library import library_key, scan_songs
+        from game.chart.library import library_key, pack_of, scan_songs
 
         services = self.app.services
         folder = simfile.parent.resolve()
@@ -102,8 +102,9 @@ class SongSelectScreen:
             self.app.notify(broken[0].reason if broken else f"{folder}: no song was written")
             return
         song = songs[0]
-        keys = [library_key(s, s.folder.parent.name) for s in services.songs]  # the pack: the folder above
-        self.index = bisect.bisect_right(keys, library_key(song, song.folder.parent.name))
+        roots = services.song_roots
+        keys = [library_key(s, pack_of(s.folder, roots)) for s in services.songs]
+        self.index = bisect.bisect_right(keys, library_key(song, pack_of(song.folder, roots)))
         services.songs.insert(self.index, song)
         self.chart_index = 0
         self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {song.folder}")

@@ -44,7 +44,7 @@ def _app(gl_window, tmp_path: Path) -> tuple[App, SongSelectScreen]:
     manual = ManualClock(30.0)
     songs, broken = scan_songs([BUNDLED])
     services = Services(settings=Settings(), dirs=UserDirs(tmp_path / "c", tmp_path / "d"), songs=songs,
-                        broken=broken)
+                        broken=broken, song_roots=[BUNDLED, tmp_path / "Songs"])
     app = App(window=gl_window, clock=manual, services=services, step=manual.step)
     select = SongSelectScreen(StageChoice(), autochart_out=tmp_path / "Songs" / "Autochart")
     app.push(select)

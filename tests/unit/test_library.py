@@ -68,6 +68,22 @@ def test_layouts_and_sorting(tmp_path: Path) -> None:
         ("B Pack", "alpha"), ("C Pack", "Gamma")]
 
 
+def test_pack_of_names_packs_as_the_scan_does(tmp_path: Path) -> None:
+    """A song inserted later (song select's autochart) sorts where a rescan puts it, loose songs included."""
+    songs_dir = tmp_path / "Songs"
+    write_song(songs_dir / "A Pack", "x", _text("beta"))
+    write_song(songs_dir / "Zed Pack", "z", _text("alpha"))
+    loose = write_song(songs_dir, "loose", _text("Zz Loose"))  # no pack: before every pack despite its title
+    roots = [songs_dir]
+    songs, _ = scan_songs(roots)
+    packs = {s.title: library.pack_of(s.folder, roots) for s in songs}
+    assert packs == {"Zz Loose": "", "beta": "A Pack", "alpha": "Zed Pack"}
+    keys = [library.library_key(s, packs[s.title]) for s in songs]
+    assert keys == sorted(keys)  # the scan's order is the keys' order
+    assert library.pack_of(songs_dir, roots) == ""  # a songs folder that is itself a song
+    assert library.pack_of(loose, []) == "Songs"  # outside every root: the folder above
+
+
 def test_a_song_folder_itself_can_be_scanned(tmp_path: Path) -> None:
     folder = write_song(tmp_path, "solo", _text("Solo"))
     songs, broken = scan_songs([folder])
