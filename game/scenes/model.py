@@ -235,7 +235,11 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
             raise ModelError(f"{path}: mesh {name!r} has NaN or infinite texture coordinates")
     texture = None
     if image is not None and uvs is not None:
-        texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
+        try:  # PIL decodes lazily: a damaged embedded image fails only here, with one of many error types
+            texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
+        except Exception as exc:  # OSError, ValueError, SyntaxError, struct.error, ...
+            raise ModelError(f"{path}: mesh {name!r} has a texture that cannot be decoded: "
+                             f"{type(exc).__name__}: {exc}") from exc
     return uvs, color, texture
 
 

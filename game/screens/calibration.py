@@ -15,6 +15,7 @@ import pygame
 from game.config import key_bindings
 from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
 from game.play.calibration import BeatTrack, Proposal, propose_offset, tap_errors_ms
+from game.render.batch2d import Shape, pack_instances
 from game.screens import ui
 from game.screens.base import Frame
 
@@ -38,9 +39,10 @@ class CalibrationScreen:
         self.clock = clock
         self.app: App | None = None
         self.taps: list[float] = []
+        self.errors = np.zeros(0)  # each tap's error, ms (made once per tap, not per frame)
         self.t = 0.0
         self.finished = False
-        self.proposal = propose_offset([])
+        self.proposal = propose_offset(self.errors)
         self.silent = False  # no sound device: the clicks cannot be heard
         self._beats = track.beats()
 
@@ -83,7 +85,8 @@ class CalibrationScreen:
     def tap(self, t: float) -> None:
         """A tap at song time ``t``: the proposal follows every tap."""
         self.taps.append(t)
-        self.proposal = propose_offset(tap_errors_ms(self.taps, self._beats))
+        self.errors = tap_errors_ms(self.taps, self._beats)
+        self.proposal = propose_offset(self.errors)
 
     def accept(self) -> None:
         """Set the audio offset the proposal asks for and leave."""
@@ -126,11 +129,11 @@ class CalibrationScreen:
         frame.text.draw(f"-{PLOT_MS:.0f} ms", left, cy + h * 0.07, max(8, int(h * 0.03)), ui.DIM)
         frame.text.draw(f"+{PLOT_MS:.0f} ms", left + span, cy + h * 0.07, max(8, int(h * 0.03)), ui.DIM,
                         anchor="topright")
-        errors = tap_errors_ms(self.taps, self._beats)
-        dot = max(3.0, h * 0.02)
-        for e in np.clip(errors, -PLOT_MS, PLOT_MS):
-            x = left + span * (0.5 + e / (2 * PLOT_MS))
-            ui.rect(frame, x - dot / 2, cy - dot / 2, dot, dot, ui.PANEL_COLORS[1], radius=dot / 2)
+        if len(self.errors):  # every dot in one draw
+            dot = max(3.0, h * 0.02)
+            xs = left + span * (0.5 + np.clip(self.errors, -PLOT_MS, PLOT_MS) / (2 * PLOT_MS))
+            frame.batch.draw(pack_instances(np.column_stack([xs, np.full(len(xs), cy)]), (dot, dot), 0.0,
+                                            ui.PANEL_COLORS[1], Shape.RECT, dot / 2))
         if self.proposal.used:
             x = left + span * (0.5 + np.clip(self.proposal.mean_ms, -PLOT_MS, PLOT_MS) / (2 * PLOT_MS))
             ui.rect(frame, x - 1.5, cy - h * 0.05, 3, h * 0.1, ui.ACCENT, radius=0.0)

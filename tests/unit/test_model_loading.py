@@ -189,6 +189,19 @@ def test_missing_texture_names_the_file(tmp_path: Path) -> None:
         load_model(gltf)
 
 
+def test_a_damaged_embedded_texture_names_the_file(tmp_path: Path) -> None:
+    """PIL decodes lazily: a GLB whose PNG has a valid header but broken data fails at conversion (the fuzzer
+    found this one escaping as OSError)."""
+    path = tmp_path / "quad.glb"
+    trimesh.Scene(textured_quad()).export(str(path))
+    data = bytearray(path.read_bytes())
+    start = data.index(b"IDAT") + 4  # the image's compressed pixels, inside the binary chunk
+    data[start:start + 12] = b"\xff" * 12
+    path.write_bytes(bytes(data))
+    with pytest.raises(ModelError, match=r"quad\.glb: mesh .* has a texture that cannot be decoded"):
+        load_model(path)
+
+
 def test_references_outside_the_model_folder_are_refused(tmp_path: Path) -> None:
     folder = tmp_path / "model"
     folder.mkdir()
