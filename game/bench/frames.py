@@ -1,10 +1,10 @@
 """Whole frames per stage: milliseconds split by pass, with and without the static shadow-map cache and the
 dancer, the passes run and the GL calls made; and the issue's target check on Stonehenge.
 
-The target check draws Stonehenge, the arrow track and the dancer two ways: as the game does (static map
-cached, moving casters blitted in, frustum and back-face culling) and from scratch (every caster redrawn into
-the map each frame, ``dynamic_update = "redraw"``, and no culling of items or faces); the ratio of their frame
-times is the speed-up.
+The target check draws Stonehenge, the arrow track and the dancer as the game does (static map cached, moving
+casters blitted in, frustum and back-face culling) and from scratch (every caster redrawn into the map each
+frame, ``dynamic_update = "redraw"``, and no culling of items or faces); the ratio of their frame times is the
+speed-up. Three more renderers each leave out one of the three (``TARGET_VARIANTS``): what each one buys.
 """
 
 from __future__ import annotations
@@ -27,6 +27,11 @@ if TYPE_CHECKING:
     from game.render.stage_renderer import StageRenderer
     from game.scenes.stage import StageDescriptor
 
+# (name, shadow effect overrides, frustum culling, back-face culling) of the target check's renderers
+REDRAW = {"dynamic_update": "redraw"}
+TARGET_VARIANTS = (("game", {}, True, True), ("no_map_cache", REDRAW, True, True),
+                   ("no_frustum_culling", {}, False, True), ("no_back_face_culling", {}, True, False),
+                   ("from_scratch", REDRAW, False, False))
 FRAME_STEP_S = 1.0 / 60.0
 START_S = 12.0  # song time of the first timed frame: notes on screen, the dancer mid-song
 
@@ -170,9 +175,10 @@ def _may_run(descriptor: StageDescriptor) -> Sequence[str]:
 
 def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int], frames: int,
                  timer: FrameTimer, chart: Chart | None, shadow_params: dict | None = None) -> dict[str, Any]:
-    """Stonehenge + track + dancer as the game draws it against from scratch; ratio of frame rates.
+    """Stonehenge + track + dancer as the game draws it against from scratch; ratio of frame rates; and the
+    frame without each saving alone (``TARGET_VARIANTS``).
 
-    The two renderers draw alternate frames, so a load that comes and goes on the machine hits both alike.
+    The renderers take turns frame by frame, so a load that comes and goes on the machine hits all alike.
     """
     from game.render.stage_renderer import StageRenderer
 
@@ -182,8 +188,9 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
     samples: dict[str, list[dict[str, Any]]] = {}
     split: dict[str, list[float]] = {}  # the game frame's CPU time by part
     try:
-        for name, update, culling in (("game", {}, True), ("from_scratch", {"dynamic_update": "redraw"}, False)):
-            renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update}, culling)
+        for name, update, frustum, back_faces in TARGET_VARIANTS:
+            renderers[name] = StageRenderer(ctx, descriptor, None, {**(shadow_params or {}), **update}, frustum,
+                                            back_faces)
         draws = {name: _drawer(renderer, extras, target, size, False, split if name == "game" else None)
                  for name, renderer in renderers.items()}
         for k in range(frames + 1):
@@ -193,7 +200,8 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
                     samples.setdefault(name, []).append(figures)
             if not k:
                 split.clear()
-        results = {name: _medians(rows) | {"passes": list(renderers[name].last_passes)}
+        results = {name: _medians(rows) | {"passes": list(renderers[name].last_passes),
+                                           "culled": len(renderers[name].last_culled)}
                    for name, rows in samples.items()}
         results["game"]["cpu_split_ms"] = {part: median_ms(values) for part, values in split.items()}
     finally:
@@ -201,10 +209,14 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
             renderer.release()
         release_target(target)
         extras.release()
-    ratio = results["from_scratch"]["frame_ms"] / results["game"]["frame_ms"]
+    game_ms = results["game"]["frame_ms"]
+    ratio = results["from_scratch"]["frame_ms"] / game_ms
     return {"stage": descriptor.name, "size": list(size), "params": shadow_params or {},
             "dancer": extras.dancer is not None, "track": extras.track is not None, **results, "speedup": ratio,
-            "target": 2.0, "met": ratio >= 2.0, "notes": extras.notes}
+            "target": 2.0, "met": ratio >= 2.0, "notes": extras.notes,
+            "variants": [{"variant": name, **{k: results[name][k] for k in ("frame_ms", "cpu_ms", "gpu_ms",
+                                                                             "gl_calls", "culled")},
+                          "x_game": results[name]["frame_ms"] / game_ms} for name, *_ in TARGET_VARIANTS]}
 
 
 def _medians(rows: list[dict[str, Any]]) -> dict[str, Any]:

@@ -118,6 +118,11 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
             out += [f"The game's frame: {game['cpu_ms']:.2f} ms CPU, {game['gpu_ms']:.2f} ms GPU (GPU-machine target "
                     f"< {GPU_TARGET_CPU_MS:g} ms CPU and < {GPU_TARGET_GPU_MS:g} ms GPU: "
                     f"{'met' if met else 'NOT met'}).", ""]
+        if target.get("variants"):
+            out += ["Each saving left out alone (x_game: frame time over the game's; culled: items the frustum "
+                    "test dropped in the last frame):", ""]
+            out += _table(target["variants"], ("variant", "frame_ms", "cpu_ms", "gpu_ms", "gl_calls", "culled",
+                                               "x_game")) + [""]
         if game.get("cpu_split_ms"):
             out += ["CPU by part (ms): " + ", ".join(f"{part} {_fmt(ms)}" for part, ms in game["cpu_split_ms"].items())
                     + " (dancer: pose and skinning; stage: culling, sorting, every pass's calls; track: arrows and "

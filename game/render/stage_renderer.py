@@ -95,9 +95,12 @@ class StageRenderer:
     """Owns a stage's meshes, textures, sky and effect; draws one frame of it per ``render`` call."""
 
     def __init__(self, ctx: RenderContext, descriptor: StageDescriptor, effect_override: str | None = None,
-                 effect_params_override: Mapping[str, Any] | None = None, culling: bool = True) -> None:
+                 effect_params_override: Mapping[str, Any] | None = None, frustum_culling: bool = True,
+                 back_face_culling: bool = True) -> None:
         self.ctx = ctx
-        self.culling = culling  # False: every item and every face drawn (the benchmark's baseline)
+        # off: every item, or every face, is drawn (the benchmark's baselines)
+        self.frustum_culling = frustum_culling
+        self.back_face_culling = back_face_culling
         self.descriptor = descriptor
         self.light = spot_light(descriptor)
         self.items: list[DrawItem] = []
@@ -166,16 +169,16 @@ class StageRenderer:
 
     def scene_view(self, t: float, size: tuple[int, int]) -> SceneView:
         """Camera matrices at song time ``t`` (a pure function of ``t``) for a ``size`` viewport."""
-        return stage_view(self.descriptor, self.light, t, size, self.culling)
+        return stage_view(self.descriptor, self.light, t, size, self.back_face_culling)
 
     def visible_items(self, items: Sequence[DrawItem], view: SceneView) -> list[DrawItem]:
         """``items`` minus those whose world AABB lies outside the camera's frustum (order kept).
 
         With a shadow-mapping effect, static casters are always kept (they fill its cached map, and a
         changing set would invalidate it) and moving casters are kept while inside the light's cone.
-        Items without ``bounds`` are never culled; with ``culling`` off every item is kept.
+        Items without ``bounds`` are never culled; with ``frustum_culling`` off every item is kept.
         """
-        if not self.culling:
+        if not self.frustum_culling:
             self.last_culled = []
             return list(items)
         boxed = [i for i, item in enumerate(items) if item.bounds is not None]
