@@ -46,6 +46,8 @@ MAX_FOV_DEG = 170.0  # a wider frustum wastes nearly all texels; the cone beyond
 UP = np.array([0.0, 1.0, 0.0])
 # clip space [-1, 1]^3 -> texture space [0, 1]^3 (xy = uv, z = window depth with glDepthRange(0, 1))
 TEXTURE_FROM_CLIP = translate(0.5, 0.5, 0.5) @ scale(0.5)
+# per corner of an AABB (min, max rows), which row each axis takes: the 8 corners
+BOX_CORNERS = np.stack(np.meshgrid([0, 1], [0, 1], [0, 1], indexing="ij"), -1).reshape(-1, 3)
 
 
 def light_fov_deg(light: SpotLight) -> float:
@@ -116,8 +118,7 @@ def caster_rect(items: Sequence[DrawItem], light_vp: np.ndarray, size: int) -> t
     if any(item.bounds is None for item in items):
         return whole
     boxes = np.stack([np.asarray(item.bounds, np.float64) for item in items])  # (K, 2, 3)
-    corners = np.stack(np.meshgrid([0, 1], [0, 1], [0, 1], indexing="ij"), -1).reshape(-1, 3)
-    points = boxes[:, corners, [0, 1, 2]].reshape(-1, 3)  # (8K, 3)
+    points = boxes[:, BOX_CORNERS, [0, 1, 2]].reshape(-1, 3)  # (8K, 3)
     clip = np.c_[points, np.ones(len(points))] @ np.asarray(light_vp, np.float64).T
     if (clip[:, 3] <= 1e-9).any():
         return whole
@@ -227,6 +228,7 @@ class ShadowMapPass:
         if key != self._static_key:
             self._draw(self.static_target, static, light_vp, clear=True)
             self._static_key = key
+            self._dirty = None  # the frame map is stale everywhere, even if no mover comes this frame
             self.static_renders += 1
             ran.append("shadow_map")
         if not moving:

@@ -442,6 +442,27 @@ def test_a_moving_caster_restores_only_its_rectangle_and_leaves_no_trail(ctx: Re
         fresh.release()
 
 
+def test_a_static_redraw_without_movers_restores_the_whole_map_at_the_next_mover(ctx: RenderContext, stage,
+                                                                                  target) -> None:
+    """The static map redrawn (here: the static set changed) on a frame with no moving caster: the next mover's
+    frame copies the whole new static map, not only the mover's rectangles."""
+    effect = ShadowEffect(ctx, {"map_size": 512, "filter": "bilinear"})
+    fresh = ShadowEffect(ctx, {"map_size": 512, "filter": "bilinear", "dynamic_update": "redraw"})
+    ground, box = _item(stage["ground"]), _item(stage["box"], math3d.translate(1.0, 1.5, 0))
+    view = _view(SIDE_LIGHT)
+    try:
+        _frame(effect, [ground, box, _sphere_item(stage["sphere"], (-1.5, 1.2, 0.0))], view, target)
+        _frame(effect, [ground], view, target)  # the box is gone: a new static map, no mover
+        mover = _sphere_item(stage["sphere"], (-1.0, 1.2, 0.3))
+        _frame(effect, [ground, mover], view, target)
+        _frame(fresh, [ground, mover], view, target)
+        assert effect.shadow_map.restored_texels == 512 * 512
+        assert np.array_equal(effect.shadow_map.texture.read(), fresh.shadow_map.texture.read())
+    finally:
+        effect.release()
+        fresh.release()
+
+
 def test_an_unbounded_caster_restores_the_whole_map(ctx: RenderContext, stage, target) -> None:
     effect = ShadowEffect(ctx, {"map_size": 256, "filter": "bilinear"})
     static = [_item(stage["ground"])]
