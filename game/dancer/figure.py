@@ -22,7 +22,8 @@ from game.dancer.geometry import Part, body_parts, mat_parts
 from game.dancer.layout import placement_matrix
 from game.dancer.motion import PoseCache
 from game.dancer.skeleton import Skeleton, joint_index
-from game.render.effects.base import DrawItem, Material
+from game.render.effects.base import DrawItem, Material, culls_back
+from game.render.resources import interleave
 
 if TYPE_CHECKING:
     from game.dancer.motion import DancerMotion
@@ -84,9 +85,7 @@ class DancerFigure:
         starts = np.flatnonzero(np.r_[True, joints[1:] != joints[:-1]])
         self._runs = [(int(joints[a]), int(a), int(b)) for a, b in zip(starts, [*starts[1:], len(joints)], strict=True)]
         self._rest = rest  # in the joints' frames
-        # the skinned vertices, interleaved as the body mesh holds them (in merge's order: position, normal, uv,
-        # so body_items writes columns 0:3 and 3:6), written in place each frame
-        self._rows = np.hstack(list(rest.values())).astype(np.float32)
+        self._rows, _ = interleave(rest)  # the skinned vertices as the body mesh holds them, written in place
         # each run's reach from its joint: world bounds from the joints' positions, not from every vertex
         self._reach = np.array([np.linalg.norm(rest["in_position"][a:b], axis=1).max() for _, a, b in self._runs])
         self._run_joints = np.array([joint for joint, _, _ in self._runs])
@@ -114,7 +113,7 @@ class DancerFigure:
     def _item(self, mesh: Mesh, model: np.ndarray, closed: bool = True, **flags: object) -> DrawItem:
         self.meshes.append(mesh)
         material = Material(SURFACE.base_color.copy(), SURFACE.specular.copy(), SURFACE.shininess, self.palettes[0])
-        return DrawItem(mesh=mesh, model=model, material=material, cull_back=closed, **flags)
+        return DrawItem(mesh=mesh, model=model, material=material, cull_back=culls_back(closed, model), **flags)
 
     def _place(self, item: DrawItem, attributes: dict[str, np.ndarray]) -> DrawItem:
         """``item`` with the world bounds of its vertices under ``item.model`` (for culling)."""
@@ -135,9 +134,10 @@ class DancerFigure:
         scale = np.maximum(np.cbrt(np.abs(np.linalg.det(world[:, :3, :3]))), 1e-30)
         turns = world[:, :3, :3] / scale[:, None, None]
         rest_positions, rest_normals, rows = self._rest["in_position"], self._rest["in_normal"], self._rows
+        at, along = self.body.mesh.columns["in_position"], self.body.mesh.columns["in_normal"]
         for joint, a, b in self._runs:  # ~20 runs: a small matrix product each, no per-vertex matrices
-            rows[a:b, 0:3] = rest_positions[a:b] @ world[joint, :3, :3].T + world[joint, :3, 3]
-            rows[a:b, 3:6] = rest_normals[a:b] @ turns[joint].T  # stay unit length
+            rows[a:b, at] = rest_positions[a:b] @ world[joint, :3, :3].T + world[joint, :3, 3]
+            rows[a:b, along] = rest_normals[a:b] @ turns[joint].T  # stay unit length
         self.body.mesh.write_rows(rows)
         centres, reach = world[self._run_joints, :3, 3], (self._reach * scale[self._run_joints])[:, None]
         self.body.bounds = np.stack([(centres - reach).min(axis=0), (centres + reach).max(axis=0)])

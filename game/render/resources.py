@@ -182,6 +182,15 @@ class VertexArray(GLObject):
         self.ctx.gl.glDeleteVertexArrays(1, [self.glo])
 
 
+def interleave(attributes: Mapping[str, np.ndarray], label: str = "") -> tuple[np.ndarray, list[int]]:
+    """(vertices, floats per attribute): the attributes side by side as float32 rows, as a Mesh holds them."""
+    columns = [np.asarray(a, dtype=np.float32) for a in attributes.values()]
+    columns = [c[:, None] if c.ndim == 1 else c.reshape(c.shape[0], -1) for c in columns]
+    if any(c.shape[0] != columns[0].shape[0] for c in columns):
+        raise ValueError(f"mesh {label!r}: attribute arrays differ in length")
+    return np.hstack(columns), [c.shape[1] for c in columns]
+
+
 class Mesh:
     """Vertex attributes from numpy arrays, interleaved into one float32 buffer, plus optional indices.
 
@@ -201,9 +210,13 @@ class Mesh:
         self.mode = mode
         self.dynamic = dynamic
         self.names = tuple(attributes)
-        rows, widths = self._interleave(attributes)
+        rows, widths = interleave(attributes, label)
         self.layout = " ".join(f"{width}f" for width in widths)
         self.floats = sum(widths)  # per vertex
+        ends = np.cumsum(widths).tolist()
+        # where each attribute lies in a vertex row
+        self.columns = {name: slice(end - width, end) for name, width, end in zip(self.names, widths, ends,
+                                                                                   strict=True)}
         self.vertex_count = count = len(rows)
         self.vertices = ctx.buffer(rows, dynamic=dynamic, label=f"{label}:vertices")
         self.indices: Buffer | None = None
@@ -214,36 +227,27 @@ class Mesh:
             self.indices = ctx.buffer(flat, label=f"{label}:indices")
         self._arrays: dict[Program, VertexArray] = {}
 
-    def _interleave(self, attributes: Mapping[str, np.ndarray]) -> tuple[np.ndarray, list[int]]:
-        """(vertices, floats per attribute): the attributes side by side as float32 rows."""
-        columns = [np.asarray(a, dtype=np.float32) for a in attributes.values()]
-        columns = [c[:, None] if c.ndim == 1 else c.reshape(c.shape[0], -1) for c in columns]
-        if any(c.shape[0] != columns[0].shape[0] for c in columns):
-            raise ValueError(f"mesh {self.label!r}: attribute arrays differ in length")
-        return np.hstack(columns), [c.shape[1] for c in columns]
-
     def write(self, attributes: Mapping[str, np.ndarray]) -> None:
         """New vertex data for a dynamic mesh: the same attribute names, shapes and vertex count."""
-        if not self.dynamic:
-            raise ValueError(f"mesh {self.label!r}: write to a static mesh")
         if tuple(attributes) != self.names:
             raise ValueError(f"mesh {self.label!r}: write of {tuple(attributes)}, made with {self.names}")
-        rows, widths = self._interleave(attributes)
+        rows, widths = interleave(attributes, self.label)
         layout = " ".join(f"{width}f" for width in widths)
         if len(rows) != self.vertex_count or layout != self.layout:
             raise ValueError(f"mesh {self.label!r}: write of {len(rows)} vertices of layout {layout!r}, made with "
                              f"{self.vertex_count} of {self.layout!r}")
-        self.vertices.write(rows)
+        self.write_rows(rows)
 
     def write_rows(self, rows: np.ndarray) -> None:
         """New vertex data for a dynamic mesh, already interleaved: float32 (vertex_count, floats per vertex)
-        in the attribute order the mesh was made with (skinning writes into such rows in place)."""
+        in the attribute order the mesh was made with (``columns``; skinning writes into such rows in place).
+        New storage each time: the GPU may still be drawing last frame's vertices."""
         if not self.dynamic:
             raise ValueError(f"mesh {self.label!r}: write to a static mesh")
         if rows.dtype != np.float32 or rows.shape != (self.vertex_count, self.floats):
             raise ValueError(f"mesh {self.label!r}: rows of {rows.dtype} {rows.shape}, made with float32 "
                              f"({self.vertex_count}, {self.floats})")
-        self.vertices.write(rows)
+        self.vertices.orphan_write(rows)
 
     def vertex_array(self, program: Program) -> VertexArray:
         """The (cached) vertex array binding this mesh to ``program``."""

@@ -112,11 +112,13 @@ class Sky:
     def render(self, view: SceneView) -> None:
         """Fill the bound framebuffer's viewport with the sky seen through ``view`` at ``view.time``."""
         ctx = self.ctx
-        ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
+        ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE, GL.GL_BLEND)  # opaque: no read-modify-write per pixel
         ctx.depth_mask(False)
-        target, viewport = ctx.draw_framebuffer, ctx.viewport
-        # the reduced target first: making its texture binds it, which would unbind the noise
-        low = self._low_target(viewport[2:]) if self.upscale is not None else None
+        low = None
+        if self.upscale is not None:
+            target, viewport = ctx.draw_framebuffer, ctx.viewport
+            # the reduced target first: making its texture binds it, which would unbind the noise
+            low = self._low_target(viewport[2:])
         program = self.program
         program["u_inv_view_proj"] = sky_inverse_view_projection(view.view, view.proj)
         if self.noise is not None:

@@ -17,7 +17,7 @@ import numpy as np
 from OpenGL import GL
 
 from game.render.effects import create_effect
-from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
+from game.render.effects.base import DrawItem, Material, SceneView, SpotLight, culls_back
 from game.render.math3d import look_at, perspective
 from game.render.sky import Sky
 from game.scenes.model import MeshData, load_model
@@ -163,7 +163,7 @@ class StageRenderer:
         return DrawItem(mesh=mesh, model=model, material=material,
                         static=ref.static, casts_shadow=ref.casts_shadow, outline=ref.outline,
                         name=f"{ref.path.stem}/{part.name}", bounds=part.bounds(placement),
-                        cull_back=part.closed and np.linalg.det(model[:3, :3]) > 0.0)  # a mirror turns it inside out
+                        cull_back=culls_back(part.closed, model))
 
     # ---- per frame -------------------------------------------------------------------------------------
 

@@ -105,6 +105,24 @@ class SceneView:
     cull_back_faces: bool = True  # False: every face is rasterised (the benchmark's no-culling baseline)
 
 
+def culls_back(closed: bool, model: np.ndarray) -> bool:
+    """Whether an item may be drawn with back faces culled: a closed mesh not mirrored by ``model`` (a mirror
+    turns it inside out)."""
+    return bool(closed) and float(np.linalg.det(np.asarray(model, np.float64)[:3, :3])) > 0.0
+
+
+def eye_normal_matrices(items: Sequence[DrawItem], view: SceneView) -> list[np.ndarray]:
+    """Each item's eye-space normal matrix; items placed alike (many stages bake placement in) share one."""
+    by_model: dict[bytes, np.ndarray] = {}
+    out = []
+    for item in items:
+        key = item.model.dtype.str.encode() + item.model.tobytes()
+        if key not in by_model:
+            by_model[key] = normal_matrix(view.view @ item.model)
+        out.append(by_model[key])
+    return out
+
+
 def cull_faces_of(ctx: RenderContext, item: DrawItem, view: SceneView) -> None:
     """Back-face culling on for a closed item (when the view culls), off for open ones, before drawing it."""
     if item.cull_back and view.cull_back_faces:
@@ -121,16 +139,10 @@ def draw_lit_items(program: Program, items: Sequence[DrawItem], view: SceneView,
     ``normal_matrices``: per item, when the caller has them already (else computed from ``view``);
     ``fallback``: bound on unit 0 for untextured items (else unit 0 is left as it is).
     """
-    by_model: dict[bytes, np.ndarray] = {}  # items placed alike (many stages bake placement in) share one
-    for k, item in enumerate(items):
+    if normal_matrices is None:
+        normal_matrices = eye_normal_matrices(items, view)
+    for item, normals in zip(items, normal_matrices, strict=True):
         material = item.material
-        if normal_matrices is None:
-            key = item.model.dtype.str.encode() + item.model.tobytes()
-            if key not in by_model:
-                by_model[key] = normal_matrix(view.view @ item.model)
-            normals = by_model[key]
-        else:
-            normals = normal_matrices[k]
         program.update({
             "u_model": item.model,
             "u_normal_matrix": normals,

@@ -40,7 +40,7 @@ class PhongEffect(Effect):
         program = self.program
         program.update({"u_view": view.view, "u_proj": view.proj, **light_uniforms(view.light, view.view)})
         draw_lit_items(program, items, view)
-        ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
+        ctx.disable(GL.GL_DEPTH_TEST)
         ctx.enable(GL.GL_BLEND)
         return ["lit"]
 

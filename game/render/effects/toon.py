@@ -30,9 +30,8 @@ from typing import Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
-from game.render import math3d
 from game.render.context import RenderContext
-from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
+from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, eye_normal_matrices, light_uniforms
 from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
 from game.render.resources import Mesh
@@ -129,16 +128,6 @@ def _unit_rows(v: np.ndarray) -> np.ndarray:
     return np.where(length > 1e-12, v / np.maximum(length, 1e-12), 0.0)
 
 
-def _attribute_columns(mesh: Mesh) -> dict[str, slice]:
-    """Where each named attribute lies in a row of the mesh's interleaved float32 vertex buffer."""
-    columns, start = {}, 0
-    for name, token in zip(mesh.names, mesh.layout.split(), strict=True):
-        width = int(token.removesuffix("f"))
-        columns[name] = slice(start, start + width)
-        start += width
-    return columns
-
-
 class EdgePass:
     """The optional crease/silhouette pass: owns its normal+depth framebuffer (made at the view's size)."""
 
@@ -223,8 +212,8 @@ class ToonEffect(Effect):
 
     def render(self, items: Sequence[DrawItem], view: SceneView) -> list[str]:
         """Draw ``items`` into the bound framebuffer; return the passes run, in order."""
-        ctx, gl = self.ctx, self.ctx.gl
-        normal_matrices = [math3d.normal_matrix(view.view @ item.model) for item in items]
+        ctx = self.ctx
+        normal_matrices = eye_normal_matrices(items, view)
         ctx.enable(GL.GL_DEPTH_TEST)
         ctx.disable(GL.GL_BLEND)  # open meshes (planes) are drawn on both sides, closed ones front only
         ctx.depth_mask(True)
@@ -237,7 +226,6 @@ class ToonEffect(Effect):
         if self.edge_pass is not None:
             self.edge_pass.render(items, view, normal_matrices)
             run.append("edges")
-        gl.glCullFace(GL.GL_BACK)
         ctx.disable(GL.GL_DEPTH_TEST, GL.GL_CULL_FACE)
         ctx.enable(GL.GL_BLEND)
         return run
@@ -263,6 +251,7 @@ class ToonEffect(Effect):
         for item, normals in outlined:
             program.update({"u_model": item.model, "u_normal_matrix": normals})
             (self._hull(item.mesh) or item.mesh).render(program)
+        ctx.gl.glCullFace(GL.GL_BACK)  # the default every other pass relies on
         ctx.disable(GL.GL_POLYGON_OFFSET_FILL)
 
     def _hull(self, mesh: Mesh) -> Mesh | None:
@@ -276,7 +265,7 @@ class ToonEffect(Effect):
         if mesh in self._hulls:
             return self._hulls[mesh]
         hull = None
-        columns = _attribute_columns(mesh)
+        columns = mesh.columns
         if "in_position" in columns and "in_normal" in columns and mesh.vertex_count:
             rows = np.frombuffer(mesh.vertices.read(), np.float32).reshape(mesh.vertex_count, -1)
             positions, normals = rows[:, columns["in_position"]], rows[:, columns["in_normal"]]
