@@ -15,8 +15,6 @@ from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-import numpy as np
-
 from game.bench.scenes import offscreen_target, release_target
 from game.bench.timers import FrameTimer, median_ms, pass_timing
 from game.cli import BUNDLED_SONGS
@@ -25,7 +23,7 @@ if TYPE_CHECKING:
     from game.chart.song import Chart
     from game.render.context import RenderContext
     from game.render.stage_renderer import StageRenderer
-    from game.scenes.stage import StageDescriptor
+    from game.scenes.stage import DancerDesc, StageDescriptor
 
 # (name, shadow effect overrides, frustum culling, back-face culling) of the target check's renderers
 REDRAW = {"dynamic_update": "redraw"}
@@ -51,7 +49,7 @@ class Extras:
     """The per-frame additions to a stage: the dancer (``game.dancer``) and the arrow track, either optional."""
 
     def __init__(self, ctx: RenderContext, chart: Chart | None, dancer: bool, track: bool,
-                 placement: np.ndarray | None = None) -> None:
+                 placement: DancerDesc | None = None) -> None:
         self.ctx = ctx
         self.dancer = self.track = self.frame = self.session = None
         self.notes: list[str] = []
@@ -61,11 +59,13 @@ class Extras:
         if dancer:
             try:
                 from game.dancer.figure import DancerView
+                from game.dancer.layout import placement_of
                 from game.dancer.motion import DancerMotion
             except ImportError as exc:
                 self.notes.append(f"dancer not importable ({exc}); frames without it")
-            else:
-                self.dancer = DancerView(ctx, DancerMotion.from_chart(chart), placement)
+            else:  # placed by the stage's [dancer] table, as gameplay places it
+                self.dancer = DancerView(ctx, DancerMotion.from_chart(chart),
+                                         None if placement is None else placement_of(placement))
         if track:
             self._open_track(chart)
 
@@ -102,13 +102,6 @@ class Extras:
             self.frame.batch.release()
 
 
-def stage_placement(descriptor: StageDescriptor) -> np.ndarray:
-    """Where the stage puts the dancer (its ``[dancer]`` table), as gameplay places it."""
-    from game.dancer.layout import placement_of
-
-    return placement_of(descriptor.dancer)
-
-
 def _drawer(renderer: StageRenderer, extras: Extras, target: Any, size: tuple[int, int],
             fresh_map: bool, split: dict[str, list[float]] | None = None) -> Callable[[int], None]:
     """One frame's drawing at frame index k; ``split`` collects the CPU seconds of its parts."""
@@ -141,7 +134,7 @@ def stage_frames(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
 
     renderer = StageRenderer(ctx, descriptor, None, shadow_params if descriptor.effect == "shadow" else None)
     target = offscreen_target(ctx, size, "bench:frames")
-    extras = {flag: Extras(ctx, chart, dancer=flag, track=False, placement=stage_placement(descriptor))
+    extras = {flag: Extras(ctx, chart, dancer=flag, track=False, placement=descriptor.dancer)
               for flag in (False, True)}
     shadowed = any("shadow" in name for name in renderer.effect.passes)
     runs = []
@@ -178,11 +171,12 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
     """Stonehenge + track + dancer as the game draws it against from scratch; ratio of frame rates; and the
     frame without each saving alone (``TARGET_VARIANTS``).
 
-    The renderers take turns frame by frame, so a load that comes and goes on the machine hits all alike.
+    The renderers take turns frame by frame, each frame in a rotated order, so a load that comes and goes on the
+    machine, and the pose cache's refills, hit all alike.
     """
     from game.render.stage_renderer import StageRenderer
 
-    extras = Extras(ctx, chart, dancer=True, track=True, placement=stage_placement(descriptor))
+    extras = Extras(ctx, chart, dancer=True, track=True, placement=descriptor.dancer)
     target = offscreen_target(ctx, size, "bench:target")
     renderers: dict[str, StageRenderer] = {}
     samples: dict[str, list[dict[str, Any]]] = {}
@@ -193,9 +187,11 @@ def target_check(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[in
                                             back_faces)
         draws = {name: _drawer(renderer, extras, target, size, False, split if name == "game" else None)
                  for name, renderer in renderers.items()}
+        names = list(draws)
         for k in range(frames + 1):
-            for name, draw in draws.items():
-                figures = timer.measure(lambda _, _draw=draw, _k=k: _draw(_k), 1, warmup=0)
+            # the first to draw frame k pays for what all share (the dancer's pose cache refill): take turns
+            for name in names[k % len(names):] + names[:k % len(names)]:
+                figures = timer.measure(lambda _, _draw=draws[name], _k=k: _draw(_k), 1, warmup=0)
                 if k:  # the first frame of each renders the static map and compiles: not timed
                     samples.setdefault(name, []).append(figures)
             if not k:

@@ -36,8 +36,11 @@ def default_setting(scene: str) -> tuple[str, int]:
 
     if not (BUNDLED_STAGES / f"{scene}.toml").exists():
         return DEFAULT_SETTING
-    params = find_stage(scene).effect_params
-    return str(params.get("filter", DEFAULT_SETTING[0])), int(params.get("map_size", DEFAULT_SETTING[1]))
+    stage = find_stage(scene)
+    params = ShadowParams.parse(stage.effect_params) if stage.effect == "shadow" else ShadowParams()
+    return params.filter, params.map_size
+
+
 BIAS_SCALES = (0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0)
 
 
@@ -108,16 +111,20 @@ def time_setting(ctx: RenderContext, scene: ShadowScene, params: dict, size: tup
 
 
 def sweep(ctx: RenderContext, scene: ShadowScene, config: SweepConfig, timer: FrameTimer) -> list[dict[str, Any]]:
-    """One record per (size, filter): the timing and error figures."""
+    """One record per (size, filter), and one for the scene's default setting where the grid misses it (a
+    --quick grid): the timing and error figures."""
     scored = ScoredScene(ctx, scene, config)
+    settings = [(name, size) for size in config.sizes for name in config.filters]
+    default = default_setting(scene.name)
+    if default not in settings:
+        settings.append(default)  # the Pareto report marks it: it must be measured
     records = []
-    for size in config.sizes:
-        for name in config.filters:
-            params = {"map_size": size, "filter": name}
-            record = {"scene": scene.name, "size": size, "filter": name}
-            record.update(time_setting(ctx, scene, params, config.frame_size, config.frames, timer))
-            record.update(scored.errors(**params))
-            records.append(record)
+    for name, size in settings:
+        params = {"map_size": size, "filter": name}
+        record = {"scene": scene.name, "size": size, "filter": name}
+        record.update(time_setting(ctx, scene, params, config.frame_size, config.frames, timer))
+        record.update(scored.errors(**params))
+        records.append(record)
     return records
 
 

@@ -12,6 +12,7 @@ import numpy as np
 
 from game.bench.frames import START_S
 from game.bench.scenes import offscreen_target, release_target
+from game.bench.shading import WITHIN
 from game.render.sky import Sky
 
 if TYPE_CHECKING:
@@ -20,7 +21,6 @@ if TYPE_CHECKING:
     from game.scenes.stage import StageDescriptor
 
 RESOLUTIONS = (1.0, 0.5, 0.25)  # full resolution first: the reference of the others
-WITHIN = 2.0  # steps of 1/255
 
 
 def sky_resolutions(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int], frames: int,
@@ -41,8 +41,7 @@ def sky_resolutions(ctx: RenderContext, descriptor: StageDescriptor, size: tuple
                     target.use()
                     _sky.render(view)
                 record = {"stage": descriptor.name, "resolution": resolution, **timer.measure(draw, frames)}
-                draw(0)
-                image = target.read(3).astype(np.int16)
+                image = target.read(3).astype(np.int16)  # the view is fixed: the last timed frame
             finally:
                 sky.release()
             reference = image if reference is None else reference
