@@ -21,7 +21,6 @@ def songs_dirs(extra: list[Path]) -> list[Path]:
 
 def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Services:
     """Read settings and scan songs; problems become warnings, never tracebacks."""
-    from game.chart.library import scan_songs
     from game.config import load_settings
 
     dirs = dirs or UserDirs.default()
@@ -32,8 +31,7 @@ def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Ser
     for d in args.songs_dir:
         if not d.is_dir():
             services.warn(f"{d}: songs folder not found")
-    services.song_roots = [d for d in songs_dirs(args.songs_dir) if d.is_dir()]
-    services.songs, services.broken = scan_songs(services.song_roots)
+    services.load_songs(songs_dirs(args.songs_dir))
     return services
 
 

@@ -48,6 +48,14 @@ class Services:
     messages: list[str] = field(default_factory=list)
     cameras: bool = False  # two cameras were found at start-up: play with the stereo foot tracker
 
+    def load_songs(self, roots: list[Path]) -> None:
+        """Scan the songs folders ``roots`` (that exist) into ``songs`` and ``broken``; the roots are kept, as
+        a song added later is sorted by the pack they give it."""
+        from game.chart.library import scan_songs
+
+        self.song_roots = [root for root in roots if root.is_dir()]
+        self.songs, self.broken = scan_songs(self.song_roots)
+
     def warn(self, message: str) -> None:
         """Record and print one clear line for the player."""
         self.messages.append(message)

@@ -22,7 +22,7 @@ def scan_songs(dirs: Iterable[Path]) -> tuple[list[Song], list[BrokenSong]]:
     broken: list[BrokenSong] = []
     seen: set[Path] = set()
     for root in dirs:
-        for pack, folder in _song_folders(Path(root)):
+        for folder in _song_folders(Path(root)):
             key = folder.resolve()
             if key in seen:
                 continue
@@ -31,23 +31,31 @@ def scan_songs(dirs: Iterable[Path]) -> tuple[list[Song], list[BrokenSong]]:
             if isinstance(result, BrokenSong):
                 broken.append(result)
             else:
-                songs.append((library_key(result, pack), result))
+                songs.append((library_key(result, _pack_under(Path(root), folder) or ""), result))
     songs.sort(key=lambda item: item[0])
     broken.sort(key=lambda b: str(b.folder).casefold())
     return [song for _, song in songs], broken
 
 
+def _pack_under(root: Path, folder: Path) -> str | None:
+    """The pack of a song folder found under ``root``: none for ``root`` itself or ``<root>/<song>``, ``<pack>``
+    for ``<root>/<pack>/<song>``; None when ``folder`` is not where a scan of ``root`` looks."""
+    try:
+        parts = folder.relative_to(root).parts
+    except ValueError:
+        return None
+    return "" if len(parts) <= 1 else parts[0] if len(parts) == 2 else None
+
+
 def pack_of(folder: Path, roots: Iterable[Path]) -> str:
-    """The pack a song folder belongs to in a scan of ``roots`` (as ``scan_songs`` names it): none for a song
-    directly in a songs folder (or one that is the folder itself), the folder above it for
-    ``<root>/<pack>/<song>``, and the folder above it too for a song outside every root."""
-    folder = folder.resolve()
-    for root in roots:
-        root = Path(root).resolve()
-        if root in (folder, folder.parent):
-            return ""
-        if folder.parent.parent == root:
-            return folder.parent.name
+    """The pack ``scan_songs(roots)`` gives a song folder (the same rule, ``_pack_under``): the paths as they
+    are first, then resolved (a folder named through links); the folder above for a song outside every root."""
+    roots = [Path(root) for root in roots]
+    for resolve in (False, True):
+        for root in roots:
+            pack = _pack_under(root.resolve() if resolve else root, folder.resolve() if resolve else folder)
+            if pack is not None:
+                return pack
     return folder.parent.name
 
 
@@ -84,19 +92,19 @@ def _load(folder: Path) -> Song | BrokenSong:
     return song
 
 
-def _song_folders(root: Path) -> Iterator[tuple[str, Path]]:
-    """(pack name, song folder) for ``root`` itself, its children and grandchildren that hold a
-    simfile; a song folder's own subfolders are not searched."""
+def _song_folders(root: Path) -> Iterator[Path]:
+    """``root`` itself, its children and grandchildren that hold a simfile (their packs: ``_pack_under``); a
+    song folder's own subfolders are not searched."""
     if _has_simfile(root):
-        yield "", root
+        yield root
         return
     for child in _subdirs(root):
         if _has_simfile(child):
-            yield "", child
+            yield child
             continue
         for song in _subdirs(child):
             if _has_simfile(song):
-                yield child.name, song
+                yield song
 
 
 def _subdirs(folder: Path) -> list[Path]:

@@ -17,12 +17,11 @@ from fractions import Fraction
 import numpy as np
 
 from game.audio.compose import Composition, MusicEvent
-from game.chart.autochart_feet import pick_jump, pick_panel
+from game.chart.autochart_feet import DOWN, LEFT, RIGHT, UP, pick_jump, pick_panel
 from game.chart.notes import PANELS, NoteKind
 
 __all__ = ["DIFFICULTIES", "METER_RANGES", "Foot", "StepChart", "StepNote", "generate", "generate_all"]
 
-LEFT_PANEL, DOWN_PANEL, UP_PANEL, RIGHT_PANEL = range(4)
 DIFFICULTIES = ("Beginner", "Easy", "Medium", "Hard")
 METER_RANGES = {"Beginner": (1, 2), "Easy": (3, 4), "Medium": (5, 7), "Hard": (8, 10)}
 
@@ -121,8 +120,8 @@ class _Feet:
         foot = Foot.LEFT if self.last == Foot.RIGHT else Foot.RIGHT
         if self.held is not None:
             foot = Foot.LEFT if self.held[0] == Foot.RIGHT else Foot.RIGHT  # the free foot does it all
-        home, cross = (LEFT_PANEL, RIGHT_PANEL) if foot == Foot.LEFT else (RIGHT_PANEL, LEFT_PANEL)
-        weights = {home: 2.0, DOWN_PANEL: 1.0 + (trend < 0), UP_PANEL: 1.0 + (trend > 0),
+        home, cross = (LEFT, RIGHT) if foot == Foot.LEFT else (RIGHT, LEFT)
+        weights = {home: 2.0, DOWN: 1.0 + (trend < 0), UP: 1.0 + (trend > 0),
                    cross: self.rules.crossover_weight}
         if self.on[foot] in weights:
             weights[self.on[foot]] *= 0.5  # prefer moving to stamping on the same panel

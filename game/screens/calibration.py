@@ -15,7 +15,6 @@ import pygame
 from game.config import key_bindings
 from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
 from game.play.calibration import BeatTrack, Proposal, propose_offset, tap_errors_ms
-from game.render.batch2d import Shape, pack_instances
 from game.screens import ui
 from game.screens.base import Frame
 
@@ -129,11 +128,8 @@ class CalibrationScreen:
         frame.text.draw(f"-{PLOT_MS:.0f} ms", left, cy + h * 0.07, max(8, int(h * 0.03)), ui.DIM)
         frame.text.draw(f"+{PLOT_MS:.0f} ms", left + span, cy + h * 0.07, max(8, int(h * 0.03)), ui.DIM,
                         anchor="topright")
-        if len(self.errors):  # every dot in one draw
-            dot = max(3.0, h * 0.02)
-            xs = left + span * (0.5 + np.clip(self.errors, -PLOT_MS, PLOT_MS) / (2 * PLOT_MS))
-            frame.batch.draw(pack_instances(np.column_stack([xs, np.full(len(xs), cy)]), (dot, dot), 0.0,
-                                            ui.PANEL_COLORS[1], Shape.RECT, dot / 2))
+        xs = left + span * (0.5 + np.clip(self.errors, -PLOT_MS, PLOT_MS) / (2 * PLOT_MS))
+        ui.dots(frame, xs, cy, max(3.0, h * 0.02), ui.PANEL_COLORS[1])
         if self.proposal.used:
             x = left + span * (0.5 + np.clip(self.proposal.mean_ms, -PLOT_MS, PLOT_MS) / (2 * PLOT_MS))
             ui.rect(frame, x - 1.5, cy - h * 0.05, 3, h * 0.1, ui.ACCENT, radius=0.0)

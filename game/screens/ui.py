@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
+import numpy as np
 from OpenGL import GL
 
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
@@ -51,6 +54,13 @@ def rect(frame: Frame, x: float, y: float, w: float, h: float, color: tuple[floa
          radius: float = 4.0) -> None:
     """A filled rounded rectangle with its top-left corner at (x, y)."""
     frame.batch.draw(pack_instances([(x + w / 2, y + h / 2)], [(w, h)], 0.0, color, Shape.RECT, radius))
+
+
+def dots(frame: Frame, xs: Sequence[float], y: float, size: float, color: tuple[float, ...]) -> None:
+    """Round dots of ``size`` px centred at (x, y) for each x, in one draw."""
+    if len(xs):
+        frame.batch.draw(pack_instances(np.column_stack([xs, np.full(len(xs), y)]), (size, size), 0.0, color,
+                                        Shape.RECT, size / 2))
 
 
 def arrow_row(frame: Frame, cx: float, cy: float, size: float, spacing: float) -> None:

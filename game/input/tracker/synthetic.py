@@ -188,19 +188,18 @@ class SyntheticRig:
         ctx = self.ctx
         ctx.enable(GL.GL_DEPTH_TEST)
         ctx.disable(GL.GL_BLEND)
-        self.body_program["u_light"] = LIGHT
+        self.body_program.update({"u_light": LIGHT, "u_palette": 0})
+        self.program["u_texture"] = 0
         images = []
         for clip in self._clip:
             self._msaa.clear((0.1, 0.1, 0.12, 1.0))
             for mesh, texture, tint, model in items:
                 texture.use(0)
-                self.program["u_texture"] = 0
                 self.program["u_tint"] = tint
                 self.program["u_mvp"] = clip @ model
                 self._meshes[mesh].render(self.program)
             for item in body:
                 item.material.texture.use(0)
-                self.body_program["u_palette"] = 0
                 self.body_program["u_mvp"] = clip @ item.model
                 self.body_program["u_model"] = item.model
                 item.mesh.render(self.body_program)
