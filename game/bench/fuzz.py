@@ -259,7 +259,9 @@ def _simfile(tmp: Path, suffix: str) -> Campaign:
                 return "notes out of order or panel out of range"
         return None
 
-    return Campaign(f"simfile_{suffix[1:]}", folder / f"Song{suffix}", SIMFILES[suffix], check)
+    # found by the fuzzer: a file cut after an escaping backslash made msdparser's lexer fail an assert
+    return Campaign(f"simfile_{suffix[1:]}", folder / f"Song{suffix}", SIMFILES[suffix], check,
+                    examples=(SIMFILES[suffix][:SIMFILES[suffix].index(b"#MUSIC") + 6] + b"\\",))
 
 
 OBJ = b"""mtllib box.mtl

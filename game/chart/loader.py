@@ -110,7 +110,8 @@ def _open(path: Path) -> tuple[Simfile, str]:
         raise _Problem("truncated note data: the file ends inside #NOTES without ';'")
     try:
         return simfile.open_with_detected_encoding(str(path), try_encodings=ENCODINGS, strict=False)
-    except (ValueError, KeyError, IndexError) as exc:  # e.g. "expected at least 6 chart components"
+    # e.g. "expected at least 6 chart components"; msdparser's lexer asserts on a file ending in a backslash
+    except (ValueError, KeyError, IndexError, AssertionError) as exc:
         raise _Problem(f"cannot parse simfile ({exc})") from None
 
 
