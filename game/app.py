@@ -12,7 +12,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING
 
 import pygame
 
@@ -21,6 +21,7 @@ from game.screens.overlay import FrameStats, draw_messages, draw_overlay, save_s
 
 if TYPE_CHECKING:
     from game.audio.music import MusicPlayer
+    from game.clock import Clock
     from game.config import Settings
     from game.render.window import Window
     from game.scores import ScoreBook
@@ -30,25 +31,13 @@ SCREENSHOT_KEY = pygame.K_F12
 OVERLAY_KEY = pygame.K_F3
 
 
-class Clock(Protocol):
-    """What the app asks for time: seconds, monotonic."""
-
-    def now(self) -> float: ...
-
-
-class WallClock:
-    """The monotonic clock of the machine, in seconds since creation."""
-
-    def __init__(self) -> None:
-        self._t0 = time.perf_counter()
-
-    def now(self) -> float:
-        return time.perf_counter() - self._t0
-
-
 @dataclass
 class App:
-    """Owns the loop. ``clock`` gives UI time; ``step`` advances a manual clock once per frame."""
+    """Owns the loop. ``clock`` gives UI time; ``step`` advances a manual clock once per frame.
+
+    Each frame reads ``clock`` once and hands that UI time to the top screen's ``update``; a play keeps its
+    own song clock (``game.plays.Play``), read once a frame by the play itself.
+    """
 
     window: Window
     clock: Clock

@@ -82,10 +82,10 @@ def cmd_solo(args: argparse.Namespace) -> int:
 
 def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
     """Open the game window (or an offscreen one) at the title screen."""
-    from game.app import App, WallClock
-    from game.audio.music import MusicPlayer
+    from game.app import App
+    from game.audio.music import MusicPlayer, apply_volume
+    from game.clock import WallClock
     from game.render.window import GLUnavailableError, Window
-    from game.screens.options import apply_volume
     from game.screens.title import TitleScreen
 
     headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"

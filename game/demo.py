@@ -107,11 +107,12 @@ def _stage_text(stage: dict | None) -> str:
 def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, source: Any,
              recorder: Any) -> dict[str, Any] | None:
     """Run the gameplay screen to the end of the chart and return the report."""
-    from game.app import App, WallClock
-    from game.audio.clock import ManualClock
+    from game.app import App
+    from game.clock import ManualClock, WallClock
     from game.dancer import dancer_report
+    from game.plays import build_play, song_clock
     from game.render.window import GLUnavailableError, Window
-    from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+    from game.screens.gameplay import GameplayScreen
 
     try:
         window = Window.create(size=args.size, title="Cam2Dance demo", headless=args.headless, vsync=False)
@@ -130,18 +131,18 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
     if args.headless:
         manual = ManualClock(args.fps)
         app = App(window=window, clock=manual, services=services, step=manual.step, frame_hook=hook)
-        clock: Any = FrameSongClock(manual)
+        clock = song_clock(services.settings, frames=manual)
     else:
-        from game.audio.music import AudioSongClock, MusicPlayer
+        from game.audio.music import MusicPlayer
 
         music = services.music = MusicPlayer.open()
         if music.available and song.music_path is not None:
             music.load(song.music_path)
         app = App(window=window, clock=WallClock(), services=services, frame_hook=hook)
-        clock = AudioSongClock(music)
+        clock = song_clock(services.settings, music)  # demo's settings are the defaults: no offset
     stages = stage_choice(args, services)
-    setup = PlaySetup(song=song, charts=[chart], sources=[source], clock=clock, settings=services.settings,
-                      recorder=recorder, stage=stages.name_for(song), stage_dirs=stages.dirs)
+    setup = build_play(song, chart, services.settings, clock, [source], recorder=recorder,
+                       stage=stages.name_for(song), stage_dirs=stages.dirs)
     reports: list[dict] = []
 
     def finished(result: list[dict]) -> None:

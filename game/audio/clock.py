@@ -1,4 +1,7 @@
-"""Song clocks: a manual frame clock for tests and headless runs, and the audio clock filter.
+"""The audio clock filter: smooth song time from the positions the audio device reports.
+
+The clock protocol and the plain clocks (the manual frame clock of tests and headless runs) are in
+``game.clock``; ``game.audio.music.AudioSongClock`` runs this filter behind that protocol.
 
 :class:`AudioClock` turns the playback position that the audio library reports
 into a smooth song time. Raw positions are poor on their own: pygame's
@@ -31,40 +34,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol
 
 import numpy as np
 
 # pygame's get_pos truncates the milliseconds handed to the device, so on average it reads 0.5 ms low.
 GET_POS_TRUNCATION_S = 0.0005
-
-
-class SongClock(Protocol):
-    """Anything that tells the current song time in seconds."""
-
-    def now(self) -> float:
-        """The current song time."""
-        ...
-
-
-class ManualClock:
-    """Song time advanced by whole frames: ``start + frame / fps`` (no accumulated float deltas)."""
-
-    def __init__(self, fps: float, start: float = 0.0) -> None:
-        if not fps > 0:
-            raise ValueError(f"fps must be positive, not {fps!r}")
-        self.fps = float(fps)
-        self.start = float(start)
-        self.frame = 0
-
-    def now(self) -> float:
-        """The song time of the current frame."""
-        return self.start + self.frame / self.fps
-
-    def step(self, frames: int = 1) -> float:
-        """Advance by ``frames`` and return the new time."""
-        self.frame += frames
-        return self.now()
 
 
 class AudioClock:

@@ -128,8 +128,15 @@ class MusicPlayer:
             self._music = None
 
 
+def apply_volume(music: MusicPlayer | None, volume: float) -> None:
+    """Set the music volume (0..1) of a player that has sound."""
+    if music is not None:
+        music.set_volume(volume)
+
+
 class AudioSongClock:
-    """Song time that follows the music actually heard (or the monotonic clock when silent).
+    """Song time that follows the music actually heard (or the monotonic clock when silent): a
+    ``game.clock.Clock``.
 
     ``start(t)`` with a negative ``t`` counts a lead-in on the monotonic clock
     and starts the music when the song time reaches zero, so notes can begin

@@ -91,7 +91,7 @@ class Extras:
             return
         self.frame.width, self.frame.height = size
         self.session.advance(t)
-        self.track.draw(self.frame, self.session, t, t, 0.5)
+        self.track.draw(self.frame, self.session.snapshot(t), t, 0.5)
 
     def release(self) -> None:
         """Free the dancer's meshes and the track's batch and text."""

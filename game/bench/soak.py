@@ -90,14 +90,15 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
     closed here. Raises RuntimeError when a play does not finish or its score cannot be saved.
     """
     from game.app import App
-    from game.audio.clock import ManualClock
     from game.chart.library import scan_songs
     from game.cli import BUNDLED_SONGS
+    from game.clock import ManualClock
     from game.config import Settings
     from game.input.autoplay import AutoplaySource
+    from game.plays import build_play, song_clock
     from game.render.window import Window
     from game.scores import ScoreBook
-    from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+    from game.screens.gameplay import GameplayScreen
     from game.services import Services, UserDirs
 
     songs, _ = scan_songs([BUNDLED_SONGS])
@@ -119,9 +120,8 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
         try:
             while figures.song_s < song_seconds:
                 song, chart = next(plays)
-                setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
-                                  clock=FrameSongClock(manual), settings=app.settings,
-                                  stage=stage or song.stage or "simple")
+                setup = build_play(song, chart, app.settings, song_clock(app.settings, frames=manual),
+                                   [AutoplaySource(chart.notes)], stage=stage or song.stage or "simple")
                 reports: list[dict] = []
                 screen = GameplayScreen(setup, lambda r, out=reports: (out.extend(r), app.pop()))
 

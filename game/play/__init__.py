@@ -13,6 +13,7 @@ from game.play.scoring import (
     timing_stats,
 )
 from game.play.session import REPORT_NAMES, LiveState, PlaySession
+from game.play.snapshot import PlayerSnapshot, PlaySnapshot
 from game.play.windows import EDGE_TOLERANCE, TAP_HITS, Judgment, TimingWindows, judge_scale
 
 __all__ = [
@@ -28,6 +29,8 @@ __all__ = [
     "LifeRules",
     "LiveState",
     "PlaySession",
+    "PlaySnapshot",
+    "PlayerSnapshot",
     "ScoreKeeper",
     "ScoreWeights",
     "TimingStats",

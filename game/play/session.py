@@ -1,4 +1,8 @@
-"""A play session: one judge and one score keeper per player, fed by panel events."""
+"""A play session: one judge and one score keeper per player, fed by panel events.
+
+Outside ``game.play`` the session is read through ``snapshot(t)`` (the views), ``live`` and ``report``;
+only this package touches a judge or a score keeper.
+"""
 
 from __future__ import annotations
 
@@ -9,6 +13,7 @@ from game.chart.notes import NoteTrack
 from game.input.events import PanelEvent
 from game.play.judge import Judge, JudgmentEvent
 from game.play.scoring import LifeRules, ScoreKeeper, ScoreWeights
+from game.play.snapshot import PlayerSnapshot, PlaySnapshot, read_only, read_only_track
 from game.play.windows import Judgment, TimingWindows
 
 # Names of the judgment counts in a report, in report order.
@@ -62,6 +67,15 @@ class PlaySession:
         self.players = players
         self.judges = tuple(Judge(track, windows, vanish_worst) for track in tracks)
         self.keepers = tuple(ScoreKeeper(track, weights, life, fail_enabled) for track in tracks)
+        # Read-only views of each judge's per-note state, made once and shared by every snapshot.
+        self._views = tuple((read_only_track(j.notes), read_only(j.judgment), read_only(j.vanished),
+                             read_only(j.hold_result)) for j in self.judges)
+
+    @property
+    def last_deadline(self) -> float | None:
+        """The latest instant at which anything can still be judged, over the players with notes (None when
+        no player has any)."""
+        return max((j.last_deadline for j in self.judges if len(j.notes)), default=None)
 
     def feed(self, events: Iterable[PanelEvent]) -> list[tuple[int, JudgmentEvent]]:
         """Judge a batch of events (sorted by time first); return (player, judgment) pairs."""
@@ -97,6 +111,19 @@ class PlaySession:
             None if last is None else last.t,
             k.failed,
         )
+
+    def snapshot(self, t: float) -> PlaySnapshot:
+        """What the views show at song time ``t`` (after ``advance(t)``): see ``game.play.snapshot``."""
+        players = []
+        for judge, keeper, (notes, judgment, hidden, outcome) in zip(self.judges, self.keepers, self._views,
+                                                                     strict=True):
+            last = keeper.last
+            players.append(PlayerSnapshot(
+                notes, judgment, hidden, outcome, tuple(judge.active_holds(t)), judge.panels_down,
+                keeper.life.value, keeper.combo.count, keeper.percent,
+                None if last is None else last.judgment, None if last is None else last.t,
+                None if last is None else last.offset, keeper.failed))
+        return PlaySnapshot(t, tuple(players))
 
     def report(self, player: int) -> dict[str, Any]:
         """The results of ``player`` as plain data (for the results screen and saved scores)."""

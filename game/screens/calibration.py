@@ -1,7 +1,8 @@
 """Sync calibration: the click track plays, the player taps any panel key on each click, the game proposes.
 
-Each tap is stamped with the song clock when it is read (the clock already includes the current audio
-offset), so the mean tap error is the change the offset needs. The proposal (game.play.calibration) is
+Each tap is stamped with the song clock by the one input rule (``game.clock.input_time``; the clock already
+includes the current audio offset), so the mean tap error is the change the offset needs. The click
+track's song time is its clock's, read once a frame in ``update``. The proposal (game.play.calibration) is
 shown live; Enter accepts it once it is steady enough, Escape leaves the offset as it was.
 """
 
@@ -12,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pygame
 
+from game.clock import input_time
 from game.config import key_bindings
 from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
 from game.play.calibration import BeatTrack, Proposal, propose_offset, tap_errors_ms
@@ -22,7 +24,7 @@ if TYPE_CHECKING:
     from pathlib import Path
 
     from game.app import App
-    from game.screens.gameplay import StartableClock
+    from game.clock import Clock
 
 PLOT_MS = 100.0  # the tap plot spans +-this
 MAX_OFFSET_MS = 2000.0
@@ -31,7 +33,7 @@ MAX_OFFSET_MS = 2000.0
 class CalibrationScreen:
     """Plays the click track once; Enter accepts a steady proposal, Escape rejects it."""
 
-    def __init__(self, clock: StartableClock | None = None, track: BeatTrack = CALIBRATION_TRACK,
+    def __init__(self, clock: Clock | None = None, track: BeatTrack = CALIBRATION_TRACK,
                  music_file: Path = CALIBRATION_FILE) -> None:
         self.track = track
         self.music_file = music_file
@@ -51,21 +53,20 @@ class CalibrationScreen:
             self.clock = self._audio_clock(app)
         self.clock.start(0.0)
 
-    def _audio_clock(self, app: App) -> StartableClock:
+    def _audio_clock(self, app: App) -> Clock:
         """The music's clock with the current offset; a missing or broken file means a silent, timed run."""
-        from game.audio.music import AudioSongClock, MusicPlayer
+        from game.audio.music import MusicPlayer, apply_volume
+        from game.plays import song_clock
 
         music = app.music if app.music is not None else MusicPlayer(None, 44100, 1024, "no music player")
         self.silent = not music.available
         if music.available:
-            from game.screens.options import apply_volume
-
             try:
                 music.load(self.music_file)
             except Exception as exc:  # noqa: BLE001 - any decoder error: the taps still count, say why
                 app.notify(f"{self.music_file}: cannot play the calibration song ({exc})")
             apply_volume(music, app.settings.volume)
-        return AudioSongClock(music, user_offset_ms=app.settings.audio_offset_ms)
+        return song_clock(app.settings, music)
 
     def on_exit(self) -> None:
         if self.clock is not None:
@@ -79,7 +80,7 @@ class CalibrationScreen:
         elif event.key in (pygame.K_RETURN, pygame.K_KP_ENTER) and self.proposal.accepted:
             self.accept()
         elif key_bindings(self.app.settings).lookup(event.key) is not None and not self.finished:
-            self.tap(self.clock.now())
+            self.tap(input_time(self.clock, event))
 
     def tap(self, t: float) -> None:
         """A tap at song time ``t``: the proposal follows every tap."""
@@ -97,6 +98,7 @@ class CalibrationScreen:
         self.app.pop()
 
     def update(self, now: float) -> None:
+        """Read the click track's clock (``now`` is the app's UI time, not song time)."""
         if self.finished:
             return
         self.t = self.clock.now()

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.audio.music import apply_volume
 from game.config import bind_key, save_settings
 from game.screens import ui
 from game.screens.base import Frame
@@ -27,16 +28,9 @@ from game.screens.option_rows import (
 
 if TYPE_CHECKING:
     from game.app import App
-    from game.audio.music import MusicPlayer
     from game.screens.stage_choice import StageChoice
 
 VISIBLE_ROWS = 12
-
-
-def apply_volume(music: MusicPlayer | None, volume: float) -> None:
-    """Set the music volume (0..1) of a player that has sound."""
-    if music is not None:
-        music.set_volume(volume)
 
 
 class OptionsScreen:

@@ -4,6 +4,7 @@ broken songs with their reason."""
 from __future__ import annotations
 
 import bisect
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -129,8 +130,6 @@ class SongSelectScreen:
         return self.picked_stage.get(song.folder) or self.stages.name_for(song)
 
     def _start(self) -> None:
-        from game.screens.gameplay import start_live_play
-
         song = self.songs[self.index]
         start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1,
                         self.stage_for(song), self.stages.dirs)
@@ -206,3 +205,24 @@ class SongSelectScreen:
         for item in broken[:3]:
             y += h * 0.03
             frame.text.draw(f"{item.folder.name}: {item.reason}"[:110], w * 0.05, y, int(h * 0.024), ui.DIM)
+
+
+def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str | None,
+                    stage_dirs: Sequence[Path]) -> None:
+    """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results.
+
+    A play that reaches its end is entered in the score book: each player's score that makes the chart's
+    table is kept with its replay in the user's data folder.
+    """
+    from game.plays import keep_scores, live_play
+    from game.screens.gameplay import GameplayScreen
+    from game.screens.results import ResultsScreen
+
+    setup = live_play(app, song, chart, players, stage, stage_dirs)
+
+    def show_results(reports: list[dict]) -> None:
+        ranks = keep_scores(app, song, chart, reports, setup.events)
+        app.replace(ResultsScreen(song.title, chart.difficulty, reports, song=song, chart=chart, ranks=ranks,
+                                  stage=stage, stage_dirs=stage_dirs))
+
+    app.push(GameplayScreen(setup, show_results))

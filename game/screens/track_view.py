@@ -1,7 +1,8 @@
 """Draws the arrow track of each player: receptors, arrows, holds, mines and the HUD around them.
 
 Arrow positions are computed for all notes at once with numpy (beats from the chart's
-timing map), then drawn with one instanced Batch2D call per layer.
+timing map), then drawn with one instanced Batch2D call per layer. The play's state comes from the frame's
+``PlaySnapshot`` alone (never from a judge).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ from game.screens.base import Frame
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
-    from game.play import PlaySession
+    from game.play import PlayerSnapshot, PlaySnapshot
 
 # Arrow colour by rhythmic quantisation (StepMania's note colours): 4th, 8th, 12th, 16th, 24th, 32nd, other.
 QUANT_DIVISIONS = (1, 2, 3, 4, 6, 8)
@@ -68,25 +69,29 @@ class TrackView:
         self.charts = list(charts)
         self.speed = speed
 
-    def draw(self, frame: Frame, session: PlaySession, shown_t: float, now: float, progress: float) -> None:
-        """Draw over what the frame already holds (the stage, or the cleared background)."""
+    def draw(self, frame: Frame, snapshot: PlaySnapshot, shown_t: float, progress: float) -> None:
+        """Draw ``snapshot`` (made at song time ``snapshot.t``) with the arrows where they are at ``shown_t``
+        (the song time less the visual delay), over what the frame already holds (the stage, or the
+        cleared background)."""
         players = len(self.charts)
+        now = snapshot.t
         with frame.batch.batched():  # the shapes between two texts go in one draw
             for p, chart in enumerate(self.charts):
                 layout = TrackLayout(frame, p, players, self.speed)
                 beat = float(chart.timing.beat_at(shown_t))
+                play = snapshot.players[p]
                 self._draw_lane_backdrop(frame, layout)
-                self._draw_receptors(frame, layout, session, p, beat)
-                self._draw_holds(frame, layout, session, p, beat, now)
-                self._draw_notes(frame, layout, session, p, beat)
-                self._draw_hud(frame, layout, session, p, now)
+                self._draw_receptors(frame, layout, play, beat)
+                self._draw_holds(frame, layout, play, beat)
+                self._draw_notes(frame, layout, play, beat)
+                self._draw_hud(frame, layout, play, p, now)
             ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
 
     def _draw_lane_backdrop(self, frame: Frame, lay: TrackLayout) -> None:
         ui.rect(frame, lay.left - 6, 0, lay.width + 12, frame.height, LANE_BACKDROP, radius=0.0)
 
-    def _draw_receptors(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float) -> None:
-        down = np.array(session.judges[p].panels_down, dtype=bool)
+    def _draw_receptors(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, beat: float) -> None:
+        down = np.array(play.pressed, dtype=bool)
         pulse = 1.0 - 0.35 * (beat % 1.0) if beat >= 0 else 0.65
         colors = np.tile(np.array([0.85 * pulse, 0.85 * pulse, 0.9 * pulse, 1.0], np.float32), (PANELS, 1))
         colors[down] = (1.0, 1.0, 1.0, 1.0)
@@ -98,12 +103,10 @@ class TrackView:
     def _note_y(self, lay: TrackLayout, beats: np.ndarray, beat: float) -> np.ndarray:
         return lay.receptor_y + (beats - beat) * lay.pixels_per_beat
 
-    def _draw_holds(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float,
-                    now: float) -> None:
-        judge = session.judges[p]
-        notes = judge.notes
-        bodies = notes.mask(NoteKind.HOLD, NoteKind.ROLL) & ~judge.vanished
-        active = {h.note_index: h for h in judge.active_holds(now)}
+    def _draw_holds(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, beat: float) -> None:
+        notes = play.notes
+        bodies = notes.mask(NoteKind.HOLD, NoteKind.ROLL) & ~play.hidden
+        active = {h.note_index: h for h in play.holds}
         idx = np.flatnonzero(bodies)
         if not idx.size:
             return
@@ -115,7 +118,7 @@ class TrackView:
         if not keep.any():
             return
         idx, top, bottom, held = idx[keep], top[keep], bottom[keep], held[keep]
-        dropped = judge.hold_result[idx] == Judgment.HOLD_NG
+        dropped = play.hold_outcome[idx] == Judgment.HOLD_NG
         colors = np.where(held[:, None], (0.55, 1.0, 0.55, 0.95), (0.35, 0.8, 0.4, 0.85)).astype(np.float32)
         colors[dropped] = (0.4, 0.4, 0.4, 0.6)
         rolls = notes.kind[idx] == NoteKind.ROLL
@@ -130,12 +133,11 @@ class TrackView:
             frame.batch.draw(pack_instances(heads, lay.arrow, np.take(PANEL_ROTATIONS, notes.panel[idx][held]),
                                             (0.7, 1.0, 0.7, 1.0), Shape.ARROW, lay.arrow * 0.06))
 
-    def _draw_notes(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, beat: float) -> None:
-        judge = session.judges[p]
-        notes = judge.notes
+    def _draw_notes(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, beat: float) -> None:
+        notes = play.notes
         y = self._note_y(lay, notes.beat, beat)
-        active = {h.note_index for h in judge.active_holds(0.0)}
-        visible = ~judge.vanished & (y > -lay.arrow) & (y < lay.bottom)
+        active = {h.note_index for h in play.holds}
+        visible = ~play.hidden & (y > -lay.arrow) & (y < lay.bottom)
         if active:
             visible[list(active)] = False  # drawn on the receptor by _draw_holds
         idx = np.flatnonzero(visible)
@@ -159,8 +161,7 @@ class TrackView:
             frame.batch.draw(pack_instances(centers[mines], lay.arrow * 0.8, 0.0, (1.0, 0.3, 0.3, 1.0),
                                             Shape.MINE, 8.0))
 
-    def _draw_hud(self, frame: Frame, lay: TrackLayout, session: PlaySession, p: int, now: float) -> None:
-        live = session.live(p)
+    def _draw_hud(self, frame: Frame, lay: TrackLayout, live: PlayerSnapshot, p: int, now: float) -> None:
         h = frame.height
         cx = lay.left + lay.width / 2
         # Life bar above the receptors.

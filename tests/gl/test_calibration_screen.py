@@ -10,11 +10,10 @@ import pygame
 from PIL import Image
 
 from game.app import App
-from game.audio.clock import ManualClock
+from game.clock import FrameSongClock, ManualClock
 from game.config import Settings, load_settings
 from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
 from game.screens.calibration import CalibrationScreen
-from game.screens.gameplay import FrameSongClock
 from game.screens.options import OptionsScreen
 from game.screens.stage_choice import StageChoice
 from game.services import Services, UserDirs

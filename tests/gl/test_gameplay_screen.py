@@ -11,18 +11,19 @@ import pygame
 import pytest
 
 from game.app import App
-from game.audio.clock import ManualClock
 from game.audio.music import MusicPlayer
 from game.chart.library import scan_songs
+from game.clock import FrameSongClock, ManualClock
 from game.config import Settings
 from game.input.autoplay import AutoplaySource
 from game.input.keyboard import KeyboardSource
 from game.input.replay import load_replay
+from game.plays import PlaySetup
 from game.render.stage_renderer import StageRenderer
 from game.scenes import BUNDLED_STAGES, find_stage
 from game.scores import ScoreBook
 from game.screens import ui
-from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+from game.screens.gameplay import GameplayScreen
 from game.screens.results import ResultsScreen
 from game.screens.song_select import SongSelectScreen
 from game.screens.stage_choice import StageChoice
@@ -321,7 +322,7 @@ def test_two_players_each_keep_their_own_score_and_replay(ctx, gl_window, tmp_pa
     """Player 2's replay holds player 2's steps, as player 1's: ``demo --replay`` reproduces that score."""
     from game.input.events import PanelEvent
     from game.input.replay import ReplaySource
-    from game.screens.replays import keep_scores
+    from game.plays import keep_scores
 
     chart = song.charts[0]
     app, manual = _app(gl_window, tmp_path, 2.0)

@@ -10,13 +10,14 @@ import pygame
 from PIL import Image
 
 from game.app import App
-from game.audio.clock import ManualClock
 from game.chart.library import scan_songs
+from game.clock import FrameSongClock, ManualClock
 from game.commands import load_services
 from game.config import Settings, key_bindings
 from game.input.autoplay import AutoplaySource
 from game.input.keyboard import KeyboardSource
-from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+from game.plays import PlaySetup
+from game.screens.gameplay import GameplayScreen
 from game.screens.option_rows import BindingRow
 from game.screens.options import OptionsScreen
 from game.screens.stage_choice import StageChoice

@@ -9,11 +9,12 @@ import pygame
 from PIL import Image
 
 from game.app import App
-from game.audio.clock import ManualClock
 from game.chart.library import scan_songs
+from game.clock import FrameSongClock, ManualClock
 from game.config import Settings
 from game.input.autoplay import AutoplaySource
-from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
+from game.plays import PlaySetup
+from game.screens.gameplay import GameplayScreen
 from game.screens.stage_choice import StageChoice
 from game.screens.title import TitleScreen
 from game.services import Services, UserDirs

@@ -7,7 +7,8 @@ import math
 import numpy as np
 import pytest
 
-from game.audio.clock import AudioClock, ManualClock, simulate_audio_clock
+from game.audio.clock import AudioClock, simulate_audio_clock
+from game.clock import ManualClock
 
 FRAME = 1 / 60
 

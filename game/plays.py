@@ -1,0 +1,260 @@
+"""A play: what it is made of (``PlaySetup``), how it is built (``build_play``), how it runs (``Play``).
+
+Every play is made by ``build_play``: live from song select (``live_play``), a kept replay
+(``replay_play``), the ``demo`` command and the soak bench; ``song_clock`` gives each its song clock.
+``Play`` runs one on the gameplay screen: it reads the song clock once a frame and hands that time down
+(judging, the frame's ``PlaySnapshot``), and stamps input by ``game.clock.input_time``. A finished play's
+scores are kept by ``keep_scores``.
+
+No GL and no pygame at import: the audio and input modules a live play needs are imported when one is built.
+"""
+
+from __future__ import annotations
+
+import functools
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import TYPE_CHECKING, Protocol
+
+from game.clock import Clock, FrameSongClock, ManualClock, input_time
+from game.input.events import InputSource, PanelEvent
+from game.play import PlaySession, PlaySnapshot, TimingWindows
+
+if TYPE_CHECKING:
+    from game.audio.music import MusicPlayer
+    from game.chart.song import Chart, Song
+    from game.config import Settings
+    from game.input.replay import Replay, ReplayRecorder
+    from game.scores import ScoreBook
+    from game.services import Services
+
+LEAD_IN_S = 1.5  # time before the first note, at least
+TAIL_S = 1.0  # time after the last judgment deadline before results
+
+
+class KeyFeeder(Protocol):
+    """Turns key presses into panel input (the keyboard source, or the keyboard's simulated feet)."""
+
+    def feed(self, key: int, pressed: bool, t: float) -> None: ...
+
+
+class PlayHost(Protocol):
+    """What building a play and keeping its scores need of the running game (``game.app.App`` is one)."""
+
+    services: Services
+
+    @property
+    def settings(self) -> Settings: ...
+
+    @property
+    def music(self) -> MusicPlayer | None: ...
+
+    @property
+    def scores(self) -> ScoreBook: ...
+
+    def notify(self, message: str) -> None: ...
+
+    def take_warnings(self, warnings: list[str]) -> None: ...
+
+
+def bundled_stage_dirs() -> list[Path]:
+    """The stage folders of a play that names none: the bundled stages."""
+    from game.scenes.registry import BUNDLED_STAGES
+
+    return [BUNDLED_STAGES]
+
+
+@dataclass
+class PlaySetup:
+    """Everything one play needs; made by ``build_play``."""
+
+    song: Song
+    charts: Sequence[Chart]  # one per player
+    sources: Sequence[InputSource]
+    clock: Clock  # the song clock
+    settings: Settings
+    keyboard: KeyFeeder | None = None
+    recorder: ReplayRecorder | None = None
+    events: list[PanelEvent] = field(default_factory=list)  # every event judged, in order
+    stage: str | None = None  # the stage drawn behind the track (None: the plain background)
+    stage_dirs: Sequence[Path] = field(default_factory=bundled_stage_dirs)
+    dancer: bool = True  # a dancer performs player 1's chart on the stage
+    frame_timer: Callable[[], float] | None = None  # wall clock of a live play, to spot a too-slow stage
+
+
+def windows_for(settings: Settings) -> TimingWindows:
+    """The timing windows the settings ask for."""
+    make = TimingWindows.itg if settings.judge_preset == "itg" else TimingWindows.stepmania
+    return make(settings.judge_scale)
+
+
+class Play:
+    """One play running: its session, fed once a frame at the song time its clock gives then.
+
+    ``tick`` is the one reader of the song clock in a frame: the time it reads is judged, kept as ``t`` and
+    handed to the views in ``snapshot``. Input read between frames is stamped by ``input_time``. The setup's
+    clock and sources are looked up at each use, so they may be swapped before the play starts.
+    """
+
+    def __init__(self, setup: PlaySetup) -> None:
+        self.setup = setup
+        settings = setup.settings
+        tracks = [c.notes for c in setup.charts]
+        self.session = PlaySession(tracks, windows_for(settings), players=len(tracks),
+                                   fail_enabled=settings.fail_enabled)
+        firsts = [float(t.time[0]) for t in tracks if len(t)]
+        self.start_s = min(0.0, min(firsts, default=0.0) - LEAD_IN_S)
+        last = self.session.last_deadline
+        self.end_s = (0.0 if last is None else last) + TAIL_S
+        self.t = self.start_s
+        self.snapshot: PlaySnapshot = self.session.snapshot(self.t)
+
+    def start(self) -> None:
+        """Start the song clock (and its music) at the lead-in."""
+        self.setup.clock.start(self.start_s)
+
+    def stop(self) -> None:
+        """Stop the song clock and its music."""
+        self.setup.clock.stop()
+
+    def input_time(self, event: object = None) -> float:
+        """The song time an input event read now is stamped with (``game.clock.input_time``)."""
+        return input_time(self.setup.clock, event)
+
+    def tick(self) -> PlaySnapshot:
+        """Read the song clock (this frame's time), judge every input up to it, and snapshot the play."""
+        t = self.setup.clock.now()
+        self.t = t
+        events = sorted((e for src in self.setup.sources for e in src.poll(t)), key=lambda e: e.t)
+        self.setup.events.extend(events)
+        if self.setup.recorder is not None:
+            self.setup.recorder.extend(events)
+        self.session.feed(events)
+        self.session.advance(t)
+        self.snapshot = self.session.snapshot(t)
+        return self.snapshot
+
+    @property
+    def over(self) -> bool:
+        """The song has passed its end, or every player has failed."""
+        return self.t >= self.end_s or all(p.failed for p in self.snapshot.players)
+
+    def reports(self) -> list[dict]:
+        """Each player's results as plain data."""
+        return [self.session.report(p) for p in range(self.session.players)]
+
+    def progress(self) -> float:
+        """How far through the song the play is, 0..1."""
+        span = max(self.end_s - self.start_s, 1e-9)
+        return min(1.0, max(0.0, (self.t - self.start_s) / span))
+
+
+def song_clock(settings: Settings, music: MusicPlayer | None = None, frames: ManualClock | None = None) -> Clock:
+    """A play's song clock: whole frames of ``frames`` (scripted, headless), else the music's audio clock
+    (silent without a player) with the settings' audio offset."""
+    if frames is not None:
+        return FrameSongClock(frames)
+    from game.audio.music import AudioSongClock, MusicPlayer
+
+    player = music if music is not None else MusicPlayer(None, 44100, 1024)
+    return AudioSongClock(player, user_offset_ms=settings.audio_offset_ms)
+
+
+def build_play(song: Song, chart: Chart, settings: Settings, clock: Clock, sources: Sequence[InputSource], *,
+               players: int = 1, keyboard: KeyFeeder | None = None, recorder: ReplayRecorder | None = None,
+               stage: str | None = None, stage_dirs: Sequence[Path] | None = None,
+               live: bool = False) -> PlaySetup:
+    """The one way a play is made: ``chart`` for ``players`` players on ``clock``, fed by ``sources``.
+
+    A ``live`` play (one shown in real time) watches its frame rate, so a stage too slow for the machine
+    gives way to the simple one.
+    """
+    return PlaySetup(song=song, charts=[chart] * players, sources=list(sources), clock=clock, settings=settings,
+                     keyboard=keyboard, recorder=recorder, stage=stage,
+                     stage_dirs=list(stage_dirs) if stage_dirs is not None else bundled_stage_dirs(),
+                     frame_timer=time.perf_counter if live else None)
+
+
+def live_play(host: PlayHost, song: Song, chart: Chart, players: int, stage: str | None,
+              stage_dirs: Sequence[Path]) -> PlaySetup:
+    """``chart`` danced by ``players`` players on the cameras (or the keyboard's simulated feet), to the music."""
+    from game.config import key_bindings
+    from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
+
+    settings = host.settings
+    clock = song_clock(settings, load_song_music(host, song))
+    cameras = host.services.cameras
+    feet, source, note = open_feet_input(not cameras, key_bindings(settings), functools.partial(input_time, clock),
+                                         host.services.dirs.config / CALIBRATION_FILE, players,
+                                         probe=lambda: cameras)
+    if note:
+        host.services.warn(note)
+    return build_play(song, chart, settings, clock, [source], players=players, keyboard=feet, stage=stage,
+                      stage_dirs=stage_dirs, live=True)
+
+
+def replay_play(host: PlayHost, song: Song, chart: Chart, replay: Replay, stage: str | None,
+                stage_dirs: Sequence[Path]) -> PlaySetup:
+    """A kept ``replay`` of ``chart`` played back to the music."""
+    from game.input.replay import ReplaySource
+
+    clock = song_clock(host.settings, load_song_music(host, song))
+    return build_play(song, chart, host.settings, clock, [ReplaySource(replay.events)], stage=stage,
+                      stage_dirs=stage_dirs, live=True)
+
+
+def load_song_music(host: PlayHost, song: Song) -> MusicPlayer | None:
+    """Load ``song``'s music into the host's player at the set volume; a decoder error is one message."""
+    from game.audio.music import apply_volume
+
+    music = host.music
+    if music is not None and music.available and song.music_path is not None:
+        try:
+            music.load(song.music_path)
+        except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
+            host.notify(f"{song.music_path}: cannot play the music ({exc}); playing silent")
+        apply_volume(music, host.settings.volume)
+    return music
+
+
+def demo_command(path: Path, song: Song, chart: Chart) -> str:
+    """The command line that plays replay ``path`` back."""
+    return f'demo --replay "{path}" --song "{song.name}" --difficulty {chart.difficulty}'
+
+
+def player_events(events: Sequence[PanelEvent], player: int) -> list[PanelEvent]:
+    """One player's events, as player 1's: a replay of that player's score alone."""
+    return [e._replace(player=0) for e in events if e.player == player]
+
+
+def keep_scores(host: PlayHost, song: Song, chart: Chart, reports: Sequence[dict],
+                events: Sequence[PanelEvent]) -> list[int | None]:
+    """Enter each player's play in the score book; each one's final rank (None: not in the table)."""
+    book = host.scores
+    played = {"judge_preset": host.settings.judge_preset, "judge_scale": host.settings.judge_scale}
+    ranks: list[int | None] = []
+    for player, report in enumerate(reports):
+        entered = {**report, "grade": "F"} if report.get("failed") else report
+        rank = book.add(song, chart, entered, player_events(events, player), played)
+        if rank is not None:
+            ranks = _moved_down(ranks, rank, book.top_n)
+        ranks.append(rank)
+    table = book.top(song, chart)
+    for rank in ranks:
+        if rank is not None and not book.read_only:
+            path = book.replay_path(table[rank - 1])
+            print(f"score #{rank} kept, replay: {path} (watch it with: {demo_command(path, song, chart)})")
+    host.take_warnings(book.warnings)
+    return ranks
+
+
+def _moved_down(ranks: list[int | None], new: int, top_n: int) -> list[int | None]:
+    """Earlier ranks after an entry is placed at ``new``: those at or below it move down one (or out)."""
+    moved: list[int | None] = []
+    for rank in ranks:
+        if rank is not None and rank >= new:
+            rank = rank + 1 if rank < top_n else None
+        moved.append(rank)
+    return moved
