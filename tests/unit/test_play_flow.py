@@ -179,3 +179,6 @@ def test_scripted_plays_count_song_time_in_frames_of_the_app_clock() -> None:
     clock.start(-1.5)
     manual.step(3)
     assert clock.now() == -1.5 + 3 / 30.0 and manual.now() == 10 / 30.0
+    manual.start(2.0)  # the manual clock itself restarts at the current frame; the frame count runs on
+    manual.step(6)
+    assert manual.now() == 2.0 + 6 / 30.0 and clock.now() == -1.5 + 9 / 30.0
