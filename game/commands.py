@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from game.cli import BUNDLED_SONGS
+from game.names import printable
 from game.services import Services, UserDirs
 
 if TYPE_CHECKING:
@@ -61,7 +62,8 @@ def cmd_songs(args: argparse.Namespace) -> int:
     charts = 0
     for song in services.songs:
         stage = f", stage {song.stage}" if song.stage else ""
-        print(f"{song.folder.parent.name}/{song.name}: \"{song.title}\" by {song.artist or 'unknown'}, "
+        print(f"{printable(song.folder.parent.name)}/{song.display_name}: \"{song.title}\" by "
+              f"{song.artist or 'unknown'}, "
               f"BPM {_bpm(*song.bpm_range)}, {_length(song.length_s)}{stage}")
         for chart in song.charts:
             charts += 1
@@ -70,7 +72,7 @@ def cmd_songs(args: argparse.Namespace) -> int:
         for warning in song.warnings:
             print(f"    warning: {warning}")
     for broken in services.broken:
-        print(f"BROKEN {broken.folder}: {broken.reason}")
+        print(f"BROKEN {printable(broken.folder)}: {broken.reason}")
     print(f"{len(services.songs)} songs, {charts} charts, {len(services.broken)} broken")
     return 0
 

@@ -10,8 +10,6 @@ starts empty. Pure data: no GL, no pygame.
 from __future__ import annotations
 
 import hashlib
-import json
-import math
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import asdict, dataclass
@@ -25,8 +23,10 @@ from game.atomic import write_text_atomic
 from game.chart.song import Chart, Song
 from game.input.events import PanelEvent
 from game.input.replay import ReplayHeader, ReplayRecorder
+from game.names import printable
+from game.numeric import NumberError, bounded_int, finite_float
 from game.services import UserDirs
-from game.strict_json import loads_finite
+from game.strict_json import dumps_exact, loads_finite
 
 __all__ = ["ScoreBook", "ScoreEntry", "chart_key", "notes_hash", "SCORES_FILE", "REPLAY_DIR", "TOP_N"]
 
@@ -35,6 +35,7 @@ VERSION = 1
 SCORES_FILE = "scores.json"
 REPLAY_DIR = "replays"
 TOP_N = 10
+MAX_COUNT = 10**9  # no chart has more judgments or combo than this
 _REPLAY_NAME = re.compile(r"^[A-Za-z0-9_.-]+\.jsonl$")
 
 
@@ -55,27 +56,38 @@ class ScoreEntry:
 
     @staticmethod
     def from_json(obj: Any) -> ScoreEntry:
-        """Parse and check one entry (raises _Corrupt)."""
+        """Parse and check one entry (raises _Corrupt); its text is made printable (it is only shown)."""
         if not isinstance(obj, dict) or set(obj) != set(ScoreEntry.__dataclass_fields__):
             raise _Corrupt(f"an entry must have exactly the keys {sorted(ScoreEntry.__dataclass_fields__)}")
-        percent, combo, judgments = obj["percent"], obj["max_combo"], obj["judgments"]
-        if isinstance(percent, bool) or not isinstance(percent, int | float) or not math.isfinite(percent):
-            raise _Corrupt(f"percent {percent!r} is not a finite number")
-        if isinstance(combo, bool) or not isinstance(combo, int) or combo < 0:
-            raise _Corrupt(f"max_combo {combo!r} is not a count")
-        if not isinstance(judgments, dict) or not all(
-                isinstance(k, str) and isinstance(v, int) and not isinstance(v, bool) and v >= 0
-                for k, v in judgments.items()):
+        judgments = obj["judgments"]
+        try:
+            percent = finite_float(obj["percent"], 0.0, 100.0)
+        except NumberError as exc:
+            raise _Corrupt(f"percent {exc}") from None
+        try:
+            combo = bounded_int(obj["max_combo"], 0, MAX_COUNT)
+        except NumberError as exc:
+            raise _Corrupt(f"max_combo {exc}") from None
+        if not isinstance(judgments, dict) or not all(isinstance(k, str) for k in judgments):
             raise _Corrupt("judgments must map names to counts")
+        try:
+            counts = {printable(k): bounded_int(v, 0, MAX_COUNT) for k, v in judgments.items()}
+        except NumberError as exc:
+            raise _Corrupt(f"a judgment count {exc}") from None
         if not isinstance(obj["grade"], str) or not isinstance(obj["date"], str):
             raise _Corrupt("grade and date must be strings")
         try:
             datetime.fromisoformat(obj["date"])
         except ValueError:
-            raise _Corrupt(f"date {obj['date']!r} is not an ISO date") from None
+            raise _Corrupt(f"date {obj['date']!r:.60} is not an ISO date") from None
         if not isinstance(obj["replay"], str) or not _REPLAY_NAME.match(obj["replay"]):
-            raise _Corrupt(f"replay {obj['replay']!r} is not a plain replay file name")
-        return ScoreEntry(obj["grade"], float(percent), dict(judgments), combo, obj["date"], obj["replay"])
+            raise _Corrupt(f"replay {obj['replay']!r:.60} is not a plain replay file name")
+        return ScoreEntry(printable(obj["grade"]), percent, counts, combo, obj["date"], obj["replay"])
+
+
+def _key_hash(key: str) -> str:
+    """12 hex digits naming a chart's replays (of the key's real bytes: a folder name need not be UTF-8)."""
+    return hashlib.sha1(key.encode("utf-8", "surrogatepass")).hexdigest()[:12]
 
 
 def notes_hash(chart: Chart) -> str:
@@ -120,7 +132,7 @@ class ScoreBook:
             return book
         except OSError as exc:  # unreadable but maybe fine: never overwrite it this session
             book.read_only = True
-            book.warnings.append(f"{book.path}: cannot read scores ({exc.strerror or exc}); "
+            book.warnings.append(f"{printable(book.path)}: cannot read scores ({exc.strerror or exc}); "
                                  f"scores of this session will not be saved")
             return book
         except UnicodeDecodeError as exc:
@@ -163,7 +175,7 @@ class ScoreBook:
             judgments={str(k): int(v) for k, v in report["judgments"].items()},
             max_combo=int(report["max_combo"]),
             date=now.isoformat(timespec="microseconds"),
-            replay=f"{hashlib.sha1(key.encode()).hexdigest()[:12]}-{now.strftime('%Y%m%dT%H%M%S%f')}.jsonl",
+            replay=f"{_key_hash(key)}-{now.strftime('%Y%m%dT%H%M%S%f')}.jsonl",
         )
         table = self.tables.get(key, [])
         # Best percent first; an equal score ranks below the older one (the earlier player keeps the place).
@@ -182,7 +194,7 @@ class ScoreBook:
             recorder.save(self.replay_path(entry))
             self.save()
         except OSError as exc:
-            self.warnings.append(f"{self.path}: cannot save the score ({exc.strerror or exc}); "
+            self.warnings.append(f"{printable(self.path)}: cannot save the score ({exc.strerror or exc}); "
                                  f"it is kept for this session only")
             return rank + 1
         for old in dropped:
@@ -194,7 +206,7 @@ class ScoreBook:
         self.data_dir.mkdir(parents=True, exist_ok=True)
         document = {"format": FORMAT, "version": VERSION,
                     "charts": {key: [asdict(e) for e in table] for key, table in sorted(self.tables.items())}}
-        write_text_atomic(self.path, json.dumps(document, indent=1, ensure_ascii=False, allow_nan=False) + "\n")
+        write_text_atomic(self.path, dumps_exact(document, indent=1) + "\n")
 
     def _set_aside(self, problem: str) -> ScoreBook:
         """Rename the unreadable file out of the way (never delete it) and warn once."""
@@ -205,7 +217,8 @@ class ScoreBook:
             kept = f"kept as {aside.name}"
         except OSError as exc:
             kept = f"could not be renamed ({exc.strerror or exc}), left in place"
-        self.warnings.append(f"{self.path}: scores file is corrupt ({problem}); {kept}; starting an empty table")
+        self.warnings.append(f"{printable(self.path)}: scores file is corrupt ({problem}); {kept}; "
+                             f"starting an empty table")
         return self
 
 
@@ -217,15 +230,16 @@ def _parse(text: str) -> dict[str, list[ScoreEntry]]:
         raise _Corrupt(f"bad JSON: {exc}") from None
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise _Corrupt(f"not a {FORMAT} file")
-    if document.get("version") != VERSION:
-        raise _Corrupt(f"unsupported version {document.get('version')!r}")
+    version = document.get("version")
+    if isinstance(version, bool) or not isinstance(version, int) or version != VERSION:
+        raise _Corrupt(f"unsupported version {version!r:.40}")
     charts = document.get("charts")
     if not isinstance(charts, dict):
         raise _Corrupt("'charts' must be an object")
     tables = {}
     for key, entries in charts.items():
         if not isinstance(entries, list):
-            raise _Corrupt(f"chart {key!r}: its table must be a list")
+            raise _Corrupt(f"chart {key!r:.60}: its table must be a list")
         tables[key] = sorted((ScoreEntry.from_json(e) for e in entries), key=lambda e: -e.percent)
     return tables
 

@@ -17,6 +17,7 @@ from collections.abc import Callable
 from typing import Any
 
 from game.audio.clock import GET_POS_TRUNCATION_S, AudioClock
+from game.names import native_path
 
 DEFAULT_FREQUENCY = 44100
 # 1024 frames (23 ms at 44.1 kHz): small enough to keep latency low (and it is compensated),
@@ -81,7 +82,7 @@ class MusicPlayer:
         import pygame
 
         try:
-            self._music.load(os.fspath(path))
+            self._music.load(native_path(path))  # the real bytes of a name that is not UTF-8
         except (pygame.error, OSError) as e:
             raise MusicError(f"{path}: cannot load music: {e}") from None
 

@@ -65,16 +65,17 @@ def library_key(song: Song, pack: str) -> tuple[str, str, str]:
 
 
 def find_song(songs: Sequence[Song], name: str) -> Song | None:
-    """The song whose title or folder name is ``name`` (case-insensitive), else the first whose
-    title or folder name contains it, else None."""
+    """The song whose title or folder name (as stored or as shown) is ``name`` (case-insensitive), else the
+    first whose title or folder name contains it, else None."""
     wanted = name.strip().casefold()
     if not wanted:
         return None
-    for song in songs:
-        if wanted in (song.title.casefold(), song.name.casefold()):
+    names = [(song, (song.title.casefold(), song.name.casefold(), song.display_name.casefold())) for song in songs]
+    for song, known in names:
+        if wanted in known:
             return song
-    for song in songs:
-        if wanted in song.title.casefold() or wanted in song.name.casefold():
+    for song, known in names:
+        if any(wanted in text for text in known):
             return song
     return None
 

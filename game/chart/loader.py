@@ -28,6 +28,7 @@ from simfile.types import Simfile
 from game.chart.notes import PANELS, NoteKind, NoteTrack
 from game.chart.song import Chart, Song
 from game.chart.timing import TimingMap
+from game.names import native_path
 
 __all__ = ["SongLoadError", "load_song", "music_warning", "SIMFILE_SUFFIXES", "AUDIO_SUFFIXES"]
 
@@ -147,7 +148,7 @@ def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> 
     length = max((float(c.notes.end_time.max()) for c in charts), default=0.0)
     if music_path is not None:
         try:
-            length = max(length, float(soundfile.info(str(music_path)).duration))
+            length = max(length, float(soundfile.info(native_path(music_path)).duration))
         except (RuntimeError, OSError, ValueError) as exc:
             warnings.append(f"cannot read the length of {music_path.name} ({exc})")
     stage = (sim.get("CAM2DANCESTAGE") or "").strip() or None

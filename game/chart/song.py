@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from game.chart.notes import NoteTrack
+from game.names import printable
 
 
 @dataclass(frozen=True)
@@ -27,7 +28,12 @@ class Chart:
 
 @dataclass(frozen=True)
 class Song:
-    """A song folder: metadata, the audio file and its dance-single charts."""
+    """A song folder: metadata, the audio file and its dance-single charts.
+
+    ``folder`` and the paths are as the file system gave them (a name that is not UTF-8 keeps its bytes as
+    lone surrogates, so files open and score keys stay exact); the text shown (``title``, ``artist``,
+    ``warnings``, ``display_name``) is made printable once, here.
+    """
 
     title: str
     artist: str
@@ -41,10 +47,17 @@ class Song:
     stage: str | None  # the song's default stage (#CAM2DANCESTAGE or None)
     charts: tuple[Chart, ...] = field(default=())
     warnings: tuple[str, ...] = ()
+    display_name: str = field(init=False, repr=False, compare=False)  # the folder name, printable
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "title", printable(self.title))
+        object.__setattr__(self, "artist", printable(self.artist))
+        object.__setattr__(self, "warnings", tuple(printable(w) for w in self.warnings))
+        object.__setattr__(self, "display_name", printable(self.folder.name))
 
     @property
     def name(self) -> str:
-        """The song's folder name, used to match ``--song``."""
+        """The song's folder name as the file system has it, used to match ``--song`` and in score keys."""
         return self.folder.name
 
 
@@ -53,4 +66,9 @@ class BrokenSong:
     """A song folder that could not be loaded, and why (one clear line)."""
 
     folder: Path
-    reason: str
+    reason: str  # made printable, as the folder's ``display_name``
+    display_name: str = field(init=False, repr=False, compare=False)
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "reason", printable(self.reason))
+        object.__setattr__(self, "display_name", printable(self.folder.name))

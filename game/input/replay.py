@@ -29,11 +29,14 @@ from game.atomic import write_text_atomic
 from game.chart.notes import PANELS
 from game.chart.song import Chart, Song
 from game.input.events import InputSource, PanelEvent
-from game.strict_json import loads_finite
+from game.names import printable
+from game.numeric import NumberError, bounded_int, finite_float
+from game.strict_json import dumps_exact, loads_finite
 
 FORMAT = "cam2dance-replay"
 VERSION = 1
 PLAYERS = 2
+MAX_METER = 10**6  # a chart's meter is a difficulty rating: far below this
 
 
 class ReplayError(Exception):
@@ -122,7 +125,7 @@ class ReplayRecorder:
 
     def save(self, path: str | os.PathLike[str]) -> None:
         """Write the replay atomically (no half-written file even if the game dies mid-save)."""
-        lines = [json.dumps(self.header.to_json(), ensure_ascii=False, allow_nan=False)]
+        lines = [dumps_exact(self.header.to_json())]  # a song folder's name need not be UTF-8
         lines += [
             json.dumps({"p": e.player, "panel": e.panel, "down": bool(e.pressed), "t": float(e.t)},
                        separators=(",", ":"))
@@ -225,25 +228,50 @@ def _field(obj: dict[str, Any], key: str, kind: type | tuple[type, ...], what: s
     return value
 
 
+def _number(check: Any, value: Any, what: str, *bounds: Any) -> Any:
+    """``check(value, *bounds)`` (a game.numeric validator), its NumberError a problem naming the field."""
+    try:
+        return check(value, *bounds)
+    except NumberError as exc:
+        raise _Problem(f"field {what!r} {exc}") from None
+
+
+def _finite_numbers(tree: Any, what: str) -> None:
+    """Every number inside ``tree`` (nested objects and lists) is finite as a float (no 309-digit integer)."""
+    stack = [(tree, what)]
+    while stack:
+        node, where = stack.pop()
+        if isinstance(node, dict):
+            stack.extend((value, f"{where}.{printable(key):.40}") for key, value in node.items())
+        elif isinstance(node, list):
+            stack.extend((value, f"{where}[{i}]") for i, value in enumerate(node))
+        elif isinstance(node, int | float) and not isinstance(node, bool):
+            _number(finite_float, node, where)
+
+
 def _parse_header(obj: Any) -> ReplayHeader:
     if not isinstance(obj, dict) or obj.get("format") != FORMAT:
         raise _Problem(f"not a {FORMAT} file (header line has no \"format\": \"{FORMAT}\")")
     version = obj.get("version")
-    if version != VERSION or isinstance(version, bool):
-        raise _Problem(f"unsupported replay version {version!r} (this game reads version {VERSION})")
+    try:
+        bounded_int(version, VERSION, VERSION)
+    except NumberError:
+        raise _Problem(f"unsupported replay version {version!r:.40} (this game reads version {VERSION})") from None
     chart = _field(obj, "chart", dict, "chart")
     created = _field(obj, "created", str, "created")
     try:
         datetime.fromisoformat(created)
     except ValueError:
-        raise _Problem(f"field 'created' is not an ISO date: {created!r}") from None
+        raise _Problem(f"field 'created' is not an ISO date: {created!r:.60}") from None
+    settings = _field(obj, "settings", dict, "settings")
+    _finite_numbers(settings, "settings")
     return ReplayHeader(
         song=_field(obj, "song", str, "song"),
         difficulty=_field(chart, "difficulty", str, "chart.difficulty"),
-        meter=_field(chart, "meter", int, "chart.meter"),
+        meter=_number(bounded_int, _field(chart, "meter", int, "chart.meter"), "chart.meter", 0, MAX_METER),
         simfile_sha1=_field(obj, "simfile_sha1", str, "simfile_sha1"),
         created=created,
-        settings=_field(obj, "settings", dict, "settings"),
+        settings=settings,
     )
 
 
@@ -254,10 +282,16 @@ def _parse_event(obj: Any) -> PanelEvent:
     panel = _field(obj, "panel", int, "panel")
     down = _field(obj, "down", bool, "down")
     t = _field(obj, "t", (int, float), "t")
-    if not 0 <= player < PLAYERS:
-        raise _Problem(f"bad player {player} (expected 0..{PLAYERS - 1})")
-    if not 0 <= panel < PANELS:
-        raise _Problem(f"bad panel {panel} (expected 0..{PANELS - 1})")
-    if not math.isfinite(t):
-        raise _Problem(f"non-finite t {t!r}")
-    return PanelEvent(player, panel, down, float(t))
+    try:
+        bounded_int(player, 0, PLAYERS - 1)
+    except NumberError:
+        raise _Problem(f"bad player {player!r:.40} (expected 0..{PLAYERS - 1})") from None
+    try:
+        bounded_int(panel, 0, PANELS - 1)
+    except NumberError:
+        raise _Problem(f"bad panel {panel!r:.40} (expected 0..{PANELS - 1})") from None
+    try:
+        t = finite_float(t)
+    except NumberError as exc:
+        raise _Problem(f"non-finite t: {exc}") from None
+    return PanelEvent(player, panel, down, t)

@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from game.input.events import PanelEvent
+from game.names import printable
 
 if TYPE_CHECKING:
     from game.app import App
@@ -25,14 +26,14 @@ def load_song_music(app: App, song: Song) -> MusicPlayer | None:
         try:
             music.load(song.music_path)
         except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
-            app.notify(f"{song.music_path}: cannot play the music ({exc}); playing silent")
+            app.notify(f"{printable(song.music_path)}: cannot play the music ({printable(exc)}); playing silent")
         apply_volume(music, app.settings.volume)
     return music
 
 
 def demo_command(path: Path, song: Song, chart: Chart) -> str:
     """The command line that plays replay ``path`` back."""
-    return f'demo --replay "{path}" --song "{song.name}" --difficulty {chart.difficulty}'
+    return f'demo --replay "{printable(path)}" --song "{song.display_name}" --difficulty {chart.difficulty}'
 
 
 def player_events(events: Sequence[PanelEvent], player: int) -> list[PanelEvent]:

@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import pygame
 
 from game.autochart_command import DEFAULT_OUT
+from game.names import printable
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.score_table import draw_score_table
@@ -99,7 +100,7 @@ class SongSelectScreen:
         services.broken[:] = [b for b in services.broken if b.folder.resolve() != folder]
         if not songs:
             services.broken.extend(broken)
-            self.app.notify(broken[0].reason if broken else f"{folder}: no song was written")
+            self.app.notify(broken[0].reason if broken else f"{printable(folder)}: no song was written")
             return
         song = songs[0]
         roots = services.song_roots
@@ -107,7 +108,7 @@ class SongSelectScreen:
         self.index = bisect.bisect_right(keys, library_key(song, pack_of(song.folder, roots)))
         services.songs.insert(self.index, song)
         self.chart_index = 0
-        self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {song.folder}")
+        self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {printable(song.folder)}")
 
     def best_scores(self, song: Song, chart: Chart) -> list[ScoreEntry]:
         """The chart's score table, best first."""
@@ -205,4 +206,4 @@ class SongSelectScreen:
         frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN)
         for item in broken[:3]:
             y += h * 0.03
-            frame.text.draw(f"{item.folder.name}: {item.reason}"[:110], w * 0.05, y, int(h * 0.024), ui.DIM)
+            frame.text.draw(f"{item.display_name}: {item.reason}"[:110], w * 0.05, y, int(h * 0.024), ui.DIM)
