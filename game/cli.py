@@ -57,6 +57,7 @@ def build_parser() -> argparse.ArgumentParser:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--autoplay", action="store_true", help="perfect inputs made from the chart")
     src.add_argument("--replay", type=Path, help="a replay file (.jsonl) to play back")
+    p.add_argument("--force", action="store_true", help="play a replay recorded on another song, chart or simfile")
     p.add_argument("--record", type=Path, default=None, help="record the inputs to this replay file")
     p.add_argument("--headless", action="store_true", help="offscreen, manual clock, as fast as possible")
     p.add_argument("--fps", type=float, default=60.0, help="frames per second of the manual clock")

@@ -15,6 +15,7 @@ from typing import Any
 
 from game.chart.song import Chart, Song
 from game.commands import load_services, stage_choice
+from game.names import printable
 
 
 def pick_chart(song: Song, difficulty: str | None) -> Chart | None:
@@ -47,7 +48,8 @@ def judged_as_recorded(settings: Any, played: dict[str, Any], path: Path) -> Any
         return dataclasses.replace(settings, judge_preset=validated("judge_preset", preset),
                                    judge_scale=validated("judge_scale", scale))
     except ValueError:
-        print(f"{path}: replay header has judge settings {preset!r}/{scale!r}; judging with the defaults")
+        print(f"{printable(path)}: replay header has judge settings {preset!r:.40}/{scale!r:.40}; "
+              f"judging with the defaults")
         return settings
 
 
@@ -56,28 +58,38 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from game.chart.library import find_song
     from game.config import Settings
     from game.input.autoplay import AutoplaySource
-    from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, ReplaySource, load_replay
+    from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, ReplaySource, load_replay, mismatch
 
     services = load_services(args)
     services.settings = Settings()  # scripted plays are reproducible: they never use personal settings
     if not services.songs:
         print("demo: no playable songs found")
         return 2
-    song = find_song(services.songs, args.song) if args.song else services.songs[0]
-    if song is None:
-        print(f"demo: no song matches '{args.song}'")
-        return 2
-    chart = pick_chart(song, args.difficulty)
-    if chart is None:
-        names = ", ".join(c.difficulty for c in song.charts)
-        print(f"demo: '{song.title}' has no {args.difficulty} chart (it has: {names})")
-        return 2
+    replay = None
     if args.replay is not None:
         try:
             replay = load_replay(args.replay)
         except ReplayError as exc:
-            print(f"demo: {exc}")
+            print(f"demo: {printable(exc)}")
             return 2
+    wanted = args.song or (replay.header.song if replay else None)  # a replay names its song and chart
+    song = find_song(services.songs, wanted) if wanted else services.songs[0]
+    if song is None:
+        print(f"demo: no song matches '{printable(wanted)}'")
+        return 2
+    difficulty = args.difficulty or (replay.header.difficulty if replay else None)
+    chart = pick_chart(song, difficulty)
+    if chart is None:
+        names = ", ".join(c.difficulty for c in song.charts)
+        print(f"demo: '{song.title}' has no {printable(difficulty)} chart (it has: {names})")
+        return 2
+    if replay is not None:
+        differs = mismatch(replay.header, song, chart)
+        if differs is not None and not getattr(args, "force", False):
+            print(f"demo: {printable(args.replay)}: recorded on {differs}; not played (--force plays it anyway)")
+            return 2
+        if differs is not None:
+            print(f"demo: {printable(args.replay)}: recorded on {differs}; playing it anyway (--force)")
         source = ReplaySource(replay.events)
         services.settings = judged_as_recorded(services.settings, replay.header.settings, args.replay)
     else:

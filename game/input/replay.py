@@ -96,6 +96,25 @@ def file_sha1(path: str | os.PathLike[str]) -> str:
     return h.hexdigest()
 
 
+def mismatch(header: ReplayHeader, song: Song, chart: Chart) -> str | None:
+    """How the song, chart or simfile a replay was recorded on differ from ``song``/``chart``, in one phrase
+    (None when they are the same): a replay judged against other notes scores something else."""
+    differences = []
+    if header.song != song.name:
+        differences.append(f"song {printable(header.song)!r:.60} (this is {song.display_name!r:.60})")
+    if (header.difficulty, header.meter) != (chart.difficulty, chart.meter):
+        differences.append(f"chart {printable(header.difficulty)!r:.30} {header.meter} "
+                           f"(this is {chart.difficulty} {chart.meter})")
+    try:
+        sha1 = file_sha1(song.simfile_path)
+    except OSError as exc:
+        differences.append(f"a simfile that cannot be read now ({exc.strerror or exc})")
+    else:
+        if header.simfile_sha1 != sha1:
+            differences.append(f"another version of {printable(song.simfile_path.name)} (its SHA-1 differs)")
+    return "; ".join(differences) or None
+
+
 class ReplayRecorder:
     """Collects panel events during a play and saves them as a replay file."""
 

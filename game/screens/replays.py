@@ -75,16 +75,20 @@ def _moved_down(ranks: list[int | None], new: int, top_n: int) -> list[int | Non
 def watch_replay(app: App, song: Song, chart: Chart, entry: ScoreEntry, stage: str | None,
                  stage_dirs: Sequence[Path]) -> bool:
     """Play a kept score's replay on the gameplay screen (with music and stage); False, with a message, if
-    its file cannot be read."""
+    its file cannot be read or was recorded on another song, chart or simfile."""
     from game.audio.music import AudioSongClock, MusicPlayer
-    from game.input.replay import ReplayError, ReplaySource, load_replay
+    from game.input.replay import ReplayError, ReplaySource, load_replay, mismatch
     from game.screens.gameplay import GameplayScreen, PlaySetup
 
     path = app.scores.replay_path(entry)
     try:
         replay = load_replay(path)
     except ReplayError as exc:
-        app.notify(str(exc))
+        app.notify(printable(exc))
+        return False
+    differs = mismatch(replay.header, song, chart)
+    if differs is not None:
+        app.notify(f"{printable(path)}: recorded on {differs}; not played")
         return False
     music = load_song_music(app, song)
     clock = AudioSongClock(music or MusicPlayer(None, 44100, 1024), user_offset_ms=app.settings.audio_offset_ms)
