@@ -3,8 +3,11 @@
 The data goes to a temporary file in the target's own directory (so the final
 rename never crosses a file system), is flushed and fsynced, then moved over
 the target with ``os.replace``, which is atomic on POSIX and Windows. A process
-killed mid-write leaves its temporary file behind; the next successful write of
-the same target removes such leftovers once they are an hour old.
+killed mid-write leaves its temporary file behind. The temporary name carries the
+writer's pid, so a leftover is known at once: its process is gone (or is a later
+process that took the pid). :func:`clean_stale_temps` removes them when a program
+opens its folder, and each write removes those of its own target; a write in
+progress (of this process or a live one) is never touched.
 """
 
 from __future__ import annotations
@@ -12,15 +15,19 @@ from __future__ import annotations
 import contextlib
 import glob
 import os
+import re
 import tempfile
 import time
-from collections.abc import Iterator
+from collections.abc import Iterable, Iterator
 from pathlib import Path
 from typing import IO
 
-__all__ = ["atomic_open", "write_bytes_atomic", "write_png_atomic", "write_text_atomic"]
+__all__ = ["atomic_open", "clean_stale_temps", "write_bytes_atomic", "write_png_atomic", "write_text_atomic"]
 
-STALE_TEMP_S = 3600.0  # a temporary file this old belongs to no write in progress
+STALE_TEMP_S = 3600.0  # a temporary file this old belongs to no write in progress, whatever its name says
+# ``.<target>.<pid>-<mkstemp's 8 characters>.tmp``; names of older versions have no pid
+_TEMP_NAME = re.compile(r"^\.(?P<target>.+)\.(?:(?P<pid>\d{1,7})-)?[a-z0-9_]{8}\.tmp$")
+_PID_MAX = 1 << 22  # Linux's PID_MAX_LIMIT: a bigger number is not a pid
 
 
 @contextlib.contextmanager
@@ -29,7 +36,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", encoding: str = "
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_open mode must be 'w' or 'wb', not {mode!r}")
     target = Path(path)
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.{os.getpid()}-", suffix=".tmp", dir=target.parent)
     try:
         # newline="" keeps "\n" as written, so files are byte-identical on every platform.
         text_args = {"encoding": encoding, "newline": ""} if mode == "w" else {}
@@ -60,13 +67,72 @@ def write_bytes_atomic(path: str | os.PathLike[str], data: bytes) -> None:
         f.write(data)
 
 
+def clean_stale_temps(folder: str | os.PathLike[str]) -> int:
+    """Remove the temporary files that interrupted writes left in ``folder``; how many were removed.
+
+    Call it when a program opens a folder it saves into (scores, replays, settings). A missing or unreadable
+    folder has none.
+    """
+    try:
+        candidates = list(Path(folder).glob(".*.tmp"))
+    except OSError:
+        return 0
+    return _remove_stale(candidates)
+
+
 def _remove_stale_temps(target: Path) -> None:
     """Delete the temporary files of interrupted writes of ``target`` (named as ``atomic_open`` names them)."""
+    _remove_stale(target.parent.glob(f".{glob.escape(target.name)}.*.tmp"))
+
+
+def _remove_stale(candidates: Iterable[Path]) -> int:
+    removed = 0
     now = time.time()
-    for leftover in target.parent.glob(f".{glob.escape(target.name)}.*.tmp"):
+    for path in candidates:
+        match = _TEMP_NAME.match(path.name)
+        if match is None:
+            continue  # not a name atomic_open gives: not ours to delete
         with contextlib.suppress(OSError):
-            if now - leftover.stat().st_mtime > STALE_TEMP_S:
-                leftover.unlink()
+            if _is_stale(match.group("pid"), path.stat().st_mtime, now):
+                path.unlink()
+                removed += 1
+    return removed
+
+
+def _is_stale(pid_text: str | None, mtime: float, now: float) -> bool:
+    """Whether a temporary file written at ``mtime`` by process ``pid_text`` belongs to no write in progress."""
+    if now - mtime > STALE_TEMP_S:
+        return True
+    pid = int(pid_text) if pid_text else 0
+    if not 0 < pid < _PID_MAX or os.name != "posix":
+        return False  # an older name, or no way to ask (os.kill(pid, 0) is not a probe on Windows): wait
+    if pid != os.getpid() and not _alive(pid):
+        return True
+    started = _start_time(pid)
+    # written before that process began (the boot time is whole seconds): the pid was reused, the writer is gone
+    return started is not None and mtime < started - 2.0
+
+
+def _alive(pid: int) -> bool:
+    """Whether process ``pid`` exists (POSIX)."""
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # PermissionError: it exists, owned by another user
+        return True
+    return True
+
+
+def _start_time(pid: int) -> float | None:
+    """When process ``pid`` started (Unix time, Linux's /proc), or None when this cannot be told."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text()
+        boot = next(line for line in Path("/proc/stat").read_text().splitlines() if line.startswith("btime "))
+        ticks = int(stat[stat.rindex(")") + 2:].split()[19])  # field 22, starttime, in clock ticks since boot
+        return int(boot.split()[1]) + ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, StopIteration):
+        return None
 
 
 def write_png_atomic(path: str | os.PathLike[str], rgb: object) -> None:

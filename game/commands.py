@@ -22,9 +22,11 @@ def songs_dirs(extra: list[Path]) -> list[Path]:
 
 def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Services:
     """Read settings and scan songs; problems become warnings, never tracebacks."""
+    from game.atomic import clean_stale_temps
     from game.config import load_settings
 
     dirs = dirs or UserDirs.default()
+    clean_stale_temps(dirs.config)  # what killed saves of the settings left (scores: ScoreBook.load)
     settings, warnings = load_settings(dirs.settings_file)
     services = Services(settings=settings, dirs=dirs)
     for w in warnings:

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from game.atomic import write_text_atomic
+from game.atomic import clean_stale_temps, write_text_atomic
 from game.chart.song import Chart, Song
 from game.input.events import PanelEvent
 from game.input.replay import ReplayHeader, ReplayRecorder
@@ -124,8 +124,13 @@ class ScoreBook:
 
     @staticmethod
     def load(dirs: UserDirs, top_n: int = TOP_N) -> ScoreBook:
-        """The saved scores; a missing file is an empty book, a corrupt one is set aside with a warning."""
+        """The saved scores; a missing file is an empty book, a corrupt one is set aside with a warning.
+
+        Temporary files left by saves that were killed (in the data and replay folders) are removed.
+        """
         book = ScoreBook(dirs.data, top_n=top_n)
+        clean_stale_temps(dirs.data)
+        clean_stale_temps(dirs.data / REPLAY_DIR)
         try:
             text = book.path.read_text(encoding="utf-8")
         except (FileNotFoundError, NotADirectoryError):

@@ -1,4 +1,5 @@
-"""Kill a process mid-save, many times: the scores and settings files are always the old or the new one."""
+"""Kill a process mid-save, many times: the scores and settings files are always the old or the new one, and
+what a kill mid-write leaves is gone when the scores are next loaded."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ import sys
 import time
 from pathlib import Path
 
-from game.atomic import STALE_TEMP_S
 from game.config import load_settings
 from game.scores import SCORES_FILE, ScoreBook, ScoreEntry
 from game.services import UserDirs
@@ -65,9 +65,8 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
     dirs.data.mkdir()
     rng = random.Random(9)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    last = kills = settings_gen = 0
-    leftovers: list[Path] = []
-    while kills < KILLS or len(leftovers) < INTERRUPTED and kills < MAX_KILLS:
+    last = kills = settings_gen = interrupted = 0
+    while kills < KILLS or interrupted < INTERRUPTED and kills < MAX_KILLS:
         kills += 1
         child = subprocess.Popen([sys.executable, "-c", WRITER, str(dirs.config), str(dirs.data)], cwd=ROOT,
                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -77,7 +76,9 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
         child.wait()
         child.stdout.close()
         child.stderr.close()
+        interrupted += bool(list(dirs.data.glob(f".{SCORES_FILE}.*.tmp")))  # a kill in mid-write leaves one
         gen = generation(dirs)  # the next load: intact, never a mix, whatever temporary files are left
+        assert not list(dirs.data.glob(".*.tmp")), "the load left a killed write's temporary file"
         assert gen >= last, "the file went back to an older generation"
         settings, warnings = load_settings(dirs.settings_file)
         assert not warnings, warnings
@@ -88,11 +89,5 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
             assert written, f"settings {settings.scroll_speed} match no generation in {settings_gen}..{gen}"
             settings_gen = written[-1]
         last = gen
-        leftovers = sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp"))  # each one is a kill in mid-write
-    assert last >= 3 and leftovers, "no save finished or none was interrupted: nothing was exercised"
-    print(f"{kills} kills, final generation {last}, {len(leftovers)} temporary files left by kills mid-write")
-    # the next save removes leftovers once they are old enough to belong to no write in progress
-    old = time.time() - STALE_TEMP_S - 60
-    os.utime(leftovers[0], (old, old))
-    ScoreBook(dirs.data, tables(last + 1)).save()
-    assert sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp")) == leftovers[1:]
+    assert last >= 3 and interrupted, "no save finished or none was interrupted: nothing was exercised"
+    print(f"{kills} kills, final generation {last}, {interrupted} kills mid-write, their temporary files removed")
