@@ -1,11 +1,11 @@
-"""Fuzz campaigns: damaged replay, stage, settings, simfile and model files against the real loaders.
+"""Fuzz campaigns: damaged replay, scores, stage, settings, simfile and model files against the real loaders.
 
 Each target writes a valid base file into a folder, then hypothesis feeds ``damaged`` copies of it (bytes
 deleted, replaced, repeated, swapped, cut off, deeply nested) to the loader. A case passes when it loads as a
 sound item or fails with the target's error type and a message that starts with the file's path; anything
 else (another exception, a message not naming the file, a broken item) is counted as a failure, and the run
 goes on. hypothesis is a test extra: it is imported only when a campaign runs. Used by the bench's ``fuzz``
-section and tests/fuzz.
+section and tests/fuzz. The player's saved files (replays, scores) are set up in :mod:`game.bench.fuzz_saved`.
 """
 
 from __future__ import annotations
@@ -19,7 +19,7 @@ from typing import Any
 import numpy as np
 
 # Cases per target in the test suite (and the full bench), explicit examples aside.
-CASES = {"replay": 3000, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
+CASES = {"replay": 3000, "scores": 1500, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
          "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000}
 
 # Bytes that matter to the formats under test (separators, quotes, signs, digits), mixed with random ones.
@@ -27,14 +27,17 @@ _SPECIAL = list(b"#:;,=.-+0123456789/\\[]{}\"'\n\r\t ") + [0, 0xFF, 0xC3]
 _OPENERS = (b"[", b"{", b'{"a":', b"a=[", b"{a=")
 
 
-def damaged(base: bytes, max_edits: int = 6) -> Any:
+def damaged(base: bytes, max_edits: int = 6, tokens: tuple[bytes, ...] = ()) -> Any:
     """A hypothesis strategy: mostly ``base`` after 1..max_edits random edits; now and then random bytes or text.
 
-    One of the edits is deep nesting: recursive parsers must not overflow the stack.
+    One of the edits is deep nesting: recursive parsers must not overflow the stack. ``tokens`` are inserted
+    and put in place of spans as well (hostile numbers and names, say).
     """
     from hypothesis import strategies as st
 
     payload = st.binary(max_size=12) | st.lists(st.sampled_from(_SPECIAL), max_size=12).map(bytes)
+    if tokens:
+        payload = payload | st.sampled_from(tokens)
     kinds = ("delete", "insert", "replace", "repeat", "truncate", "swap", "nest")
 
     def edit(draw: Callable[[Any], Any], data: bytes) -> bytes:
@@ -74,7 +77,8 @@ class Campaign:
     base: bytes
     check: Callable[[Path], str | None]  # None: a sound item or a clear error; else the problem
     max_edits: int = 6
-    examples: tuple[bytes, ...] = ()  # inputs tried before the random ones (earlier finds)
+    examples: tuple[bytes, ...] = ()  # inputs tried before the random ones (earlier finds, each field's cases)
+    tokens: tuple[bytes, ...] = ()  # pieces the random edits also insert (see ``damaged``)
 
 
 @dataclass
@@ -98,24 +102,15 @@ def _finite(*arrays: Any) -> bool:
     return all(np.isfinite(a).all() for a in arrays)
 
 
-def _replay(tmp: Path) -> Campaign:
-    from game.input.events import PanelEvent
-    from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, load_replay
+def _saved(target: str) -> Callable[[Path], Campaign]:
+    """A target of the player's saved files, set up by game.bench.fuzz_saved (imported when it runs)."""
 
-    recorder = ReplayRecorder(ReplayHeader("Song", "Hard", 9, "0" * 40, "2024-05-01T12:00:00+00:00", {"speed": 2.0}))
-    recorder.extend(PanelEvent(i % 2, i % 4, i % 3 == 0, 0.25 * i) for i in range(12))
-    recorder.save(tmp / "valid.jsonl")
+    def setup(tmp: Path) -> Campaign:
+        from game.bench.fuzz_saved import SETUPS as SAVED
 
-    def check(path: Path) -> str | None:
-        try:
-            replay = load_replay(path)
-        except ReplayError as exc:
-            return _names_file(exc, path)
-        times = [e.t for e in replay.events]
-        return None if times == sorted(times) else "events out of time order"
+        return SAVED[target](tmp)
 
-    return Campaign("replay", tmp / "fuzzed.jsonl", (tmp / "valid.jsonl").read_bytes(), check,
-                    examples=(b"[" * 100000 + b"\n",))  # found by the fuzzer: RecursionError escaped json.loads
+    return setup
 
 
 STAGE = b"""
@@ -323,7 +318,7 @@ def _model(tmp: Path, kind: str) -> Campaign:
 
 
 SETUPS: dict[str, Callable[[Path], Campaign]] = {
-    "replay": _replay, "stage": _stage, "settings": _settings,
+    "replay": _saved("replay"), "scores": _saved("scores"), "stage": _stage, "settings": _settings,
     "simfile_ssc": lambda tmp: _simfile(tmp, ".ssc"), "simfile_sm": lambda tmp: _simfile(tmp, ".sm"),
     "model_obj": lambda tmp: _model(tmp, "obj"), "model_glb": lambda tmp: _model(tmp, "glb"),
     "model_gltf": lambda tmp: _model(tmp, "gltf"),
@@ -371,7 +366,7 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
         one(data)
 
     @settings(max_examples=cases, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-    @given(data=damaged(campaign.base, campaign.max_edits))
+    @given(data=damaged(campaign.base, campaign.max_edits, campaign.tokens))
     def generated(data: bytes) -> None:
         one(data)
 
