@@ -8,7 +8,9 @@ import json
 import os
 from pathlib import Path
 
+import numpy as np
 import pytest
+import soundfile
 
 from game.chart.library import find_song, scan_songs
 from game.config import Settings
@@ -16,7 +18,7 @@ from game.input import AutoplaySource, load_replay
 from game.names import printable
 from game.scores import SCORES_FILE, ScoreBook
 from game.services import UserDirs
-from tests.unit.simfile_factory import ChartSpec, note_rows, sm_text, stream, write_silence
+from tests.unit.simfile_factory import ChartSpec, note_rows, sm_text, stream
 
 NAME = "テスト曲"
 RAW = NAME.encode("cp932")  # b'\x83e\x83X\x83g\x8b\xc8': not UTF-8
@@ -30,9 +32,9 @@ def bytes_folder(parent: Path, raw: bytes) -> Path:
 
 
 def put_silence(folder: Path, name: str = "song.ogg") -> None:
-    """Silent audio inside ``folder`` (written beside it, then moved in: the writer needs a UTF-8 path)."""
-    write_silence(folder.parent / f"tmp-{name}", seconds=2.0)
-    os.rename(folder.parent / f"tmp-{name}", folder / name)
+    """Two seconds of silent OGG inside ``folder`` (through an open file: soundfile encodes str paths strictly)."""
+    with open(folder / name, "wb") as f:
+        soundfile.write(f, np.zeros(16000, dtype=np.float32), 8000, format="OGG", subtype="VORBIS")
 
 
 @pytest.fixture
