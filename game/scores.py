@@ -236,8 +236,10 @@ def _parse(text: str) -> dict[str, list[ScoreEntry]]:
     if not isinstance(document, dict) or document.get("format") != FORMAT:
         raise _Corrupt(f"not a {FORMAT} file")
     version = document.get("version")
-    if isinstance(version, bool) or not isinstance(version, int) or version != VERSION:
-        raise _Corrupt(f"unsupported version {version!r:.40}")
+    try:
+        bounded_int(version, VERSION, VERSION)
+    except NumberError:
+        raise _Corrupt(f"unsupported version {version!r:.40}") from None
     charts = document.get("charts")
     if not isinstance(charts, dict):
         raise _Corrupt("'charts' must be an object")
