@@ -13,9 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-# game.render.effects.shadow.FILTERS, written out: this module must not import OpenGL (the CLI builds its parser
-# before the headless platform is chosen); a unit test keeps the two equal
-FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
+from game.scenes.effect_params import FILTERS  # GL-free: the CLI builds its parser before GL's platform is chosen
 
 
 def _size(text: str) -> tuple[int, int]:

@@ -29,19 +29,17 @@ from OpenGL import GL
 
 from game.render.math3d import look_at, perspective, scale, translate
 from game.render.resources import GLObject, first_name
+from game.scenes.effect_params import DEFAULT_DYNAMIC_UPDATE, DYNAMIC_UPDATES, MAP_SIZES
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.effects.base import DrawItem, SpotLight
     from game.render.textures import Framebuffer, Texture
 
-MAP_SIZES = (256, 512, 1024, 2048, 4096)
-DYNAMIC_UPDATES = ("blit", "copy", "redraw")
 # Measured with game.bench.dynamic on llvmpipe (2 shared cores, medians; ~60k static vertices in 94 items, a
 # 5k-triangle moving caster with its bounds), map 512/2048/4096: blit 1.0/1.7/2.7 ms, copy 0.9/2.0/2.5 ms,
 # redraw 27/28/42 ms (restoring the whole map instead of the caster's rectangle: blit 1.7/5.0/14.5 ms). Blit
 # and copy are equal within the noise and 15-30x cheaper than redraw; blit needs only OpenGL 3.3.
-DEFAULT_DYNAMIC_UPDATE = "blit"
 MAX_FOV_DEG = 170.0  # a wider frustum wastes nearly all texels; the cone beyond it counts as lit
 UP = np.array([0.0, 1.0, 0.0])
 # clip space [-1, 1]^3 -> texture space [0, 1]^3 (xy = uv, z = window depth with glDepthRange(0, 1))

@@ -3,7 +3,8 @@
 Paths inside a stage file are relative to its asset root: the folder above the one holding the TOML
 (``assets/`` for ``assets/stages/simple.toml``, so a model is ``"models/simple_floor.glb"``). A path that
 is absolute, or that leaves the root (``../``, a symlink pointing out), is refused. Every value is
-checked here except ``[effect_params]``, which belongs to the effect and is passed through as it is.
+checked here, ``[effect_params]`` too: against the selected effect's parameter type
+(``game.scenes.effect_params``), so a misspelt filter is refused when the stage loads, not when it is drawn.
 A string in ``[effect_params]`` that looks like a file name (``"ramps/three.png"``: no spaces, ends in a
 letter-led extension) is an asset path too: it is resolved the same way and handed to the effect as a
 ``Path``. Problems raise ``StageError("<file>: <problem>")``. Pure data and numpy: no GL.
@@ -21,10 +22,9 @@ from typing import Any
 
 import numpy as np
 
+from game.scenes.effect_params import EFFECT_NAMES, parse_effect_params
 from game.scenes.model import FORMATS
 
-# The effects a stage may select; game.render.effects maps each name to its class (a test keeps them equal).
-EFFECT_NAMES = ("phong", "toon", "shadow")
 SKY_KINDS = ("gradient", "none")
 SKY_MIN_RESOLUTION = 0.125  # coarser than 1/8 of the frame the clouds smear
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
@@ -258,6 +258,10 @@ class _Parser:
         if not isinstance(params, dict):
             raise self.fail("[effect_params] must be a table")
         params = self.asset_paths(params)
+        try:
+            parse_effect_params(effect, params)
+        except ValueError as exc:
+            raise self.fail(f"[effect_params] {exc}") from None
         models = data.get("models")
         if not isinstance(models, list) or not models:
             raise self.fail("a stage needs at least one [[models]] entry")

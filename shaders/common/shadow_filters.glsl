@@ -16,7 +16,7 @@ uniform mat4 u_eye_to_shadow;          // eye space -> shadow texture space (xy 
 uniform float u_shadow_size;           // map side in texels
 uniform float u_shadow_texel;          // world size of one texel per unit of distance along the light axis
 uniform float u_normal_offset;         // texels
-uniform float u_filter_radius;         // texels, for the fixed kernels (poisson)
+uniform float u_filter_radius;         // texels: the filter's footprint (SHADOW_FILTERS in effect_params.py)
 uniform vec2 u_poisson[POISSON_TAPS];  // taps in the unit disk
 uniform float u_light_size;            // pcss: world width of the (area) light
 uniform float u_pcss_max_radius;       // pcss: largest search / filter radius, texels
@@ -120,15 +120,7 @@ float shadow_visibility(vec3 pos_eye, vec3 n, float n_dot_l) {
 #if defined(SHADOW_FILTER_PCSS)
     return pcss(pos_eye, n, n_dot_l);
 #else
-#if defined(SHADOW_FILTER_NONE)
-    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 0.0);
-#elif defined(SHADOW_FILTER_BILINEAR)
-    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 1.0);
-#elif defined(SHADOW_FILTER_GAUSS3)
-    vec4 c = shadow_coord(pos_eye, n, n_dot_l, 1.5);
-#else
     vec4 c = shadow_coord(pos_eye, n, n_dot_l, u_filter_radius);
-#endif
     if (outside_light(c)) {
         return 1.0;
     }

@@ -57,8 +57,6 @@ resolution = 0.25
 [effect_params]
 map_size = 1024
 filter = "pcss"
-ramp = "ramps/bands.png"
-nested = { colors = ["#ff0000", "ramps/other.png"] }
 """
 
 MINIMAL = '[[models]]\npath = "models/box.glb"\n'
@@ -96,8 +94,32 @@ def test_full_stage(assets: Path) -> None:
     assert stage.sky.resolution == 0.25
     params = stage.effect_params
     assert params["map_size"] == 1024 and params["filter"] == "pcss"  # passed through as written
-    assert params["ramp"] == (assets / "ramps" / "bands.png").resolve()  # file names become asset paths
-    assert params["nested"]["colors"] == ["#ff0000", (assets / "ramps" / "other.png").resolve()]
+
+
+def test_effect_param_file_names_become_asset_paths(assets: Path) -> None:
+    text = 'effect = "toon"\n' + MINIMAL + '[effect_params]\ndiffuse_ramp = "ramps/bands.png"\noutline_color = "#ff0000"\n'
+    params = load_stage(write(assets, text, "inked")).effect_params
+    assert params["diffuse_ramp"] == (assets / "ramps" / "bands.png").resolve()
+    assert params["outline_color"] == "#ff0000"  # not a file name: kept as written
+
+
+@pytest.mark.parametrize(("effect", "params", "says"), [
+    ("shadow", 'filter = "bilnear"', "filter must be one of ('none', 'bilinear', 'gauss3', 'poisson', 'pcss')"),
+    ("shadow", "shadow_size = 1024", "unknown parameter(s) shadow_size; known: map_size, filter"),
+    ("shadow", "map_size = 1000", "map_size must be one of (256, 512, 1024, 2048, 4096)"),
+    ("shadow", "bias_slope = -1", "bias_slope must be a finite number >= 0"),
+    ("shadow", "normal_offset = " + "9" * 400, "normal_offset must be a finite number >= 0"),
+    ("toon", "outline_width_px = 100", "outline_width_px must be in [0, 64]"),
+    ("toon", "edge = true", "unknown params edge"),
+    ("phong", "filter = \"none\"", "phong effect: takes no parameters, got filter"),
+])
+def test_bad_effect_params_are_refused_when_the_stage_loads(assets: Path, effect: str, params: str,
+                                                           says: str) -> None:
+    path = write(assets, f'effect = "{effect}"\n' + MINIMAL + f"[effect_params]\n{params}\n", "typo")
+    with pytest.raises(StageError) as err:
+        load_stage(path)
+    line = str(err.value)
+    assert line.startswith(f"{path}: [effect_params] ") and says in line and "\n" not in line
 
 
 def test_minimal_stage_defaults(assets: Path) -> None:

@@ -2,13 +2,13 @@
 
 Passes: ``shadow_map`` (static casters' depth, only when the light or the static geometry changed),
 ``shadow_dynamic`` (moving casters added to the map, every frame that has any) and ``lit``. No outline pass.
-The filter is a ``#define`` variant of one lit shader (``shaders/common/shadow_filters.glsl``).
+The filter is a ``#define`` variant of one lit shader (``shaders/common/shadow_filters.glsl``); its radius a
+uniform. The parameters are the GL-free ``game.scenes.effect_params.ShadowParams``, checked when a stage loads.
 """
 
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
@@ -16,9 +16,6 @@ from OpenGL import GL
 
 from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
 from game.render.shadow_map import (
-    DEFAULT_DYNAMIC_UPDATE,
-    DYNAMIC_UPDATES,
-    MAP_SIZES,
     TEXTURE_FROM_CLIP,
     DepthSampler,
     ShadowMapPass,
@@ -27,83 +24,15 @@ from game.render.shadow_map import (
     poisson_disk,
     texel_world_scale,
 )
+from game.scenes.effect_params import FILTERS, SHADOW_OUTPUTS, ShadowParams
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
 
-FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
-# The filter's footprint radius in texels; the bias grows with it (see shadow_filters.glsl). Poisson uses
-# its poisson_radius parameter; PCSS its smallest penumbra (its shader grows the normal offset per pixel).
-BASE_RADIUS = {"none": 0.0, "bilinear": 1.0, "gauss3": 1.5, "pcss": 1.0}
-OUTPUTS = ("color", "mask")
+__all__ = ["FILTERS", "OUTPUTS", "ShadowEffect", "ShadowParams"]
+
+OUTPUTS = SHADOW_OUTPUTS
 MAP_UNIT, DEPTH_UNIT = 1, 2  # unit 0 is the material texture
-MAX_POISSON_TAPS = 64
-
-
-@dataclass(frozen=True)
-class ShadowParams:
-    """The shadow effect's parameters (stage TOML ``[effect]`` keys), validated."""
-
-    # Chosen from the benchmark's Pareto front of the synthetic stage-sized scene (docs/bench): the front's
-    # least coverage error on llvmpipe and on the H100 (2048 maps had more there, their larger bias); the
-    # front's knee, gauss3 512, saves ~0.1 ms of GPU time for a third more error. A stage with its own light
-    # and extent names its setting in its TOML (Stonehenge: bilinear 2048, from its own front).
-    map_size: int = 1024
-    filter: str = "poisson"
-    # Bias defaults, measured (tests/gl/test_shadow.py): the slope-scaled polygon offset alone removes acne on
-    # planes at any angle; a small normal offset is kept for curved, low-poly receivers. Larger values lose
-    # the shadows of thin casters (a 0.1-thick plate vanishes at 256 with every filter but "none").
-    bias_slope: float = 1.0  # polygon offset factor (x depth slope), times (1 + filter radius)
-    bias_constant: float = 2.0  # polygon offset units (smallest depth steps), times (1 + filter radius)
-    normal_offset: float = 0.5  # texels along the normal at grazing light, times (1 + filter radius)
-    poisson_taps: int = 16
-    poisson_radius: float = 2.5  # texels
-    light_size: float = 0.4  # pcss: world width of the light
-    pcss_max_radius: float = 0.02  # pcss: fraction of the map side
-    dynamic_update: str = DEFAULT_DYNAMIC_UPDATE
-    output: str = "color"  # "mask": visibility and world position/normal for tests
-
-    @classmethod
-    def parse(cls, params: Mapping[str, Any]) -> ShadowParams:
-        """Parameters from a mapping; unknown keys or bad values raise ValueError naming the key."""
-        fields = cls.__dataclass_fields__
-        unknown = sorted(set(params) - set(fields))
-        if unknown:
-            raise ValueError(f"shadow effect: unknown parameter(s) {unknown}; known: {sorted(fields)}")
-        values = {key: _coerce(key, value, type(getattr(cls, key))) for key, value in params.items()}
-        p = cls(**values)
-        p._check()
-        return p
-
-    def _check(self) -> None:
-        choices = {"map_size": MAP_SIZES, "filter": FILTERS, "dynamic_update": DYNAMIC_UPDATES,
-                   "output": OUTPUTS}
-        for key, allowed in choices.items():
-            if getattr(self, key) not in allowed:
-                raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {getattr(self, key)!r}")
-        if not 1 <= self.poisson_taps <= MAX_POISSON_TAPS:
-            raise ValueError(f"shadow effect: poisson_taps must be 1..{MAX_POISSON_TAPS}, "
-                             f"got {self.poisson_taps}")
-        for key in ("bias_slope", "bias_constant", "normal_offset", "poisson_radius", "light_size",
-                    "pcss_max_radius"):
-            value = getattr(self, key)
-            if not (np.isfinite(value) and value >= 0):
-                raise ValueError(f"shadow effect: {key} must be a finite number >= 0, got {value!r}")
-
-    @property
-    def radius(self) -> float:
-        """The filter's base footprint radius in texels."""
-        return BASE_RADIUS.get(self.filter, self.poisson_radius)
-
-    @property
-    def bias(self) -> tuple[float, float, float]:
-        """(polygon offset factor, polygon offset units, normal offset in texels), grown with the radius.
-
-        The shader applies the normal offset's growth itself (PCSS per pixel, with its penumbra radius);
-        the value here is the one at the filter's base radius.
-        """
-        growth = 1.0 + self.radius  # a wider kernel reads depths further away on a sloped receiver
-        return self.bias_slope * growth, self.bias_constant * growth, self.normal_offset * growth
 
 
 class ShadowEffect(Effect):
@@ -198,16 +127,3 @@ class ShadowEffect(Effect):
         self.shadow_map.release()
         for obj in (self.program, self.depth_sampler, self.white):
             obj.release()
-
-
-def _coerce(key: str, value: Any, kind: type) -> Any:
-    """``value`` as the parameter's type (TOML gives ints for floats); anything else is a clear error."""
-    if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    if kind is int and isinstance(value, int | float) and not isinstance(value, bool) \
-            and float(value).is_integer():
-        return int(value)
-    if kind is str and isinstance(value, str):
-        return value
-    article = "an" if kind is int else "a"
-    raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {value!r}")

@@ -24,7 +24,6 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any, ClassVar
 
 import numpy as np
@@ -36,13 +35,12 @@ from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
 from game.render.resources import Mesh
 from game.render.textures import Framebuffer, Renderbuffer, Texture
+from game.scenes.effect_params import ToonParams
 
-DEFAULT_OUTLINE_WIDTH_PX = 2.0
-MAX_OUTLINE_WIDTH_PX = 64.0
-DEFAULT_CREASE_DEG = 45.0
+DEFAULT_OUTLINE_WIDTH_PX = ToonParams.outline_width_px
+DEFAULT_CREASE_DEG = ToonParams.crease_deg
 # relative second difference of 1/depth that counts as a discontinuity (see shaders/edges.frag)
 EDGE_DEPTH_THRESHOLD = 0.05
-_KNOWN_PARAMS = ("diffuse_ramp", "specular_ramp", "outline_width_px", "outline_color", "edges", "crease_deg")
 _RAMP_UNIT = {"u_diffuse_ramp": 1, "u_specular_ramp": 2}  # unit 0 is the material texture
 
 
@@ -58,54 +56,17 @@ class ToonSettings:
     crease_deg: float = DEFAULT_CREASE_DEG
 
 
-def _color(value: Any) -> tuple[float, float, float, float]:
-    if isinstance(value, str):
-        text = value.removeprefix("#")
-        if len(text) != 6 or any(c not in "0123456789abcdefABCDEF" for c in text):
-            raise ValueError(f"toon effect: outline_color {value!r} is not '#rrggbb'")
-        return (*(int(text[i:i + 2], 16) / 255.0 for i in (0, 2, 4)), 1.0)
-    try:
-        rgba = [float(v) for v in value]
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"toon effect: outline_color must be 3 or 4 numbers or '#rrggbb', got {value!r}") from exc
-    if len(rgba) not in (3, 4) or not all(0.0 <= v <= 1.0 for v in rgba):
-        raise ValueError(f"toon effect: outline_color must be 3 or 4 numbers in [0, 1], got {value!r}")
-    return (rgba[0], rgba[1], rgba[2], rgba[3] if len(rgba) == 4 else 1.0)
-
-
-def _number(params: Mapping[str, Any], key: str, default: float, low: float, high: float) -> float:
-    value = params.get(key, default)
-    if isinstance(value, bool) or not isinstance(value, int | float) or not low <= value <= high:
-        raise ValueError(f"toon effect: {key} must be a number in [{low}, {high}], got {value!r}")
-    return float(value)
-
-
 def parse_params(params: Mapping[str, Any]) -> ToonSettings:
-    """Validate the stage's effect params; one clear ValueError per problem (ramp errors name the file)."""
-    unknown = sorted(set(params) - set(_KNOWN_PARAMS))
-    if unknown:
-        raise ValueError(f"toon effect: unknown params {unknown}; known: {list(_KNOWN_PARAMS)}")
-    edges = params.get("edges", False)
-    if not isinstance(edges, bool):
-        raise ValueError(f"toon effect: edges must be true or false, got {edges!r}")
-    diffuse = params.get("diffuse_ramp")
-    specular = params.get("specular_ramp")
+    """Validate the stage's effect params (``ToonParams``) and load the ramps (ramp errors name the file)."""
+    p = ToonParams.parse(params)
     return ToonSettings(
-        diffuse_ramp=diffuse_ramp(3) if diffuse is None else load_ramp(_ramp_source(diffuse)),
-        specular_ramp=specular_ramp(2) if specular is None else load_ramp(_ramp_source(specular)),
-        outline_width_px=_number(params, "outline_width_px", DEFAULT_OUTLINE_WIDTH_PX, 0.0, MAX_OUTLINE_WIDTH_PX),
-        outline_color=_color(params.get("outline_color", (0.0, 0.0, 0.0))),
-        edges=edges,
-        crease_deg=_number(params, "crease_deg", DEFAULT_CREASE_DEG, 1.0, 179.0),
+        diffuse_ramp=diffuse_ramp(3) if p.diffuse_ramp is None else load_ramp(p.diffuse_ramp),
+        specular_ramp=specular_ramp(2) if p.specular_ramp is None else load_ramp(p.specular_ramp),
+        outline_width_px=p.outline_width_px,
+        outline_color=p.outline_color,
+        edges=p.edges,
+        crease_deg=p.crease_deg,
     )
-
-
-def _ramp_source(value: Any) -> Path | np.ndarray:
-    if isinstance(value, np.ndarray):
-        return value
-    if isinstance(value, str | Path):
-        return Path(value)
-    raise ValueError(f"toon effect: a ramp must be a PNG path or a (W, 4) uint8 array, got {type(value).__name__}")
 
 
 def hull_normals(positions: np.ndarray, normals: np.ndarray) -> np.ndarray:
