@@ -18,8 +18,8 @@ import tomli_w
 
 from game.atomic import write_text_atomic
 from game.input.keyboard import BindingError, KeyBindings
+from game.play.presets import JUDGE_PRESETS
 
-JUDGE_PRESETS = ("stepmania", "itg")
 # Shadow quality presets: (map size, filter) given to stages with the shadow effect; "stage" keeps the stage's own.
 # graphics presets over every stage's own setting, each on the benchmark's Pareto front (docs/bench)
 SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium": (1024, "bilinear"),

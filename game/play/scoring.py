@@ -18,7 +18,7 @@ whenever the row holds a miss.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Mapping
+from collections.abc import Callable, Iterable, Mapping
 from dataclasses import dataclass
 from typing import NamedTuple
 
@@ -171,8 +171,10 @@ class ScoreKeeper:
         weights: ScoreWeights | None = None,
         life: LifeRules | None = None,
         fail_enabled: bool = True,
+        grade_rule: Callable[..., str] | None = None,
     ) -> None:
         self.weights = weights or ScoreWeights()
+        self.grade_rule = grade_rule or grade
         self.possible = possible_points(notes, self.weights)
         self.total_taps = notes.judged_count()
         self.counts: dict[Judgment, int] = dict.fromkeys(Judgment, 0)
@@ -202,7 +204,7 @@ class ScoreKeeper:
 
     def grade(self) -> str:
         """The grade for what has been judged so far."""
-        return grade(self.counts, self.percent, total_taps=self.total_taps, failed=self.failed)
+        return self.grade_rule(self.counts, self.percent, total_taps=self.total_taps, failed=self.failed)
 
     def timing(self) -> TimingStats:
         """Timing statistics of every tap hit so far."""

@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Protocol
 import pygame
 
 from game.play import PlaySession, TimingWindows
+from game.play.presets import judge_preset
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.stage_choice import FALLBACK_NOTE, first_line, open_stage, stage_dirs
@@ -79,8 +80,7 @@ class FrameSongClock:
 
 def windows_for(settings: Settings) -> TimingWindows:
     """The timing windows the settings ask for."""
-    make = TimingWindows.itg if settings.judge_preset == "itg" else TimingWindows.stepmania
-    return make(settings.judge_scale)
+    return judge_preset(settings.judge_preset).windows(settings.judge_scale)
 
 
 @dataclass

@@ -6,8 +6,9 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from game.chart.notes import PANEL_NAMES
-from game.config import JUDGE_PRESETS, RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, Settings, key_bindings
+from game.config import RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, Settings, key_bindings
 from game.input.keyboard import key_name
+from game.play.presets import JUDGE_PRESETS
 
 Names = Callable[[], Sequence[str]]
 SHADOW_LABELS = (("stage", "as the stage says"),
@@ -133,7 +134,8 @@ def option_rows(stage_names: Names) -> list[Row]:
         ActionRow("Sync calibration", "calibrate"),
         NumberRow("Visual delay", "visual_delay_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
         NumberRow("Scroll speed", "scroll_speed", 0.25, 0.25, 8.0, "x{:.2f}"),
-        ChoiceRow("Judge", "judge_preset", lambda: JUDGE_PRESETS, (("stepmania", "StepMania"), ("itg", "ITG"))),
+        ChoiceRow("Judge", "judge_preset", lambda: tuple(JUDGE_PRESETS),
+                  tuple((p.name, p.label) for p in JUDGE_PRESETS.values())),
         NumberRow("Judge scale", "judge_scale", 0.05, 0.25, 2.0, "{:.2f}"),
         ChoiceRow("Default stage", "default_stage", stage_names),
         ChoiceRow("Shadow quality", "shadow_quality", lambda: SHADOW_QUALITIES, SHADOW_LABELS),

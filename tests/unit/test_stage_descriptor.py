@@ -97,7 +97,8 @@ def test_full_stage(assets: Path) -> None:
 
 
 def test_effect_param_file_names_become_asset_paths(assets: Path) -> None:
-    text = 'effect = "toon"\n' + MINIMAL + '[effect_params]\ndiffuse_ramp = "ramps/bands.png"\noutline_color = "#ff0000"\n'
+    text = ('effect = "toon"\n' + MINIMAL
+            + '[effect_params]\ndiffuse_ramp = "ramps/bands.png"\noutline_color = "#ff0000"\n')
     params = load_stage(write(assets, text, "inked")).effect_params
     assert params["diffuse_ramp"] == (assets / "ramps" / "bands.png").resolve()
     assert params["outline_color"] == "#ff0000"  # not a file name: kept as written

@@ -1,0 +1,42 @@
+"""The judging preset registry: every name the settings accept is one row with windows, weights, life and grades."""
+
+import pytest
+
+from game.config import Settings, validated
+from game.play import ScoreKeeper
+from game.play.presets import JUDGE_PRESETS, judge_preset
+from game.play.windows import TimingWindows
+from game.screens.option_rows import option_rows
+from tests.unit.tracks import TAP, track
+
+
+def test_every_preset_gives_windows_scaled_by_the_judge_scale() -> None:
+    assert judge_preset("stepmania").windows(1.0) == TimingWindows.stepmania(1.0)
+    assert judge_preset("itg").windows(0.5) == TimingWindows.itg(0.5)
+    for preset in JUDGE_PRESETS.values():
+        assert preset.windows(2.0).w1 > preset.windows(1.0).w1
+
+
+def test_an_unknown_preset_is_an_error_not_stepmania() -> None:
+    with pytest.raises(ValueError, match="unknown judging preset 'dance'; known: stepmania, itg"):
+        judge_preset("dance")
+    with pytest.raises(ValueError):
+        validated("judge_preset", "dance")
+
+
+def test_the_options_row_lists_the_registry() -> None:
+    row = next(r for r in option_rows(lambda: ("simple",)) if getattr(r, "attr", None) == "judge_preset")
+    assert tuple(row.choices()) == tuple(JUDGE_PRESETS)
+    assert Settings().judge_preset in JUDGE_PRESETS
+
+
+def test_a_preset_grade_rule_grades_the_play() -> None:
+    seen = []
+
+    def rule(counts, percent, *, total_taps, failed=False):
+        seen.append((total_taps, percent, failed))
+        return "X"
+
+    keeper = ScoreKeeper(track((1.0, 0, TAP), (2.0, 1, TAP)), grade_rule=rule)
+    assert keeper.grade() == "X" and seen == [(2, 0.0, False)]
+    assert ScoreKeeper(track((1.0, 0, TAP))).grade() == judge_preset("stepmania").grade({}, 0.0, total_taps=1)
