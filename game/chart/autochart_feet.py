@@ -12,9 +12,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from game.chart.pads import DANCE_SINGLE
+
 __all__ = ["FeetRules", "FootModel", "LEFT", "DOWN", "UP", "RIGHT", "pick_jump", "pick_panel"]
 
-LEFT, DOWN, UP, RIGHT = range(4)
+LEFT, DOWN, UP, RIGHT = (DANCE_SINGLE.index(n) for n in ("left", "down", "up", "right"))
 JUMPS = ((LEFT, RIGHT), (LEFT, UP), (DOWN, RIGHT), (LEFT, DOWN), (UP, RIGHT))  # (left foot, right foot)
 
 

@@ -11,8 +11,10 @@ from enum import IntEnum
 
 import numpy as np
 
-PANELS = 4  # dance-single: left, down, up, right
-PANEL_NAMES = ("left", "down", "up", "right")
+from game.chart.pads import DANCE_SINGLE
+
+PANELS = DANCE_SINGLE.count  # the game's pad layout (game.chart.pads): left, down, up, right
+PANEL_NAMES = DANCE_SINGLE.names
 
 
 class NoteKind(IntEnum):

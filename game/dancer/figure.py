@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from game.chart.notes import PANELS
 from game.dancer.geometry import Part, body_parts, mat_parts
 from game.dancer.layout import placement_matrix
 from game.dancer.motion import PoseCache
@@ -92,7 +93,7 @@ class DancerFigure:
         pieces = mat_parts()
         try:
             for mask in range(16):
-                lit = [bool(mask >> p & 1) for p in range(4)]
+                lit = [bool(mask >> p & 1) for p in range(PANELS)]
                 self.palettes.append(ctx.texture2d((len(TEXELS), 1), 4, "f4", data=self._palette_image(lit),
                                                    filter="nearest", label=f"dancer:palette{mask}"))
             self.body = self._item(ctx.mesh(rest, indices, dynamic=True, label="dancer/body"), np.eye(4),

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from PIL import Image, ImageDraw
 
-from game.chart.notes import NoteTrack
+from game.chart.notes import PANELS, NoteTrack
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
@@ -37,7 +37,7 @@ def _strip(image: Image.Image, notes: NoteTrack, t: float, frame_s: float) -> No
     draw = ImageDraw.Draw(image)
     near = np.abs(notes.time - t) <= HIT_WINDOW * frame_s
     side = max(8, image.width // 24)
-    for p in range(4):
+    for p in range(PANELS):
         box = (4 + p * (side + 3), 4, 4 + p * (side + 3) + side, 4 + side)
         draw.rectangle(box, outline=_COLORS[p], width=2, fill=_COLORS[p] if near[notes.panel == p].any() else None)
     draw.text((4 + 4 * (side + 3) + 4, 4), f"{t:8.3f} s", fill=(255, 255, 255))

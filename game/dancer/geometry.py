@@ -159,9 +159,9 @@ def mat_parts() -> list[tuple[str, Part]]:
     top = MAT_HEIGHT
     parts = [("base", box((MAT_SIZE, top * 0.6, MAT_SIZE), (0.0, top * 0.3, 0.0))),
              ("centre", box((PANEL_SIZE, top * 0.4, PANEL_SIZE), (0.0, top * 0.8, 0.0)))]
-    for p in range(4):
+    for p in range(len(PANEL_XZ)):
         x, z = PANEL_XZ[p]
         parts.append((f"panel{p}", box((PANEL_SIZE, top * 0.4, PANEL_SIZE), (x, top * 0.8, z))))
-    for p in range(4):
+    for p in range(len(PANEL_XZ)):
         parts.append((f"arrow{p}", _arrow(p, top + 0.001)))
     return parts

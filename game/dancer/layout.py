@@ -13,6 +13,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from game.chart.pads import DANCE_SINGLE
+
 if TYPE_CHECKING:
     from game.scenes.stage import DancerDesc
 
@@ -21,10 +23,10 @@ PANEL_SIZE = 0.29  # side of one panel square
 MAT_HEIGHT = 0.025  # the mat's thickness: the soles stand on its top
 GROUND = MAT_HEIGHT
 MAT_SIZE = 3 * PITCH + 0.06
-LEFT, DOWN, UP, RIGHT = range(4)
+LEFT, DOWN, UP, RIGHT = (DANCE_SINGLE.index(n) for n in ("left", "down", "up", "right"))
 FEET = ("left", "right")
-# panel centres (x, z) in the dancer frame, indexed by panel 0..3 (left, down, up, right)
-PANEL_XZ = np.array([[PITCH, 0.0], [0.0, -PITCH], [0.0, PITCH], [-PITCH, 0.0]])
+# panel centres (x, z) in the dancer frame, indexed by panel (left, down, up, right)
+PANEL_XZ = DANCE_SINGLE.mat_xz * PITCH
 # where each foot (0 left, 1 right) stands between steps: on the centre square, hip width apart
 HOME_XZ = np.array([[0.11, 0.0], [-0.11, 0.0]])
 SOLE_FORWARD = 0.045  # the sole's centre lies this far in front of the ankle

@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from game.chart.notes import PANELS
 from game.dancer import ik
 from game.dancer.layout import GROUND, SOLE_FORWARD
 from game.dancer.planner import FootPlan, StepPlan, plan_steps
@@ -135,7 +136,7 @@ class DancerMotion:
         """Which of the four panels a foot of the dancer stands on at song time ``t`` (``feet``: ``feet(t)``
         when already at hand; without it only the plans are searched)."""
         panels = feet.panel[0] if feet is not None else [self._standing_panel(f, t) for f in (0, 1)]
-        return tuple(any(panel == p for panel in panels) for p in range(4))  # type: ignore[return-value]
+        return tuple(any(panel == p for panel in panels) for p in range(PANELS))  # type: ignore[return-value]
 
     def _standing_panel(self, f: int, t: float) -> int:
         """The panel foot ``f`` is planted on at time ``t``, -1 while it swings or stands at home (as ``_foot``)."""

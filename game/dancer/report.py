@@ -12,7 +12,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from game.chart.notes import NoteKind, NoteTrack
+from game.chart.notes import PANELS, NoteKind, NoteTrack
 from game.dancer.layout import GROUND, LEFT, RIGHT, lateral, panel_under
 from game.dancer.motion import DancerMotion
 from game.dancer.planner import STEPPED
@@ -67,7 +67,7 @@ def measure(motion: DancerMotion, notes: NoteTrack) -> dict[str, np.ndarray]:
         down = _touching(motion, mid, panels)[rows, np.maximum(foot, 0)]
         hi, lo = np.where(down, mid, hi), np.where(down, lo, mid)
     # a touchdown belongs to the note on its panel nearest to it: one skipped in a fast stream gets none
-    for panel in range(4):
+    for panel in range(PANELS):
         on = panels == panel
         when, landed = times[on], hi[on]  # note times are sorted
         after = np.clip(np.searchsorted(when, landed), 1, max(len(when) - 1, 1))

@@ -14,7 +14,6 @@ px (0 = filled). Arrows point left at rotation 0; ``PANEL_ROTATIONS`` turns them
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from enum import IntEnum
@@ -23,6 +22,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from OpenGL import GL
 
+from game.chart.pads import DANCE_SINGLE
 from game.render.context import STRAIGHT_ALPHA
 
 if TYPE_CHECKING:
@@ -53,8 +53,8 @@ INSTANCE_DTYPE = np.dtype([
 FLOATS_PER_INSTANCE = 11
 INSTANCE_LAYOUT = "2f 2f 1f 4f 1f 1f /i"
 INSTANCE_ATTRIBUTES = ("i_center", "i_size", "i_rotation", "i_color", "i_shape", "i_param")
-# rotation of a left-pointing arrow for each panel (left, down, up, right); y is down, angles clockwise
-PANEL_ROTATIONS = (0.0, -0.5 * math.pi, 0.5 * math.pi, math.pi)
+# rotation of a left-pointing arrow for each panel of the pad layout; y is down, angles clockwise
+PANEL_ROTATIONS = DANCE_SINGLE.rotations
 FULL_UV = (0.0, 0.0, 1.0, 1.0)
 
 

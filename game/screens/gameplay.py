@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
+from game.chart.notes import PANELS
 from game.play import PlaySession, TimingWindows
 from game.play.presets import judge_preset
 from game.screens import ui
@@ -229,7 +230,7 @@ class GameplayScreen:
     def _panels_down(self) -> list[bool]:
         """The panels any player holds down now: they light on the stage's dance mat."""
         judges = self.session.judges
-        return [any(bool(j.panels_down[p]) for j in judges) for p in range(4)]
+        return [any(bool(j.panels_down[p]) for j in judges) for p in range(PANELS)]
 
     def _watch_frame_rate(self) -> None:
         """In live play, swap a stage the machine cannot draw fast enough for the simple one (once)."""

@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from game.chart.notes import PANELS, NoteKind
+from game.chart.pads import DANCE_SINGLE
 from game.play.windows import Judgment
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
 from game.screens import ui
@@ -53,7 +54,7 @@ class TrackLayout:
         self.column = 0.095 * h
         self.arrow = self.column * 0.92
         centre = frame.width * (0.3 if players == 1 else (0.25 if player == 0 else 0.75))
-        self.x = centre + (np.arange(PANELS) - 1.5) * self.column
+        self.x = centre + DANCE_SINGLE.columns * self.column
         self.left = float(self.x[0] - self.column / 2)
         self.width = self.column * PANELS
         self.receptor_y = 0.16 * h

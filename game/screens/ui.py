@@ -7,6 +7,7 @@ from collections.abc import Sequence
 import numpy as np
 from OpenGL import GL
 
+from game.chart.pads import DANCE_SINGLE
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
 from game.screens.base import Frame
 
@@ -65,6 +66,6 @@ def dots(frame: Frame, xs: Sequence[float], y: float, size: float, color: tuple[
 
 def arrow_row(frame: Frame, cx: float, cy: float, size: float, spacing: float) -> None:
     """The four panel arrows side by side, each in its panel colour."""
-    xs = [cx + (i - 1.5) * spacing for i in range(4)]
+    xs = [cx + column * spacing for column in DANCE_SINGLE.columns]
     frame.batch.draw(pack_instances([(x, cy) for x in xs], size, PANEL_ROTATIONS, PANEL_COLORS, Shape.ARROW,
                                     size * 0.06))
