@@ -17,7 +17,9 @@ from typing import TYPE_CHECKING, Protocol
 
 import pygame
 
+from game.chart.notes import PANELS
 from game.play import PlaySession, TimingWindows
+from game.play.presets import judge_preset
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.stage_choice import FALLBACK_NOTE, first_line, open_stage, stage_dirs
@@ -79,8 +81,7 @@ class FrameSongClock:
 
 def windows_for(settings: Settings) -> TimingWindows:
     """The timing windows the settings ask for."""
-    make = TimingWindows.itg if settings.judge_preset == "itg" else TimingWindows.stepmania
-    return make(settings.judge_scale)
+    return judge_preset(settings.judge_preset).windows(settings.judge_scale)
 
 
 @dataclass
@@ -229,7 +230,7 @@ class GameplayScreen:
     def _panels_down(self) -> list[bool]:
         """The panels any player holds down now: they light on the stage's dance mat."""
         judges = self.session.judges
-        return [any(bool(j.panels_down[p]) for j in judges) for p in range(4)]
+        return [any(bool(j.panels_down[p]) for j in judges) for p in range(PANELS)]
 
     def _watch_frame_rate(self) -> None:
         """In live play, swap a stage the machine cannot draw fast enough for the simple one (once)."""
