@@ -102,4 +102,17 @@ def cmd_bench(args: argparse.Namespace) -> int:
     failed = [name for name, section in results.items() if isinstance(section, dict) and "error" in section]
     for name in failed:
         print(f"bench section {name} failed: {results[name]['error']}")
-    return 0
+    return 1 if _fuzz_failures(results.get("fuzz")) else 0
+
+
+def _fuzz_failures(fuzz: Any) -> int:
+    """Print the fuzz campaigns' cases and failures per target; the failures in all (0 when not run)."""
+    if not isinstance(fuzz, dict) or "targets" not in fuzz:
+        return 0
+    rows = fuzz["targets"]
+    width = max((len(r["target"]) for r in rows), default=6)
+    for r in rows:
+        print(f"fuzz  {r['target']:<{width}}  {r['cases']:>7} cases  {r['failures']:>5} failures")
+    failures = sum(r["failures"] for r in rows)
+    print(f"fuzz  {'all':<{width}}  {sum(r['cases'] for r in rows):>7} cases  {failures:>5} failures")
+    return failures

@@ -21,6 +21,7 @@ import numpy as np
 # Cases per target in the test suite (and the full bench), explicit examples aside.
 CASES = {"replay": 3000, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
          "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000}
+DEFAULT_CASES = 1000  # a target of SETUPS not (yet) given its count in CASES
 
 # Bytes that matter to the formats under test (separators, quotes, signs, digits), mixed with random ones.
 _SPECIAL = list(b"#:;,=.-+0123456789/\\[]{}\"'\n\r\t ") + [0, 0xFF, 0xC3]
@@ -380,10 +381,31 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
     return result
 
 
-def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
-    """Every target (``cases`` each; None: the test suite's counts) in sub-folders of ``folder``.
+def targets() -> list[str]:
+    """Every fuzz target: those of ``CASES`` in its order, then any other of ``SETUPS`` (a new target shows up
+    in the campaigns and the bench report whichever table it is added to first)."""
+    return [*CASES, *(target for target in SETUPS if target not in CASES)]
 
-    ``{"targets": [FuzzResult records]}``, or ``{"skipped": ...}`` when hypothesis is not installed.
+
+def _run_target(target: str, folder: Path, cases: int) -> FuzzResult:
+    """One target's campaign; a target without a set-up, or whose set-up or base file fails, is one failure."""
+    setup = SETUPS.get(target)
+    if setup is None:
+        return FuzzResult(target, failures=1, first_failure="no set-up: add it to game.bench.fuzz.SETUPS",
+                          failure_kinds={"no set-up": 1})
+    try:
+        return run_campaign(prepare(target, folder / target), cases)
+    except Exception as exc:  # noqa: BLE001 - one broken campaign must not hide the others' counts
+        kind = type(exc).__name__
+        return FuzzResult(target, failures=1, first_failure=f"{kind}: {str(exc)[:200]}", failure_kinds={kind: 1})
+
+
+def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
+    """Every target (``cases`` each; None: the test suite's counts, ``DEFAULT_CASES`` for a target not in
+    ``CASES``) in sub-folders of ``folder``.
+
+    ``{"targets": [FuzzResult records], "cases": total, "failures": total}``, or ``{"skipped": ...}`` when
+    hypothesis is not installed.
     """
     try:
         import hypothesis  # noqa: F401 - a test extra: only its presence is checked here
@@ -394,10 +416,13 @@ def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] 
     records = []
     set_hypothesis_home_dir(folder / ".hypothesis")  # its cache goes there, not into the caller's working folder
     try:
-        for target in SETUPS:
-            result = run_campaign(prepare(target, folder / target), CASES[target] if cases is None else cases)
-            log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
+        for target in targets():
+            result = _run_target(target, folder, CASES.get(target, DEFAULT_CASES) if cases is None else cases)
+            problem = f" (first: {result.first_failure[:160]})" if result.failures else ""
+            log(f"fuzz: {target}: {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s{problem}")
             records.append(asdict(result))
     finally:
         set_hypothesis_home_dir(None)
-    return {"targets": records}
+    total_cases, total_failures = sum(r["cases"] for r in records), sum(r["failures"] for r in records)
+    log(f"fuzz: all {len(records)} targets: {total_cases} cases, {total_failures} failures")
+    return {"targets": records, "cases": total_cases, "failures": total_failures}

@@ -53,3 +53,43 @@ def test_without_hypothesis_the_section_is_skipped(tmp_path: Path, monkeypatch: 
 
     monkeypatch.setitem(sys.modules, "hypothesis", None)  # makes `import hypothesis` fail
     assert fuzz_all(tmp_path, 5) == {"skipped": "hypothesis not installed"}
+
+
+def test_every_target_is_reported_with_its_cases_and_failures(tmp_path: Path,
+                                                             monkeypatch: pytest.MonkeyPatch) -> None:
+    """Every target of CASES or SETUPS is run and listed (one added to either table shows up on its own); a
+    target without a set-up is one failure, not a silent gap."""
+    from game.bench import fuzz
+
+    def extra(folder: Path) -> Campaign:
+        return Campaign("extra", folder / "f.toml", b"a = 1\n", _fragile)
+
+    monkeypatch.setattr(fuzz, "SETUPS", {**fuzz.SETUPS, "extra": extra})
+    monkeypatch.setattr(fuzz, "CASES", {**fuzz.CASES, "orphan": 10})
+    lines: list[str] = []
+    result = fuzz.fuzz_all(tmp_path, 2, lines.append)
+    names = [r["target"] for r in result["targets"]]
+    assert names == [*fuzz.CASES, "extra"] and "replay" in names and "orphan" in names
+    for record in result["targets"]:
+        assert any(line.startswith(f"fuzz: {record['target']}: {record['cases']} cases, "
+                                   f"{record['failures']} failures") for line in lines), lines
+    orphan = next(r for r in result["targets"] if r["target"] == "orphan")
+    assert (orphan["cases"], orphan["failures"]) == (0, 1) and "SETUPS" in orphan["first_failure"]
+    extra_record = next(r for r in result["targets"] if r["target"] == "extra")
+    assert extra_record["cases"] >= 2
+    assert result["cases"] == sum(r["cases"] for r in result["targets"])
+    assert result["failures"] == sum(r["failures"] for r in result["targets"]) >= 1
+    assert lines[-1] == f"fuzz: all {len(names)} targets: {result['cases']} cases, {result['failures']} failures"
+
+
+def test_the_bench_command_lists_every_target_and_fails_on_failures(tmp_path: Path, capsys) -> None:
+    from game.bench.command import _fuzz_failures
+
+    fuzz = {"targets": [{"target": "replay", "cases": 201, "failures": 0},
+                        {"target": "simfile_ssc", "cases": 90, "failures": 3}]}
+    assert _fuzz_failures(fuzz) == 3
+    out = capsys.readouterr().out.splitlines()
+    assert [line.split()[1:6] for line in out] == [["replay", "201", "cases", "0", "failures"],
+                                                   ["simfile_ssc", "90", "cases", "3", "failures"],
+                                                   ["all", "291", "cases", "3", "failures"]]
+    assert _fuzz_failures({"skipped": "hypothesis not installed"}) == 0
