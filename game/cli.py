@@ -10,7 +10,7 @@ from pathlib import Path
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 BUNDLED_SONGS = ASSETS / "songs"
-OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench"})  # never open a window
+OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench", "tour"})  # never open a window
 # command -> (module, function): the module is imported only when its command runs (pygame, GL, librosa are heavy)
 HANDLERS = {
     "play": ("game.commands", "cmd_play"), "solo": ("game.commands", "cmd_solo"),
@@ -19,6 +19,7 @@ HANDLERS = {
     "build-assets": ("game.build_assets", "cmd_build_assets"), "calibrate": ("game.tracker_commands", "cmd_calibrate"),
     "tracker-check": ("game.tracker_commands", "cmd_tracker_check"),
     "autochart": ("game.autochart_command", "cmd_autochart"), "bench": ("game.bench.command", "cmd_bench"),
+    "tour": ("game.tour", "cmd_tour"),
 }
 
 
@@ -88,6 +89,9 @@ def build_parser() -> argparse.ArgumentParser:
     from game.bench.command import add_bench_parser
 
     add_bench_parser(sub)
+    from game.tour import add_tour_parser
+
+    add_tour_parser(sub)
     return parser
 
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -12,6 +13,10 @@ if TYPE_CHECKING:
     from game.audio.music import MusicPlayer
     from game.chart.song import BrokenSong, Song
     from game.config import Settings
+    from game.screens.gameplay import StartableClock
+
+# (music, user offset in ms) -> the song clock of a live play, a calibration or a watched replay
+SongClockFactory = Callable[["MusicPlayer | None", float], "StartableClock"]
 
 APP_NAME = "cam2dance"
 
@@ -47,6 +52,7 @@ class Services:
     music: MusicPlayer | None = None
     messages: list[str] = field(default_factory=list)
     cameras: bool = False  # two cameras were found at start-up: play with the stereo foot tracker
+    song_clocks: SongClockFactory | None = None  # None: the music's clock; a scripted run (the tour) hands its own
 
     def load_songs(self, roots: list[Path]) -> None:
         """Scan the songs folders ``roots`` (that exist) into ``songs`` and ``broken``; the roots are kept, as
@@ -55,6 +61,15 @@ class Services:
 
         self.song_roots = [root for root in roots if root.is_dir()]
         self.songs, self.broken = scan_songs(self.song_roots)
+
+    def song_clock(self, music: MusicPlayer | None, user_offset_ms: float) -> StartableClock:
+        """The clock song time is counted on in live play, calibration and watched replays: the music's
+        (the monotonic clock when silent), unless ``song_clocks`` hands another."""
+        if self.song_clocks is not None:
+            return self.song_clocks(music, user_offset_ms)
+        from game.audio.music import AudioSongClock, MusicPlayer
+
+        return AudioSongClock(music or MusicPlayer(None, 44100, 1024), user_offset_ms=user_offset_ms)
 
     def warn(self, message: str) -> None:
         """Record and print one clear line for the player."""

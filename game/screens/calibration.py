@@ -53,7 +53,7 @@ class CalibrationScreen:
 
     def _audio_clock(self, app: App) -> StartableClock:
         """The music's clock with the current offset; a missing or broken file means a silent, timed run."""
-        from game.audio.music import AudioSongClock, MusicPlayer
+        from game.audio.music import MusicPlayer
 
         music = app.music if app.music is not None else MusicPlayer(None, 44100, 1024, "no music player")
         self.silent = not music.available
@@ -65,7 +65,7 @@ class CalibrationScreen:
             except Exception as exc:  # noqa: BLE001 - any decoder error: the taps still count, say why
                 app.notify(f"{self.music_file}: cannot play the calibration song ({exc})")
             apply_volume(music, app.settings.volume)
-        return AudioSongClock(music, user_offset_ms=app.settings.audio_offset_ms)
+        return app.services.song_clock(music, app.settings.audio_offset_ms)
 
     def on_exit(self) -> None:
         if self.clock is not None:

@@ -263,7 +263,6 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str
     A play that reaches its end is entered in the score book: each player's score that makes the chart's
     table is kept with its replay in the user's data folder.
     """
-    from game.audio.music import AudioSongClock
     from game.config import key_bindings
     from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
     from game.screens.replays import keep_scores, load_song_music
@@ -271,7 +270,7 @@ def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str
 
     settings = app.settings
     music = load_song_music(app, song)
-    clock = AudioSongClock(music, user_offset_ms=settings.audio_offset_ms)
+    clock = app.services.song_clock(music, settings.audio_offset_ms)
     cameras = app.services.cameras
     feet, source, note = open_feet_input(not cameras, key_bindings(settings), clock.now,
                                          app.services.dirs.config / CALIBRATION_FILE, players,

@@ -75,7 +75,6 @@ def watch_replay(app: App, song: Song, chart: Chart, entry: ScoreEntry, stage: s
                  stage_dirs: Sequence[Path]) -> bool:
     """Play a kept score's replay on the gameplay screen (with music and stage); False, with a message, if
     its file cannot be read."""
-    from game.audio.music import AudioSongClock, MusicPlayer
     from game.input.replay import ReplayError, ReplaySource, load_replay
     from game.screens.gameplay import GameplayScreen, PlaySetup
 
@@ -86,7 +85,7 @@ def watch_replay(app: App, song: Song, chart: Chart, entry: ScoreEntry, stage: s
         app.notify(str(exc))
         return False
     music = load_song_music(app, song)
-    clock = AudioSongClock(music or MusicPlayer(None, 44100, 1024), user_offset_ms=app.settings.audio_offset_ms)
+    clock = app.services.song_clock(music, app.settings.audio_offset_ms)
     setup = PlaySetup(song=song, charts=[chart], sources=[ReplaySource(replay.events)], clock=clock,
                       settings=app.settings, stage=stage, stage_dirs=stage_dirs, frame_timer=time.perf_counter)
     app.notify(f"replay of {entry.grade} {entry.percent:.2f}% ({entry.date[:10]}): {demo_command(path, song, chart)}")
