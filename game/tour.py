@@ -31,7 +31,7 @@ __all__ = ["TourClock", "TourError", "add_tour_parser", "cmd_tour", "run_tour"]
 
 DEFAULT_SIZE = (640, 360)
 LEG_FRAME_LIMIT = 6000  # a leg still running after this many frames has lost its way
-TRACEBACK_LINES = 8  # the last lines of a crash's traceback kept in the report
+TRACEBACK_LINES = 8  # the innermost frames of the project's code in a crash's traceback, kept in the report
 
 
 class TourError(RuntimeError):
@@ -142,10 +142,15 @@ class TourRecord:
 
 def _error(exc: BaseException, app: App | None) -> dict[str, Any]:
     """A leg's failure for the report: crash or lost way, the screen on top, the traceback's last lines."""
-    lines = [safe_text(line) for line in "".join(traceback.format_exception(exc)).rstrip().splitlines()]
+    message = " ".join(safe_text(str(exc)).split())[:2000]  # one line (a GLError's repr spans many)
+    frames = traceback.extract_tb(exc.__traceback__)
+    root = str(Path(__file__).resolve().parent.parent)  # the project's own frames, not the libraries' under it
+    own = [f for f in frames if f.filename.startswith(root) and "site-packages" not in f.filename]
+    frames = (own or frames)[-TRACEBACK_LINES:]
+    lines = [f"{frame.filename}:{frame.lineno} in {frame.name}: {frame.line}" for frame in frames]
     return {"kind": "lost" if isinstance(exc, TourError) else "crash", "type": type(exc).__name__,
-            "message": safe_text(str(exc))[:2000], "screen": type(app.top).__name__ if app and app.top else None,
-            "traceback": lines[-TRACEBACK_LINES:]}
+            "message": message, "screen": type(app.top).__name__ if app and app.top else None,
+            "traceback": [safe_text(line) for line in lines] + [f"{type(exc).__name__}: {message[:300]}"]}
 
 
 def run_leg(window: Window, services: Services, clock: TourClock, name: str,
@@ -255,6 +260,14 @@ def run_tour(args: argparse.Namespace) -> tuple[TourRecord, dict[str, Any]]:
 def cmd_tour(args: argparse.Namespace) -> int:
     """Run the tour; print one line per leg and the outcome. Exit 0 only when nothing crashed."""
     os.environ["SDL_AUDIODRIVER"] = "dummy"  # the tour is never heard
+    try:  # before anything runs: a report that cannot be written must not be found out at the end
+        args.out.mkdir(parents=True, exist_ok=True)
+        probe = args.out / f".tour-{os.getpid()}.tmp"
+        probe.write_bytes(b"")
+        probe.unlink()
+    except OSError as exc:
+        print(f"tour: --out {safe_text(str(args.out))}: cannot write there ({exc.strerror or exc})")
+        return 2
     record, report = run_tour(args)
     for leg in record.legs:
         error = leg["error"]

@@ -1,7 +1,8 @@
 """A song library a hostile (or merely unlucky) user could own, for the screen tour and other e2e tests.
 
 Song folders named in Shift-JIS bytes (old packs unzipped on Linux: the names decode to lone surrogates),
-titles and artists of 1,500 characters, control characters, right-to-left text, emoji, bytes that are lone
+titles and artists of 1,500 characters (and one of 6,000: wider than the GL texture limit at any frame size),
+control characters, right-to-left text, emoji, bytes that are lone
 surrogates in UTF-8, a 1,500-character ``#CAM2DANCESTAGE``, a music file that does not decode, a broken
 song with a long name; a normal song beside them (the bundled songs come with every run). The scores file
 holds a 2,000-character grade, a table under a ``"\\ud800"`` key and, where asked, a 2,000-character date.
@@ -60,6 +61,8 @@ def make_hostile_library(root: Path) -> Path:
     (folder / "song.ogg").write_bytes(write_silence(root / "silence.ogg").read_bytes())  # soundfile: no surrogates
     write_song(pack, "Long", ssc_text(_charts(_long("description ")), TITLE=_long("Long title " + EMOJI),
                                       ARTIST=_long("Artist \u202e" + RTL)), suffix=".ssc")
+    # Wider than GL_MAX_TEXTURE_SIZE (16384 on llvmpipe) even at the tests' small frame sizes.
+    write_song(pack, "Longer", ssc_text(_charts(), TITLE=_long("W") * 4, ARTIST=_long("m") * 4), suffix=".ssc")
     write_song(pack, "Control", ssc_text(_charts(CONTROL), TITLE=CONTROL, ARTIST=CONTROL.replace("\t", "")),
                suffix=".ssc")
     write_song(pack, "RTL", ssc_text(_charts(), TITLE=RTL, ARTIST=RTL[::-1]), suffix=".ssc")

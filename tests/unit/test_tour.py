@@ -70,3 +70,14 @@ def test_tour_arguments_and_defaults() -> None:
 
 def test_safe_text_escapes_lone_surrogates() -> None:
     assert safe_text("a\udc83b\U0001f483") == "a\\udc83b\U0001f483"
+
+
+def test_an_out_folder_that_cannot_be_written_is_one_line_before_anything_runs(tmp_path, capsys) -> None:
+    from game.tour import cmd_tour
+
+    blocker = tmp_path / "file"
+    blocker.write_text("not a folder")
+    args = build_parser().parse_args(["tour", "--out", str(blocker / "out")])
+    assert cmd_tour(args) == 2
+    out = capsys.readouterr().out.strip().splitlines()
+    assert len(out) == 1 and out[0].startswith(f"tour: --out {blocker / 'out'}: cannot write there")
