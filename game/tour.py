@@ -114,7 +114,7 @@ class TourRecord:
         w, h = self.size
         if rgb.shape != (h, w, 3):
             problems.append(f"frame of shape {rgb.shape}, not {(h, w, 3)}")
-        elif not np.isfinite(rgb.astype(np.float32)).all():
+        elif rgb.dtype.kind == "f" and not np.isfinite(rgb).all():
             problems.append("frame not finite")
         elif (rgb == rgb[0, 0]).all():
             problems.append(f"frame is one flat colour {tuple(int(c) for c in rgb[0, 0])}")

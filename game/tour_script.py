@@ -322,9 +322,9 @@ def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
     d.record.notes["results"] = [{"grade": r["grade"], "failed": r["failed"], "judgments": r["judgments"]}
                                  for r in results.reports]
     d.record.notes["ranks"] = list(results.ranks)
-    if results.table:
-        yield from d.key(pygame.K_r)  # watch the replay just kept
-        yield from d.expect("GameplayScreen")
+    yield from d.key(pygame.K_r, frames=2)  # watch the replay just kept (a message if it cannot be read)
+    d.record.notes["replay_watched"] = d.top_name == "GameplayScreen"
+    if d.top_name == "GameplayScreen":
         yield from d.frames(int(args.play_s / d.clock.dt / 2) + 1)
         yield from fast_forward(d, "ResultsScreen")
     yield from d.key(pygame.K_RETURN)

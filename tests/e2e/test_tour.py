@@ -43,7 +43,7 @@ def test_the_tour_walks_every_screen_of_the_bundled_songs(game, tmp_path: Path) 
     assert notes["songs_in_wheel"] == report["songs"] >= 3 and notes["options_rows"] >= 20
     assert notes["options_not_restored"] == []  # every option row changed and changed back
     assert notes["calibration"]["accepted"] and notes["calibration"]["taps"] >= 16
-    assert notes["players"] == 2 and len(notes["results"]) == 2
+    assert notes["players"] == 2 and len(notes["results"]) == 2 and notes["replay_watched"]
     assert all(r["judgments"]["W1"] + r["judgments"]["W2"] > 0 for r in notes["results"])  # the presses counted
     assert [leg["name"] for leg in report["legs"]] == ["options", "songs", "play"]
     assert "screens reached" in result.stdout and "report" in result.stdout
