@@ -63,6 +63,7 @@ class RenderContext:
         self.info = {key: GL.glGetString(enum).decode(errors="replace") for key, enum in (
             ("vendor", GL.GL_VENDOR), ("renderer", GL.GL_RENDERER), ("version", GL.GL_VERSION),
             ("glsl", GL.GL_SHADING_LANGUAGE_VERSION))}
+        self.max_texture_size = int(GL.glGetIntegerv(GL.GL_MAX_TEXTURE_SIZE))  # pixels a side, read once
         if screen_size is None:
             screen_size = tuple(int(v) for v in GL.glGetIntegerv(GL.GL_VIEWPORT)[2:4])
         self.screen = ScreenFramebuffer(self, screen_size)

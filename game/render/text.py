@@ -2,11 +2,16 @@
 
 Each (string, size, rgb) is rendered once into a texture and kept in an LRU cache; textures pushed out of
 the cache are released. Colour alpha is applied as a tint when drawing, so fading text reuses its texture.
+
+Any string can be drawn: ``drawable`` replaces what no font can render (lone surrogates, control characters)
+and ``fit`` cuts a string with an ellipsis to its box width, and always to the GL texture limit. This is the
+one rule for text that is too long: screens give ``max_width``; nothing else measures to cut.
 """
 
 from __future__ import annotations
 
 import logging
+import re
 from collections import OrderedDict
 from collections.abc import Sequence
 from pathlib import Path
@@ -25,10 +30,25 @@ log = logging.getLogger(__name__)
 
 ANCHORS = ("topleft", "midtop", "topright", "midleft", "center", "midright", "bottomleft", "midbottom",
            "bottomright")
+CUTS = ("end", "start")  # which end of a string too long for its box gives way to the ellipsis
+ELLIPSIS = "\u2026"
+MAX_CHARS = 2048  # longer strings are cut before layout: no box on any screen holds more
 TextKey = tuple[str, int, tuple[int, int, int]]
-
+FitKey = tuple[str, int, int, str]
 
 SYSTEM_FONTS = "dejavusans,liberationsans,freesans,arial,helvetica"  # tried when pygame's own font fails
+_SPACES = re.compile("[\t\n\r\v\f\x1c-\x1f\x85\u2028\u2029]")  # line and field breaks: one space each
+_CONTROLS = re.compile("[\x00-\x1f\x7f-\x9f]")  # other control characters: shown as the replacement mark
+
+
+def drawable(text: str) -> str:
+    """``text`` as a font can render it: surrogates joined or replaced by U+FFFD (a Shift-JIS name decoded
+    with surrogateescape), line breaks as spaces, NUL and other control characters as U+FFFD."""
+    try:
+        text.encode("utf-8")
+    except UnicodeEncodeError:  # surrogates: pairs become their character, lone ones U+FFFD
+        text = text.encode("utf-16-le", "surrogatepass").decode("utf-16-le", "replace")
+    return _CONTROLS.sub("\ufffd", _SPACES.sub(" ", text))
 
 
 class TextRenderer:
@@ -49,6 +69,7 @@ class TextRenderer:
         self._fallback: str | None = None  # a system font used when the default one cannot be loaded
         self._no_font = False  # no font at all: text is measured as empty and not drawn
         self._cache: OrderedDict[TextKey, Texture] = OrderedDict()
+        self._fitted: OrderedDict[FitKey, str] = OrderedDict()  # (text, size, width, cut) -> what is drawn
 
     @staticmethod
     def _usable_font(font_path: Path | str | None) -> Path | None:
@@ -92,14 +113,59 @@ class TextRenderer:
         log.warning("no font could be loaded (%s); text is not drawn", problem)
         return None
 
-    def measure(self, text: str, size: int) -> tuple[int, int]:
-        """The (width, height) in pixels that ``text`` occupies at ``size`` (0 wide without a font)."""
-        font = self._font(int(size))
-        return font.size(text) if font is not None else (0, int(size))
+    def _size(self, size: float) -> int:
+        """``size`` in whole pixels, at least 1 and small enough that a line stays under the GL limit."""
+        return max(1, min(int(size), self.ctx.max_texture_size // 4))
 
-    @staticmethod
-    def _key(text: str, size: int, color: Sequence[float]) -> tuple[str, int, tuple[int, ...]]:
-        return text, int(size), tuple(int(round(255 * min(max(float(c), 0.0), 1.0))) for c in color[:3])
+    def fit(self, text: str, size: int, max_width: float | None = None, cut: str = "end") -> str:
+        """``text`` made drawable and, when wider than ``max_width`` pixels (and always the GL texture
+        limit), cut by binary search to the longest part that fits with an ellipsis ("" if none does).
+
+        ``cut="end"`` keeps the start (titles), ``"start"`` keeps the end (a file path). Results are cached.
+        """
+        if cut not in CUTS:
+            raise ValueError(f"text cut must be one of {CUTS}, got {cut!r}")
+        size = self._size(size)
+        limit = self.ctx.max_texture_size
+        width = limit if max_width is None else max(0, min(int(max_width), limit))
+        key = (text, size, width, cut)
+        fitted = self._fitted.get(key)
+        if fitted is None:
+            fitted = self._fit(text, size, width, cut)
+            self._fitted[key] = fitted
+            while len(self._fitted) > 4 * self.max_entries:
+                self._fitted.popitem(last=False)
+        else:
+            self._fitted.move_to_end(key)
+        return fitted
+
+    def _fit(self, text: str, size: int, width: int, cut: str) -> str:
+        text = drawable(text[:MAX_CHARS] if cut == "end" else text[-MAX_CHARS:])
+        font = self._font(size)
+        if font is None or font.size(text)[0] <= width:
+            return text
+
+        def part(n: int) -> str:  # the string with n characters kept
+            return text[:n].rstrip() + ELLIPSIS if cut == "end" else ELLIPSIS + text[len(text) - n:].lstrip()
+
+        lo, hi = 0, len(text) - 1  # the most characters kept that fit
+        while lo < hi:
+            mid = (lo + hi + 1) // 2
+            if font.size(part(mid))[0] <= width:
+                lo = mid
+            else:
+                hi = mid - 1
+        shown = part(lo)
+        return shown if font.size(shown)[0] <= width else ""
+
+    def measure(self, text: str, size: int, max_width: float | None = None, cut: str = "end") -> tuple[int, int]:
+        """The (width, height) in pixels that ``text`` occupies at ``size`` once fitted (see ``fit``)."""
+        shown = self.fit(text, size, max_width, cut)
+        font = self._font(self._size(size))
+        return font.size(shown) if font is not None else (0, self._size(size))
+
+    def _key(self, text: str, size: int, color: Sequence[float]) -> tuple[str, int, tuple[int, ...]]:
+        return text, self._size(size), tuple(int(round(255 * min(max(float(c), 0.0), 1.0))) for c in color[:3])
 
     def _cached(self, key: tuple[str, int, tuple[int, ...]]) -> Texture | None:
         texture = self._cache.get(key)
@@ -108,19 +174,28 @@ class TextRenderer:
         return texture
 
     def texture(self, text: str, size: int, color: Sequence[float] = (1.0, 1.0, 1.0)) -> Texture:
-        """The cached texture of ``text`` (rendered on a miss; the least recently used entry is evicted)."""
-        key = self._key(text, size, color)
+        """The cached texture of ``text`` fitted to the GL limit (rendered on a miss; the least recently used
+        entry is evicted). Raises RuntimeError when there is no font or nothing of ``text`` can be shown."""
+        return self._texture(self.fit(text, size), size, color)
+
+    def _texture(self, shown: str, size: int, color: Sequence[float]) -> Texture:
+        key = self._key(shown, size, color)
         texture = self._cached(key)
         if texture is not None:
             return texture
-        font = self._font(int(size))
+        font = self._font(key[1])
         if font is None:
             raise RuntimeError("no font is available to render text")
-        surface = font.render(text, True, key[2])
+        try:
+            surface = font.render(shown, True, key[2])
+        except (pygame.error, ValueError, UnicodeError) as exc:  # e.g. "Text has zero width"
+            raise RuntimeError(f"text {shown[:40]!r} cannot be rendered: {exc}") from exc
         width, height = surface.get_size()
         pixels = np.frombuffer(pygame.image.tobytes(surface, "RGBA"), dtype=np.uint8)
-        pixels = pixels.reshape(height, width, 4)
-        texture = self.ctx.texture2d((width, height), 4, data=pixels, label=f"text:{text[:24]}")
+        limit = self.ctx.max_texture_size  # fit measured it under the limit; a glyph's overhang may not be
+        pixels = pixels.reshape(height, width, 4)[:limit, :limit]
+        texture = self.ctx.texture2d((pixels.shape[1], pixels.shape[0]), 4, data=np.ascontiguousarray(pixels),
+                                     label=f"text:{shown[:24]}")
         self._cache[key] = texture
         while len(self._cache) > self.max_entries:
             _, evicted = self._cache.popitem(last=False)
@@ -129,18 +204,27 @@ class TextRenderer:
 
     def draw(self, text: str, x: float, y: float, size: int = 24,
              color: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
-             anchor: str = "topleft") -> tuple[int, int, int, int]:
-        """Draw ``text`` with its ``anchor`` point (pygame.Rect names) at (x, y); returns the pixel rect."""
+             anchor: str = "topleft", max_width: float | None = None, cut: str = "end") -> tuple[int, int, int, int]:
+        """Draw ``text`` with its ``anchor`` point (pygame.Rect names) at (x, y), cut to ``max_width`` pixels
+        (see ``fit``); returns the pixel rect."""
         if anchor not in ANCHORS:
             raise ValueError(f"text anchor must be one of {ANCHORS}, got {anchor!r}")
+        shown = self.fit(text, size, max_width, cut)
         # a cached texture knows its size: measuring would lay the text out again every frame
-        texture = self._cached(self._key(text, size, color))
+        texture = self._cached(self._key(shown, size, color))
         if texture is not None:
             width, height = texture.size
         else:
-            width, height = self.measure(text, size)
-            if text and width > 0:  # zero-width text (e.g. only joiners) has nothing to render
-                texture = self.texture(text, size, color)
+            font = self._font(self._size(size))
+            width, height = font.size(shown) if font is not None else (0, self._size(size))
+            if shown and width > 0:  # zero-width text (e.g. only joiners) has nothing to render
+                try:
+                    texture = self._texture(shown, size, color)
+                except RuntimeError as exc:  # the font cannot render it after all: the box stays empty
+                    log.warning("%s", exc)
+                    width = 0
+                else:
+                    width, height = texture.size
         rect = pygame.Rect(0, 0, width, height)
         setattr(rect, anchor, (round(x), round(y)))  # whole pixels keep glyphs crisp
         if texture is not None and width > 0:
@@ -156,5 +240,6 @@ class TextRenderer:
         for texture in self._cache.values():
             texture.release()
         self._cache.clear()
+        self._fitted.clear()
         if self._owns_batch:
             self.batch.release()

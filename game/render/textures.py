@@ -23,6 +23,19 @@ class FramebufferError(RuntimeError):
     """A framebuffer is incomplete or its attachments disagree."""
 
 
+class TextureSizeError(ValueError):
+    """A texture larger than the GL limit (``RenderContext.max_texture_size``) a side."""
+
+
+def check_texture_size(ctx: RenderContext, size: Sequence[int], label: str) -> None:
+    """Raise TextureSizeError when a side of ``size`` is over the context's GL limit (GL would fail)."""
+    limit = getattr(ctx, "max_texture_size", None)
+    if limit is not None and max(size) > limit:
+        shown = "x".join(str(int(s)) for s in size)
+        raise TextureSizeError(f"texture {label!r}: {shown} pixels is larger than this GL's limit of {limit} "
+                               f"pixels a side")
+
+
 class Texture(GLObject):
     """A 1D or 2D colour texture, or a 2D depth texture (``depth=True``; compare mode for shadow maps)."""
 
@@ -33,6 +46,7 @@ class Texture(GLObject):
                  depth: bool = False, compare: bool = False, label: str = ""):
         if len(size) not in (1, 2) or min(size) < 1:
             raise ValueError(f"texture {label!r}: size must be (w,) or (w, h), all positive, got {size}")
+        check_texture_size(ctx, size, label)  # before a GL name exists: nothing to leak
         super().__init__(ctx, first_name(ctx.gl.glGenTextures(1)), label)
         self.target = GL.GL_TEXTURE_1D if len(size) == 1 else GL.GL_TEXTURE_2D
         self.size = tuple(int(s) for s in size)
@@ -40,6 +54,14 @@ class Texture(GLObject):
         self.components = components
         self.depth = depth
         self._mipmaps = False
+        try:
+            self._setup(data, filter, wrap, compare)
+        except BaseException:
+            self.release()  # a failed upload leaves no live GL object behind
+            raise
+
+    def _setup(self, data: np.ndarray | None, filter: str, wrap: str, compare: bool) -> None:
+        ctx = self.ctx
         self._edit()
         self._image(None)
         self.set_filter(filter)
