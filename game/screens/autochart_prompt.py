@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.render.text import MAX_CHARS
 from game.screens import ui
 from game.screens.base import Frame
 
@@ -196,19 +197,21 @@ class AutochartPromptScreen:
         box_x, box_y, box_w, box_h = w * 0.05, h * 0.27, w * 0.9, h * 0.08
         ui.rect(frame, box_x, box_y, box_w, box_h, ui.HIGHLIGHT)
         size = int(box_h * 0.55)
-        shown = self._fit(frame, self.text, size, box_w * 0.96)
+        room = box_w * 0.96
+        shown = text.fit(self.text, size, room - text.measure("|", size)[0], cut="start")  # the file name stays
         cursor = "|" if self.job is None and int(self.t * 2) % 2 == 0 else ""
-        text.draw(shown + cursor, box_x + box_w * 0.02, box_y + box_h / 2, size, ui.TEXT, anchor="midleft")
+        text.draw(shown + cursor, box_x + box_w * 0.02, box_y + box_h / 2, size, ui.TEXT, anchor="midleft",
+                  max_width=room, cut="start")
         if self.job is not None:
             self._draw_progress(frame, *self.job.progress)
         if self.message:
             size = int(h * 0.03)
             for i, line in enumerate(self._wrap(frame, self.message, size, w * 0.9)):
-                text.draw(line, w / 2, h * 0.6 + i * size * 1.3, size, ui.WARN, anchor="midtop")
-        text.draw(f"Songs are saved in {self.out_dir}"[-110:], w / 2, h * 0.82, int(h * 0.026), ui.DIM,
-                  anchor="center")
+                text.draw(line, w / 2, h * 0.6 + i * size * 1.3, size, ui.WARN, anchor="midtop", max_width=w * 0.9)
+        text.draw(f"Songs are saved in {self.out_dir}", w / 2, h * 0.82, int(h * 0.026), ui.DIM,
+                  anchor="center", max_width=w * 0.96, cut="start")
         hint = "Esc cancel" if self.job is not None else "Enter make the chart   Ctrl+V paste   Esc back"
-        text.draw(hint, w / 2, h * 0.94, int(h * 0.03), ui.DIM, anchor="center")
+        text.draw(hint, w / 2, h * 0.94, int(h * 0.03), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_progress(self, frame: Frame, done: float, what: str) -> None:
         w, h = frame.width, frame.height
@@ -217,32 +220,20 @@ class AutochartPromptScreen:
         if done > 0:
             ui.rect(frame, x, y, bar_w * min(done, 1.0), bar_h, ui.ACCENT)
         label = f"{self.job.path.name}: {what}... {done * 100:.0f}%"
-        frame.text.draw(self._fit(frame, label, int(h * 0.035), bar_w), w / 2, y + bar_h * 1.4, int(h * 0.035),
-                        ui.TEXT, anchor="midtop")
+        frame.text.draw(label, w / 2, y + bar_h * 1.4, int(h * 0.035), ui.TEXT, anchor="midtop", max_width=bar_w,
+                        cut="start")
 
     @staticmethod
     def _wrap(frame: Frame, line: str, size: int, width: float, max_lines: int = 3) -> list[str]:
-        """``line`` broken at spaces into lines that fit ``width`` pixels (a word too long is cut)."""
+        """``line`` broken at spaces into lines that fit ``width`` pixels (a word too long is cut at its start)."""
         lines: list[str] = []
-        for word in line.split(" "):
+        for word in line[:MAX_CHARS].split(" "):  # three lines never hold more
+            if len(lines) > max_lines:  # the rest is not shown: do not lay it out
+                break
             joined = f"{lines[-1]} {word}" if lines else word
             if lines and frame.text.measure(joined, size)[0] <= width:
                 lines[-1] = joined
             else:
                 lines.append(word)
-        lines = [AutochartPromptScreen._fit(frame, part, size, width) for part in lines]
+        lines = [frame.text.fit(part, size, width, cut="start") for part in lines]
         return lines[:max_lines]
-
-    @staticmethod
-    def _fit(frame: Frame, line: str, size: int, width: float) -> str:
-        """``line``, its start cut off (with "...") so that it fits ``width`` pixels: the file name stays."""
-        if frame.text.measure(line, size)[0] <= width:
-            return line
-        lo, hi = 0, len(line)  # the smallest cut that fits
-        while lo < hi:
-            mid = (lo + hi) // 2
-            if frame.text.measure("..." + line[mid:], size)[0] <= width:
-                hi = mid
-            else:
-                lo = mid + 1
-        return "..." + line[lo:]

@@ -116,7 +116,7 @@ class CalibrationScreen:
         self._draw_plot(frame, h * 0.42)
         p = self.proposal
         text.draw(f"{len(self.taps)} taps   {p.reason}", w / 2, h * 0.62, max(9, int(h * 0.035)),
-                  ui.TEXT, anchor="center")
+                  ui.TEXT, anchor="center", max_width=w * 0.96)
         self._draw_verdict(frame, p)
 
     def _draw_plot(self, frame: Frame, cy: float) -> None:
@@ -143,7 +143,7 @@ class CalibrationScreen:
             line, color = "not steady enough to propose an offset: Esc goes back", ui.WARN
         else:
             line, color = f"current offset {old:+.1f} ms   Esc goes back", ui.DIM
-        frame.text.draw(line, w / 2, h * 0.74, max(9, int(h * 0.035)), color, anchor="center")
+        frame.text.draw(line, w / 2, h * 0.74, max(9, int(h * 0.035)), color, anchor="center", max_width=w * 0.96)
         if self.silent:
             frame.text.draw("no sound device: the clicks cannot be heard", w / 2, h * 0.84,
                             max(9, int(h * 0.03)), ui.WARN, anchor="center")

@@ -149,11 +149,13 @@ class OptionsScreen:
             if i == self.index:
                 ui.rect(frame, w * 0.04, y - row_h * 0.08, w * 0.92, row_h * 0.95, ui.HIGHLIGHT)
             color = ui.PANEL_COLORS[row.panel] if isinstance(row, BindingRow) else ui.TEXT
-            text.draw(row.label, w * 0.06, y, size, color)
+            label = text.draw(row.label, w * 0.06, y, size, color, max_width=w * 0.4)
             waiting = self.waiting and i == self.index
             value = "press a key..." if waiting else row.value(settings)
-            text.draw(value, w * 0.94, y, size, ui.ACCENT if waiting else ui.TEXT, anchor="topright")
+            text.draw(value, w * 0.94, y, size, ui.ACCENT if waiting else ui.TEXT, anchor="topright",
+                      max_width=w * 0.88 - label[2] - size)
         if self.message:
-            text.draw(self.message, w / 2, h * 0.89, max(9, int(h * 0.032)), ui.ACCENT, anchor="center")
+            text.draw(self.message, w / 2, h * 0.89, max(9, int(h * 0.032)), ui.ACCENT, anchor="center",
+                      max_width=w * 0.92)
         text.draw("Up/Down choose   Left/Right change (Shift x10)   Enter bind/open   Esc save and back",
-                  w / 2, h * 0.96, max(8, int(h * 0.026)), ui.DIM, anchor="center")
+                  w / 2, h * 0.96, max(8, int(h * 0.026)), ui.DIM, anchor="center", max_width=w * 0.98)

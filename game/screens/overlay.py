@@ -51,23 +51,25 @@ class FrameStats:
 def draw_overlay(frame: Frame, text: str) -> None:
     """The frame-time line in the top-left corner, on a dark strip."""
     size = max(10, int(frame.height * 0.035))
-    w, h = frame.text.measure(text, size)
+    room = frame.width - 12
+    w, h = frame.text.measure(text, size, max_width=room)
     ui.rect(frame, 2, 2, w + 8, h + 4, (0.0, 0.0, 0.0, 0.7), radius=2.0)
-    frame.text.draw(text, 6, 4, size, (0.6, 1.0, 0.6, 1.0))
+    frame.text.draw(text, 6, 4, size, (0.6, 1.0, 0.6, 1.0), max_width=room)
 
 
 def draw_messages(frame: Frame, messages: list[tuple[str, float]], wall_s: float) -> None:
     """The messages still fresh at ``wall_s``, newest at the bottom, fading out."""
     size = max(10, int(frame.height * 0.032))
+    room = frame.width - 16
     y = frame.height - size * 1.6
     for text, at in reversed(messages):
         age = wall_s - at
         if not 0.0 <= age < MESSAGE_S:
             continue
         alpha = min(1.0, (MESSAGE_S - age) * 2.0)
-        w, h = frame.text.measure(text, size)
+        w, h = frame.text.measure(text, size, max_width=room)
         ui.rect(frame, 4, y - 2, w + 8, h + 4, (0.0, 0.0, 0.0, 0.7 * alpha), radius=2.0)
-        frame.text.draw(text, 8, y, size, (*ui.TEXT[:3], alpha))
+        frame.text.draw(text, 8, y, size, (*ui.TEXT[:3], alpha), max_width=room)
         y -= size * 1.5
 
 

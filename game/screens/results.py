@@ -65,30 +65,34 @@ class ResultsScreen:
         ui.clear(frame, ui.BACKGROUND)
         w, h = frame.width, frame.height
         text = frame.text
-        text.draw(f"{self.title}  ({self.difficulty})", w / 2, h * 0.06, int(h * 0.05), ui.TEXT, anchor="center")
+        text.draw(f"{self.title}  ({self.difficulty})", w / 2, h * 0.06, int(h * 0.05), ui.TEXT, anchor="center",
+                  max_width=w * 0.96)
         columns = len(self.reports)
         share = 0.55 if self.table is not None else 1.0  # the score table takes the right of the screen
         for i, report in enumerate(self.reports):
             cx = w * share * (i + 0.5) / columns
             dx = w * min(0.12, 0.4 * share / columns)  # label to the left, count to the right
+            column = w * share / columns * 0.94  # what each player's texts may span
             grade = "FAILED" if report["failed"] else report["grade"]
-            text.draw(grade, cx, h * 0.2, int(h * 0.12), ui.grade_color(grade), anchor="center")
-            text.draw(f"{report['score_percent']:.2f} %", cx, h * 0.31, int(h * 0.06), ui.TEXT, anchor="center")
+            text.draw(grade, cx, h * 0.2, int(h * 0.12), ui.grade_color(grade), anchor="center", max_width=column)
+            text.draw(f"{report['score_percent']:.2f} %", cx, h * 0.31, int(h * 0.06), ui.TEXT, anchor="center",
+                      max_width=column)
             y = h * 0.40
+            size = int(h * 0.035)
             for key, label in ROWS:
-                text.draw(label, cx - dx, y, int(h * 0.035), ui.judgment_color(key), anchor="midleft")
-                text.draw(str(report["judgments"][key]), cx + dx, y, int(h * 0.035), ui.TEXT,
-                          anchor="midright")
+                shown = text.draw(label, cx - dx, y, size, ui.judgment_color(key), anchor="midleft", max_width=dx)
+                text.draw(str(report["judgments"][key]), cx + dx, y, size, ui.TEXT, anchor="midright",
+                          max_width=2 * dx - shown[2] - size * 0.5)
                 y += h * 0.045
             stats = report["timing_error_ms"]
-            text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.02, int(h * 0.035), ui.TEXT,
-                      anchor="center")
+            text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.02, size, ui.TEXT, anchor="center",
+                      max_width=column)
             text.draw(f"timing {stats['mean']:+.1f} ms, sd {stats['std']:.1f} ms", cx, y + h * 0.07,
-                      int(h * 0.03), ui.DIM, anchor="center")
+                      int(h * 0.03), ui.DIM, anchor="center", max_width=column)
         if self.table is not None:
             self._draw_table(frame)
         hint = "Enter continues   R watch the replay" if self.table else "Enter continues"
-        text.draw(hint, w / 2, h * 0.95, int(h * 0.03), ui.DIM, anchor="center")
+        text.draw(hint, w / 2, h * 0.95, int(h * 0.03), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_table(self, frame: Frame) -> None:
         w, h = frame.width, frame.height

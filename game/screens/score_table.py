@@ -27,7 +27,7 @@ def draw_score_table(frame: Frame, entries: Sequence[ScoreEntry], x: float, y: f
     size = max(8, int(row_h * 0.7))
     marks = marks or {}
     if not entries:
-        text.draw("no scores yet", x, y, size, ui.DIM)
+        text.draw("no scores yet", x, y, size, ui.DIM, max_width=width)
         return
     for i, entry in enumerate(entries[:rows]):
         top = y + i * row_h
@@ -35,9 +35,15 @@ def draw_score_table(frame: Frame, entries: Sequence[ScoreEntry], x: float, y: f
             ui.rect(frame, x - width * 0.02, top - row_h * 0.1, width * 1.04, row_h, ui.HIGHLIGHT, radius=2.0)
             text.draw(marks[i], x - width * 0.04, top, size, ui.ACCENT, anchor="topright")
         color = ui.TEXT if i in marks or not marks else ui.DIM
-        text.draw(f"{i + 1}.", x, top, size, color)
-        text.draw(entry.grade, x + width * 0.09, top, size, ui.grade_color(entry.grade))
-        text.draw(f"{entry.percent:.2f}%", x + width * 0.42, top, size, color, anchor="topright")
+        # right-aligned cells first: the cell left of each gets the room they leave
+        gap = size * 0.5
+        text.draw(f"{i + 1}.", x, top, size, color, max_width=width * 0.09 - gap)
+        percent = text.draw(f"{entry.percent:.2f}%", x + width * 0.42, top, size, color, anchor="topright",
+                            max_width=width * 0.2)
+        text.draw(entry.grade, x + width * 0.09, top, size, ui.grade_color(entry.grade),
+                  max_width=width * 0.33 - percent[2] - gap)
+        date = text.draw(entry.date[:10], x + width, top, size, color, anchor="topright",
+                         max_width=width * (0.3 if judgments else 0.54))
         if judgments:
-            text.draw(judgments_text(entry), x + width * 0.46, top, size, color)
-        text.draw(entry.date[:10], x + width, top, size, color, anchor="topright")
+            text.draw(judgments_text(entry), x + width * 0.46, top, size, color,
+                      max_width=width * 0.54 - date[2] - gap)

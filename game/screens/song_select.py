@@ -153,17 +153,17 @@ class SongSelectScreen:
             y = h * 0.15 + row * row_h
             if i == self.index:
                 ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.5, row_h * 0.9, ui.HIGHLIGHT)
-            text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT)
-            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM)
+            text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT, max_width=w * 0.47)
+            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM, max_width=w * 0.47)
         if songs:
             self._draw_details(frame, songs[self.index])
         else:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
-                      w * 0.05, h * 0.2, int(h * 0.035), ui.DIM)
+                      w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
         self._draw_broken(frame)
         text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  R replay  "
                   "A chart a file  O options  Esc back",
-                  w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center")
+                  w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_details(self, frame: Frame, song: Song) -> None:
         w, h = frame.width, frame.height
@@ -172,15 +172,17 @@ class SongSelectScreen:
         lo, hi = song.bpm_range
         bpm = f"{lo:g}" if abs(hi - lo) < 1e-6 else f"{lo:g} - {hi:g}"
         minutes, seconds = divmod(int(song.length_s), 60)
-        text.draw(f"BPM {bpm}   {minutes}:{seconds:02d}", x, h * 0.15, int(h * 0.04), ui.TEXT)
+        column = w * 0.38  # the details column, from x to the screen's right margin
+        text.draw(f"BPM {bpm}   {minutes}:{seconds:02d}", x, h * 0.15, int(h * 0.04), ui.TEXT, max_width=column)
         for i, chart in enumerate(song.charts):
             y = h * 0.23 + i * h * 0.065
             color = ui.difficulty_color(chart.difficulty)
             if i == self.chart_index:
                 ui.rect(frame, x - w * 0.01, y - h * 0.008, w * 0.38, h * 0.058, ui.HIGHLIGHT)
-            text.draw(chart.difficulty, x, y, int(h * 0.04), color)
-            text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color)
-            text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM)
+            text.draw(chart.difficulty, x, y, int(h * 0.04), color, max_width=w * 0.24)
+            text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color, max_width=w * 0.035)
+            text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM,
+                      max_width=column - w * 0.29)
         name = self.stage_for(song)
         title = self.stages.title(name)
         if name is None:
@@ -190,9 +192,9 @@ class SongSelectScreen:
         else:
             label, color = f"Stage: {title} ({name})", ui.TEXT
         y = h * 0.25 + len(song.charts) * h * 0.065
-        text.draw(label, x, y, int(h * 0.035), color)
+        text.draw(label, x, y, int(h * 0.035), color, max_width=column)
         chart = song.charts[self.chart_index]
-        text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM)
+        text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM, max_width=column)
         draw_score_table(frame, self.best_scores(song, chart), x, y + h * 0.11, w * 0.38, h * 0.045, SCORE_ROWS,
                          judgments=False)
 
@@ -202,7 +204,9 @@ class SongSelectScreen:
             return
         w, h = frame.width, frame.height
         y = h * 0.84 - 0.03 * h * min(len(broken), 3)
-        frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN)
+        frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN,
+                        max_width=w * 0.9)
         for item in broken[:3]:
             y += h * 0.03
-            frame.text.draw(f"{item.folder.name}: {item.reason}"[:110], w * 0.05, y, int(h * 0.024), ui.DIM)
+            frame.text.draw(f"{item.folder.name}: {item.reason}", w * 0.05, y, int(h * 0.024), ui.DIM,
+                            max_width=w * 0.9)

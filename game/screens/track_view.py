@@ -175,10 +175,12 @@ class TrackView:
             color = (*ui.judgment_color(key)[:3], 1.0 - age * age)
             frame.text.draw(label, cx, h * 0.46, int(h * 0.07 * (1.1 - 0.1 * age)), color, anchor="center")
         if live.combo >= 4:
-            frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center")
+            frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center",
+                            max_width=lay.width)
         if live.failed:
             frame.text.draw("FAILED", cx, h * 0.62, int(h * 0.08), ui.WARN, anchor="center")
-        frame.text.draw(f"{live.score_percent:6.2f}%", cx, h * 0.94, int(h * 0.05), ui.TEXT, anchor="center")
+        frame.text.draw(f"{live.score_percent:6.2f}%", cx, h * 0.94, int(h * 0.05), ui.TEXT, anchor="center",
+                        max_width=lay.width)
         chart = self.charts[p]
         frame.text.draw(f"{chart.difficulty} {chart.meter}", lay.left, h * 0.075, int(h * 0.03),
-                        ui.difficulty_color(chart.difficulty))
+                        ui.difficulty_color(chart.difficulty), max_width=lay.width)
