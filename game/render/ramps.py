@@ -20,6 +20,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from PIL import Image, UnidentifiedImageError
 
+from game.image_limits import header_problem
+
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.textures import Texture
@@ -117,6 +119,9 @@ def load_ramp(source: Path | str | np.ndarray) -> np.ndarray:
     if isinstance(source, np.ndarray):
         return validate_ramp(source, "ramp array")
     path = Path(source)
+    problem = header_problem(path)  # before a pixel is decoded (None for a missing file: said below)
+    if problem is not None:
+        raise RampError(f"{path}: ramp image {problem}")
     try:
         with Image.open(path) as image:
             image.load()

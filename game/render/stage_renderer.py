@@ -11,6 +11,7 @@ run are returned and kept in ``last_passes``. ``release()`` frees every GL objec
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -20,7 +21,7 @@ from game.render.effects import create_effect
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight, culls_back
 from game.render.math3d import look_at, perspective
 from game.render.sky import Sky
-from game.scenes.model import MeshData, load_model
+from game.scenes.model import MeshData, ModelError, load_model
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
@@ -137,10 +138,10 @@ class StageRenderer:
             for part in models[ref.path].meshes:
                 key = id(part.positions)  # parts of one trimesh geometry share their arrays
                 if key not in uploaded:
-                    uploaded[key] = self._upload(part, f"{ref.path.stem}/{part.name}")
+                    uploaded[key] = self._upload(part, f"{ref.path.stem}/{part.name}", ref.path)
                 self.items.append(self._item(ref, part, *uploaded[key]))
 
-    def _upload(self, part: MeshData, label: str) -> tuple[Mesh, Texture | None]:
+    def _upload(self, part: MeshData, label: str, path: Path) -> tuple[Mesh, Texture | None]:
         attributes = {"in_position": part.positions, "in_normal": part.normals}
         if part.uvs is not None:
             attributes["in_uv"] = part.uvs
@@ -149,6 +150,10 @@ class StageRenderer:
         texture = None
         if part.texture is not None:
             height, width = part.texture.shape[:2]
+            limit = self.ctx.max_texture_size  # the loader checked the common limit; this driver's may be lower
+            if max(width, height) > limit:
+                raise ModelError(f"{path}: mesh {part.name!r} has a texture of {width}x{height} pixels, larger "
+                                 f"than this GL's limit of {limit} pixels a side")
             # GL's row 0 is v = 0, the image's bottom row (uvs follow OpenGL): upload bottom row first
             texture = self.ctx.texture2d((width, height), 4, data=np.ascontiguousarray(part.texture[::-1]),
                                          filter="mipmap", wrap="repeat", label=f"{label}:texture")

@@ -3,7 +3,8 @@
 A model becomes a ``ModelData``: one ``MeshData`` per (node, mesh) pair of the scene graph, each with its
 world transform from the graph, its material's base colour and texture, float32 vertex arrays and uint32
 triangle indices. Broken input (unreadable file, NaN/inf vertices, out-of-range indices, a texture file
-that is missing) raises ``ModelError("<file>: <problem>")``; zero-area triangles are dropped and missing
+that is missing, a texture over the image limits of ``game.image_limits``, checked from its header before
+anything is decoded) raises ``ModelError("<file>: <problem>")``; zero-area triangles are dropped and missing
 or broken normals are computed.
 
 Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh flips glTF's v on load) and
@@ -12,7 +13,10 @@ Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh fl
 
 from __future__ import annotations
 
+import base64
+import binascii
 import dataclasses
+import io
 import json
 import struct
 from dataclasses import dataclass, field
@@ -20,6 +24,8 @@ from pathlib import Path
 from urllib.parse import unquote
 
 import numpy as np
+
+from game.image_limits import header_problem, size_problem
 
 FORMATS = (".glb", ".gltf", ".obj")
 _GLB_MAGIC = b"glTF"
@@ -91,7 +97,9 @@ def load_model(path: Path | str) -> ModelData:
     if suffix == ".obj":
         _check_obj(path)
     else:
-        _check_gltf_references(path, _gltf_json(path))
+        document, binary = _gltf_json(path)
+        _check_gltf_references(path, document)
+        _check_embedded_images(path, document, binary)
     import trimesh  # heavy import, only when a model is actually loaded
 
     try:
@@ -235,6 +243,10 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
             raise ModelError(f"{path}: mesh {name!r} has NaN or infinite texture coordinates")
     texture = None
     if image is not None and uvs is not None:
+        size = getattr(image, "size", None)  # PIL's lazy header: nothing is decoded yet
+        problem = size_problem(*size) if isinstance(size, tuple) and len(size) == 2 else None
+        if problem is not None:
+            raise ModelError(f"{path}: mesh {name!r} has a texture that {problem}")
         try:  # PIL decodes lazily: a damaged embedded image fails only here, with one of many error types
             texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
         except Exception as exc:  # OSError, ValueError, SyntaxError, struct.error, ...
@@ -273,6 +285,9 @@ def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) 
     if image:
         from PIL import Image
 
+        problem = header_problem(target)
+        if problem is not None:
+            raise ModelError(f"{path}: {what} {reference!r} {problem}")
         try:
             with Image.open(target) as img:
                 img.verify()
@@ -280,9 +295,10 @@ def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) 
             raise ModelError(f"{path}: {what} {reference!r} is not a readable image: {exc}") from exc
 
 
-def _gltf_json(path: Path) -> dict:
-    """The JSON part of a .gltf or .glb file."""
+def _gltf_json(path: Path) -> tuple[dict, bytes]:
+    """The JSON part of a .gltf or .glb file, and a .glb's binary chunk (empty when there is none)."""
     data = path.read_bytes()
+    binary = b""
     try:
         if path.suffix.lower() == ".glb":
             if len(data) < 20 or data[:4] != _GLB_MAGIC:
@@ -290,7 +306,9 @@ def _gltf_json(path: Path) -> dict:
             length, kind = struct.unpack_from("<I4s", data, 12)
             if kind != b"JSON":
                 raise ValueError("first chunk is not JSON")
-            data = data[20:20 + length]
+            data, rest = data[20:20 + length], data[20 + length:]
+            if len(rest) >= 8 and rest[4:8] == b"BIN\0":
+                binary = rest[8:8 + struct.unpack_from("<I", rest)[0]]
         document = json.loads(data)
     except (ValueError, UnicodeDecodeError, struct.error) as exc:
         raise ModelError(f"{path}: cannot be read as glTF: {exc}") from exc
@@ -298,7 +316,7 @@ def _gltf_json(path: Path) -> dict:
         raise ModelError(f"{path}: cannot be read as glTF: the JSON is nested too deeply") from None
     if not isinstance(document, dict):
         raise ModelError(f"{path}: cannot be read as glTF: the JSON is not an object")
-    return document
+    return document, binary
 
 
 def _check_gltf_references(path: Path, document: dict) -> None:
@@ -308,6 +326,38 @@ def _check_gltf_references(path: Path, document: dict) -> None:
             uri = entry.get("uri") if isinstance(entry, dict) else None
             if isinstance(uri, str) and not uri.startswith("data:"):
                 _check_file(path.parent, unquote(uri), path, what, image)
+
+
+def _check_embedded_images(path: Path, document: dict, binary: bytes) -> None:
+    """Images inside a glTF file (data: URIs, views of the .glb's binary chunk) within the image limits,
+    read from their headers; images trimesh cannot open are left to it."""
+    views = document.get("bufferViews")
+    views = views if isinstance(views, list) else []
+    for index, entry in enumerate(document.get("images") or []):
+        blob = _embedded_image(entry, views, binary)
+        problem = None if blob is None else header_problem(io.BytesIO(blob))
+        if problem is not None:
+            raise ModelError(f"{path}: embedded texture {index} {problem}")
+
+
+def _embedded_image(entry: object, views: list, binary: bytes) -> bytes | None:
+    """The bytes of one glTF image held in the file itself, or None (an external file, or not found)."""
+    if not isinstance(entry, dict):
+        return None
+    uri, view = entry.get("uri"), entry.get("bufferView")
+    if isinstance(uri, str):
+        head, _, data = uri.partition(",")
+        if not (head.startswith("data:") and head.endswith(";base64")):
+            return None
+        try:
+            return base64.b64decode(data)
+        except (ValueError, binascii.Error):
+            return None
+    if type(view) is int and 0 <= view < len(views) and isinstance(views[view], dict):
+        start, length = views[view].get("byteOffset", 0), views[view].get("byteLength", 0)
+        if type(start) is int and type(length) is int and start >= 0 and views[view].get("buffer", 0) == 0:
+            return binary[start:start + max(length, 0)]
+    return None
 
 
 def _check_obj(path: Path) -> None:
