@@ -1,4 +1,5 @@
-"""Fuzz campaigns: damaged replay, stage, settings, simfile and model files against the real loaders.
+"""Fuzz campaigns: damaged replay, stage, settings, simfile and model files against the real loaders; drawn
+text and oversized images (``game.bench.fuzz_media``).
 
 Each target writes a valid base file into a folder, then hypothesis feeds ``damaged`` copies of it (bytes
 deleted, replaced, repeated, swapped, cut off, deeply nested) to the loader. A case passes when it loads as a
@@ -12,15 +13,23 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from game.bench.fuzz_media import GL_SETUPS, image_campaign
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    from game.render.context import RenderContext
+
 # Cases per target in the test suite (and the full bench), explicit examples aside.
 CASES = {"replay": 3000, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
-         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000}
+         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000, "image": 200, "text": 150}
 
 # Bytes that matter to the formats under test (separators, quotes, signs, digits), mixed with random ones.
 _SPECIAL = list(b"#:;,=.-+0123456789/\\[]{}\"'\n\r\t ") + [0, 0xFF, 0xC3]
@@ -75,6 +84,8 @@ class Campaign:
     check: Callable[[Path], str | None]  # None: a sound item or a clear error; else the problem
     max_edits: int = 6
     examples: tuple[bytes, ...] = ()  # inputs tried before the random ones (earlier finds)
+    strategy: Callable[[], Any] | None = None  # a hypothesis strategy of whole inputs instead of damaged copies
+    cleanup: Callable[[], None] = lambda: None  # releases what the target made (GL objects), after the run
 
 
 @dataclass
@@ -326,14 +337,15 @@ SETUPS: dict[str, Callable[[Path], Campaign]] = {
     "replay": _replay, "stage": _stage, "settings": _settings,
     "simfile_ssc": lambda tmp: _simfile(tmp, ".ssc"), "simfile_sm": lambda tmp: _simfile(tmp, ".sm"),
     "model_obj": lambda tmp: _model(tmp, "obj"), "model_glb": lambda tmp: _model(tmp, "glb"),
-    "model_gltf": lambda tmp: _model(tmp, "gltf"),
+    "model_gltf": lambda tmp: _model(tmp, "gltf"), "image": image_campaign,
 }
 
 
-def prepare(target: str, folder: Path) -> Campaign:
-    """Write ``target``'s base files into ``folder`` (made if needed), the base file included."""
+def prepare(target: str, folder: Path, ctx: RenderContext | None = None) -> Campaign:
+    """Write ``target``'s base files into ``folder`` (made if needed), the base file included; GL targets
+    (``GL_SETUPS``) need ``ctx``."""
     folder.mkdir(parents=True, exist_ok=True)
-    campaign = SETUPS[target](folder)
+    campaign = GL_SETUPS[target](folder, ctx) if target in GL_SETUPS else SETUPS[target](folder)
     campaign.path.write_bytes(campaign.base)
     return campaign
 
@@ -342,7 +354,15 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
     """The explicit examples, then ``cases`` hypothesis examples; every case is tried, failures are counted.
 
     Raises RuntimeError when the base file itself fails its check (the campaign would measure nothing).
+    The campaign's ``cleanup`` runs at the end either way.
     """
+    try:
+        return _run(campaign, cases)
+    finally:
+        campaign.cleanup()
+
+
+def _run(campaign: Campaign, cases: int) -> FuzzResult:
     from hypothesis import HealthCheck, given, settings
 
     problem = campaign.check(campaign.path)
@@ -371,7 +391,7 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
         one(data)
 
     @settings(max_examples=cases, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-    @given(data=damaged(campaign.base, campaign.max_edits))
+    @given(data=campaign.strategy() if campaign.strategy else damaged(campaign.base, campaign.max_edits))
     def generated(data: bytes) -> None:
         one(data)
 
@@ -380,8 +400,10 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
     return result
 
 
-def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
-    """Every target (``cases`` each; None: the test suite's counts) in sub-folders of ``folder``.
+def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print,
+             ctx: RenderContext | None = None) -> dict[str, Any]:
+    """Every target (``cases`` each; None: the test suite's counts) in sub-folders of ``folder``; the GL
+    targets draw on ``ctx`` (without one, on a hidden window of their own).
 
     ``{"targets": [FuzzResult records]}``, or ``{"skipped": ...}`` when hypothesis is not installed.
     """
@@ -395,9 +417,39 @@ def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] 
     set_hypothesis_home_dir(folder / ".hypothesis")  # its cache goes there, not into the caller's working folder
     try:
         for target in SETUPS:
-            result = run_campaign(prepare(target, folder / target), CASES[target] if cases is None else cases)
-            log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
-            records.append(asdict(result))
+            records.append(_target(target, folder, cases, log, None))
+        with gl_context(ctx) as gl:
+            for target in GL_SETUPS:
+                if gl is None:
+                    log(f"fuzz: {target} skipped: no OpenGL")
+                else:
+                    records.append(_target(target, folder, cases, log, gl))
     finally:
         set_hypothesis_home_dir(None)
     return {"targets": records}
+
+
+def _target(target: str, folder: Path, cases: int | None, log: Callable[[str], None],
+            ctx: RenderContext | None) -> dict[str, Any]:
+    result = run_campaign(prepare(target, folder / target, ctx), CASES[target] if cases is None else cases)
+    log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
+    return asdict(result)
+
+
+@contextmanager
+def gl_context(ctx: RenderContext | None) -> Iterator[RenderContext | None]:
+    """``ctx``, or the context of a hidden window made (and closed) here; None when there is no OpenGL."""
+    if ctx is not None:
+        yield ctx
+        return
+    from game.render.window import GLUnavailableError, Window
+
+    try:
+        window = Window.create(size=(64, 64), title="cam2dance-fuzz", headless=True, vsync=False)
+    except GLUnavailableError:
+        yield None
+        return
+    try:
+        yield window.ctx
+    finally:
+        window.close()

@@ -82,7 +82,9 @@ def _reliability(results: dict[str, Any]) -> list[str]:
     else:
         out += [_skipped_or_failed(soak)]
     out += ["", "### Fuzz", "", "Damaged copies of a valid file per loader (hypothesis); a failure is an exception "
-            "other than the loader's error type, a message not naming the file, or a broken item.", ""]
+            "other than the loader's error type, a message not naming the file, or a broken item. `text`: hostile "
+            "strings drawn at every anchor and box width (a failure: an exception, a GL error, a texture over the "
+            "GL limit, a rect outside its box); `image`: oversized image headers as a texture and a ramp.", ""]
     fuzz = results.get("fuzz")
     if isinstance(fuzz, dict) and "targets" in fuzz:
         rows = [{**r, "first_failure": r["first_failure"] and r["first_failure"].replace("|", "\\|")}

@@ -21,6 +21,7 @@ from typing import TYPE_CHECKING, Any
 from game.bench.shadow_sweep import SweepConfig
 
 if TYPE_CHECKING:
+    from game.render.context import RenderContext
     from game.render.window import Window
 
 STONEHENGE = "stonehenge"
@@ -102,11 +103,11 @@ def _soak(window: Window, config: BenchConfig) -> dict[str, Any]:
             "window": list(window.size)}
 
 
-def _fuzz(config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
+def _fuzz(config: BenchConfig, log: Callable[[str], None], ctx: RenderContext) -> dict[str, Any]:
     from game.bench.fuzz import fuzz_all
 
     with tempfile.TemporaryDirectory(prefix="cam2dance-fuzz-") as tmp:
-        return fuzz_all(Path(tmp), config.fuzz_cases, log)
+        return fuzz_all(Path(tmp), config.fuzz_cases, log, ctx)  # drawn text on the bench's own context
 
 
 def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
@@ -171,7 +172,7 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
                            "audio_clock": timing.audio_clock(config.clock_s)},
         "loading": lambda: [loading.stage_loading(ctx, d, config.frame_size) for d in descriptors],
         "soak": lambda: _soak(window, config),
-        "fuzz": lambda: _fuzz(config, log),
+        "fuzz": lambda: _fuzz(config, log, ctx),
     }
     try:
         for name, job in work.items():

@@ -32,23 +32,26 @@ ANCHORS = ("topleft", "midtop", "topright", "midleft", "center", "midright", "bo
            "bottomright")
 CUTS = ("end", "start")  # which end of a string too long for its box gives way to the ellipsis
 ELLIPSIS = "\u2026"
-MAX_CHARS = 2048  # longer strings are cut before layout: no box on any screen holds more
+MAX_CHARS = 1024  # longer strings are cut before layout: no box on any screen holds more
 TextKey = tuple[str, int, tuple[int, int, int]]
 FitKey = tuple[str, int, int, str]
 
 SYSTEM_FONTS = "dejavusans,liberationsans,freesans,arial,helvetica"  # tried when pygame's own font fails
 _SPACES = re.compile("[\t\n\r\v\f\x1c-\x1f\x85\u2028\u2029]")  # line and field breaks: one space each
 _CONTROLS = re.compile("[\x00-\x1f\x7f-\x9f]")  # other control characters: shown as the replacement mark
+_MARKS = "\u0300-\u036f\u0483-\u0489\u1ab0-\u1aff\u1dc0-\u1dff\u20d0-\u20ff\ufe20-\ufe2f"  # combining marks
+_MARK_RUNS = re.compile(f"([{_MARKS}]{{{4}}})[{_MARKS}]+")  # more than 4 on one letter ("zalgo"): cut to 4
 
 
 def drawable(text: str) -> str:
     """``text`` as a font can render it: surrogates joined or replaced by U+FFFD (a Shift-JIS name decoded
-    with surrogateescape), line breaks as spaces, NUL and other control characters as U+FFFD."""
+    with surrogateescape), line breaks as spaces, NUL and other control characters as U+FFFD, runs of more
+    than 4 combining marks cut to 4 (they stack out of the line, and each costs the font ~25 us to lay out)."""
     try:
         text.encode("utf-8")
     except UnicodeEncodeError:  # surrogates: pairs become their character, lone ones U+FFFD
         text = text.encode("utf-16-le", "surrogatepass").decode("utf-16-le", "replace")
-    return _CONTROLS.sub("\ufffd", _SPACES.sub(" ", text))
+    return _MARK_RUNS.sub(r"\1", _CONTROLS.sub("\ufffd", _SPACES.sub(" ", text)))
 
 
 class TextRenderer:
@@ -140,23 +143,34 @@ class TextRenderer:
         return fitted
 
     def _fit(self, text: str, size: int, width: int, cut: str) -> str:
+        cut_short = len(text) > MAX_CHARS  # then an ellipsis says so, even if the rest would fit
         text = drawable(text[:MAX_CHARS] if cut == "end" else text[-MAX_CHARS:])
         font = self._font(size)
-        if font is None or font.size(text)[0] <= width:
+        if font is None or (not cut_short and font.size(text)[0] <= width):
             return text
 
         def part(n: int) -> str:  # the string with n characters kept
             return text[:n].rstrip() + ELLIPSIS if cut == "end" else ELLIPSIS + text[len(text) - n:].lstrip()
 
-        lo, hi = 0, len(text) - 1  # the most characters kept that fit
+        def fits(n: int) -> bool:
+            return font.size(part(n))[0] <= width
+
+        if not fits(0):
+            return ""  # not even the ellipsis fits
+        # the most characters kept that fit: doubling from 1 (a narrow box measures short strings only),
+        # then halving between the last that fitted and the first that did not
+        most = len(text) if cut_short else len(text) - 1  # the most that may fit: the whole uncut text does not
+        lo, probe = 0, 1
+        while probe <= most and fits(probe):
+            lo, probe = probe, probe * 2
+        hi = min(probe - 1, most)
         while lo < hi:
             mid = (lo + hi + 1) // 2
-            if font.size(part(mid))[0] <= width:
+            if fits(mid):
                 lo = mid
             else:
                 hi = mid - 1
-        shown = part(lo)
-        return shown if font.size(shown)[0] <= width else ""
+        return part(lo)
 
     def measure(self, text: str, size: int, max_width: float | None = None, cut: str = "end") -> tuple[int, int]:
         """The (width, height) in pixels that ``text`` occupies at ``size`` once fitted (see ``fit``)."""

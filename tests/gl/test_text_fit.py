@@ -6,7 +6,7 @@ import pytest
 
 from game.render.batch2d import Batch2D
 from game.render.context import RenderContext
-from game.render.text import ANCHORS, ELLIPSIS, TextRenderer
+from game.render.text import ANCHORS, ELLIPSIS, MAX_CHARS, TextRenderer, drawable
 from game.render.textures import TextureSizeError
 
 
@@ -48,6 +48,8 @@ def test_text_wider_than_the_gl_limit_draws_cut_to_the_limit(ctx: RenderContext,
     assert text.fit(long, 40).endswith(ELLIPSIS)
     assert text.texture(long * 2, 40).size[0] <= limit  # the texture itself is never over the limit
     assert text.measure(long, 40) == (w, h)
+    tiny = text.fit("i" * 5000, 1)  # small enough to fit, but cut before layout: the ellipsis says so
+    assert tiny.endswith(ELLIPSIS) and len(tiny) <= MAX_CHARS + 1
     assert not ctx.errors()
     text.release()
 
@@ -99,6 +101,7 @@ def test_any_string_draws_without_error(ctx: RenderContext, batch: Batch2D, valu
             x, y, w, h = text.draw(value, 100, 50, 18, anchor=anchor, max_width=width)
             assert width is None or w <= width
     shown = text.fit(value, 18)
+    assert shown == drawable(value) or shown.endswith(ELLIPSIS)
     shown.encode("utf-8")  # what reaches the font can be encoded: no surrogates
     assert "\x00" not in shown
     assert all(t.size[0] <= ctx.max_texture_size for t in text._cache.values())
