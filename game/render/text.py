@@ -126,21 +126,23 @@ class TextRenderer:
 
         ``cut="end"`` keeps the start (titles), ``"start"`` keeps the end (a file path). Results are cached.
         """
-        if cut not in CUTS:
-            raise ValueError(f"text cut must be one of {CUTS}, got {cut!r}")
-        size = self._size(size)
-        limit = self.ctx.max_texture_size
-        width = limit if max_width is None else max(0, min(int(max_width), limit))
-        key = (text, size, width, cut)
+        key = self._fit_key(text, size, max_width, cut)
         fitted = self._fitted.get(key)
         if fitted is None:
-            fitted = self._fit(text, size, width, cut)
+            fitted = self._fit(*key)
             self._fitted[key] = fitted
             while len(self._fitted) > 4 * self.max_entries:
                 self._fitted.popitem(last=False)
         else:
             self._fitted.move_to_end(key)
         return fitted
+
+    def _fit_key(self, text: str, size: int, max_width: float | None, cut: str) -> FitKey:
+        if cut not in CUTS:
+            raise ValueError(f"text cut must be one of {CUTS}, got {cut!r}")
+        limit = self.ctx.max_texture_size
+        width = limit if max_width is None or not max_width < limit else max(0, int(max_width))  # nan: limit
+        return text, self._size(size), width, cut
 
     def _fit(self, text: str, size: int, width: int, cut: str) -> str:
         cut_short = len(text) > MAX_CHARS  # then an ellipsis says so, even if the rest would fit
@@ -236,6 +238,7 @@ class TextRenderer:
                     texture = self._texture(shown, size, color)
                 except RuntimeError as exc:  # the font cannot render it after all: the box stays empty
                     log.warning("%s", exc)
+                    self._fitted[self._fit_key(text, size, max_width, cut)] = ""  # said once, not every frame
                     width = 0
                 else:
                     width, height = texture.size

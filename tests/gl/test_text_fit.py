@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pygame
 import pytest
 
 from game.render.batch2d import Batch2D
@@ -106,4 +107,32 @@ def test_any_string_draws_without_error(ctx: RenderContext, batch: Batch2D, valu
     assert "\x00" not in shown
     assert all(t.size[0] <= ctx.max_texture_size for t in text._cache.values())
     assert not ctx.errors()
+    text.release()
+
+
+def test_odd_box_widths_and_an_unrenderable_string(ctx: RenderContext, batch: Batch2D, caplog,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    text = TextRenderer(ctx, batch)
+    for width in (float("nan"), float("inf"), -5.0, 1e300):
+        assert 0 <= text.draw("Hello", 0, 0, 20, max_width=width)[2] <= ctx.max_texture_size
+    assert text.draw("Hello", 0, 0, 20, max_width=-5.0)[2] == 0
+
+    class Failing:  # a font that measures but cannot render (pygame raises on some strings)
+        def __init__(self, font):
+            self.font = font
+
+        def size(self, value):
+            return self.font.size(value)
+
+        def render(self, *args):
+            raise pygame.error("Text has zero width")
+
+    failing = Failing(text._font(20))
+    monkeypatch.setattr(text, "_font", lambda size: failing)
+    with caplog.at_level("WARNING", logger="game.render.text"):
+        for _ in range(3):
+            assert text.draw("cannot", 5, 5, 20)[2] == 0
+    assert len([r for r in caplog.records if "cannot be rendered" in r.getMessage()]) == 1
+    with pytest.raises(RuntimeError, match="cannot be rendered"):
+        text.texture("other", 20)
     text.release()
