@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from game.input.events import PanelEvent
+from game.names import printable
 
 if TYPE_CHECKING:
     from game.app import App
@@ -25,14 +26,14 @@ def load_song_music(app: App, song: Song) -> MusicPlayer | None:
         try:
             music.load(song.music_path)
         except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
-            app.notify(f"{song.music_path}: cannot play the music ({exc}); playing silent")
+            app.notify(f"{printable(song.music_path)}: cannot play the music ({printable(exc)}); playing silent")
         apply_volume(music, app.settings.volume)
     return music
 
 
 def demo_command(path: Path, song: Song, chart: Chart) -> str:
     """The command line that plays replay ``path`` back."""
-    return f'demo --replay "{path}" --song "{song.name}" --difficulty {chart.difficulty}'
+    return f'demo --replay "{printable(path)}" --song "{song.display_name}" --difficulty {chart.difficulty}'
 
 
 def player_events(events: Sequence[PanelEvent], player: int) -> list[PanelEvent]:
@@ -74,16 +75,20 @@ def _moved_down(ranks: list[int | None], new: int, top_n: int) -> list[int | Non
 def watch_replay(app: App, song: Song, chart: Chart, entry: ScoreEntry, stage: str | None,
                  stage_dirs: Sequence[Path]) -> bool:
     """Play a kept score's replay on the gameplay screen (with music and stage); False, with a message, if
-    its file cannot be read."""
+    its file cannot be read or was recorded on another song, chart or simfile."""
     from game.audio.music import AudioSongClock, MusicPlayer
-    from game.input.replay import ReplayError, ReplaySource, load_replay
+    from game.input.replay import ReplayError, ReplaySource, load_replay, mismatch
     from game.screens.gameplay import GameplayScreen, PlaySetup
 
     path = app.scores.replay_path(entry)
     try:
         replay = load_replay(path)
     except ReplayError as exc:
-        app.notify(str(exc))
+        app.notify(printable(exc))
+        return False
+    differs = mismatch(replay.header, song, chart)
+    if differs is not None:
+        app.notify(f"{printable(path)}: recorded on {differs}; not played")
         return False
     music = load_song_music(app, song)
     clock = AudioSongClock(music or MusicPlayer(None, 44100, 1024), user_offset_ms=app.settings.audio_offset_ms)
