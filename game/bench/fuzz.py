@@ -1,4 +1,5 @@
-"""Fuzz campaigns: damaged replay, scores, stage, settings, simfile and model files against the real loaders.
+"""Fuzz campaigns: damaged replay, scores, stage, settings, simfile and model files against the real loaders;
+drawn text and oversized images (``game.bench.fuzz_media``).
 
 Each target writes a valid base file into a folder, then hypothesis feeds ``damaged`` copies of it (bytes
 deleted, replaced, repeated, swapped, cut off, deeply nested) to the loader. A case passes when it loads as a
@@ -12,15 +13,23 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
+from contextlib import contextmanager
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from game.bench.fuzz_media import GL_SETUPS, image_campaign
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    from game.render.context import RenderContext
+
 # Cases per target in the test suite (and the full bench), explicit examples aside.
 CASES = {"replay": 3000, "scores": 1500, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
-         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000}
+         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000, "image": 200, "text": 150}
 DEFAULT_CASES = 1000  # a target of SETUPS not (yet) given its count in CASES
 
 # Bytes that matter to the formats under test (separators, quotes, signs, digits), mixed with random ones.
@@ -80,6 +89,8 @@ class Campaign:
     max_edits: int = 6
     examples: tuple[bytes, ...] = ()  # inputs tried before the random ones (earlier finds, each field's cases)
     tokens: tuple[bytes, ...] = ()  # pieces the random edits also insert (see ``damaged``)
+    strategy: Callable[[], Any] | None = None  # a hypothesis strategy of whole inputs instead of damaged copies
+    cleanup: Callable[[], None] = lambda: None  # releases what the target made (GL objects), after the run
 
 
 @dataclass
@@ -322,14 +333,15 @@ SETUPS: dict[str, Callable[[Path], Campaign]] = {
     "replay": _saved("replay"), "scores": _saved("scores"), "stage": _stage, "settings": _settings,
     "simfile_ssc": lambda tmp: _simfile(tmp, ".ssc"), "simfile_sm": lambda tmp: _simfile(tmp, ".sm"),
     "model_obj": lambda tmp: _model(tmp, "obj"), "model_glb": lambda tmp: _model(tmp, "glb"),
-    "model_gltf": lambda tmp: _model(tmp, "gltf"),
+    "model_gltf": lambda tmp: _model(tmp, "gltf"), "image": image_campaign,
 }
 
 
-def prepare(target: str, folder: Path) -> Campaign:
-    """Write ``target``'s base files into ``folder`` (made if needed), the base file included."""
+def prepare(target: str, folder: Path, ctx: RenderContext | None = None) -> Campaign:
+    """Write ``target``'s base files into ``folder`` (made if needed), the base file included; GL targets
+    (``GL_SETUPS``) need ``ctx``."""
     folder.mkdir(parents=True, exist_ok=True)
-    campaign = SETUPS[target](folder)
+    campaign = GL_SETUPS[target](folder, ctx) if target in GL_SETUPS else SETUPS[target](folder)
     campaign.path.write_bytes(campaign.base)
     return campaign
 
@@ -338,7 +350,15 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
     """The explicit examples, then ``cases`` hypothesis examples; every case is tried, failures are counted.
 
     Raises RuntimeError when the base file itself fails its check (the campaign would measure nothing).
+    The campaign's ``cleanup`` runs at the end either way.
     """
+    try:
+        return _run(campaign, cases)
+    finally:
+        campaign.cleanup()
+
+
+def _run(campaign: Campaign, cases: int) -> FuzzResult:
     from hypothesis import HealthCheck, given, settings
 
     problem = campaign.check(campaign.path)
@@ -367,7 +387,8 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
         one(data)
 
     @settings(max_examples=cases, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-    @given(data=damaged(campaign.base, campaign.max_edits, campaign.tokens))
+    @given(data=campaign.strategy() if campaign.strategy else damaged(campaign.base, campaign.max_edits,
+                                                                      campaign.tokens))
     def generated(data: bytes) -> None:
         one(data)
 
@@ -377,27 +398,28 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
 
 
 def targets() -> list[str]:
-    """Every fuzz target: those of ``CASES`` in its order, then any other of ``SETUPS`` (a new target shows up
-    in the campaigns and the bench report whichever table it is added to first)."""
-    return [*CASES, *(target for target in SETUPS if target not in CASES)]
+    """Every fuzz target: those of ``CASES`` in its order, then any other of ``SETUPS`` or ``GL_SETUPS`` (a new
+    target shows up in the campaigns and the bench report whichever table it is added to first)."""
+    return [*CASES, *(target for target in (*SETUPS, *GL_SETUPS) if target not in CASES)]
 
 
-def _run_target(target: str, folder: Path, cases: int) -> FuzzResult:
+def _run_target(target: str, folder: Path, cases: int, ctx: RenderContext | None) -> FuzzResult:
     """One target's campaign; a target without a set-up, or whose set-up or base file fails, is one failure."""
-    setup = SETUPS.get(target)
-    if setup is None:
+    if target not in SETUPS and target not in GL_SETUPS:
         return FuzzResult(target, failures=1, first_failure="no set-up: add it to game.bench.fuzz.SETUPS",
                           failure_kinds={"no set-up": 1})
     try:
-        return run_campaign(prepare(target, folder / target), cases)
+        return run_campaign(prepare(target, folder / target, ctx), cases)
     except Exception as exc:  # noqa: BLE001 - one broken campaign must not hide the others' counts
         kind = type(exc).__name__
         return FuzzResult(target, failures=1, first_failure=f"{kind}: {str(exc)[:200]}", failure_kinds={kind: 1})
 
 
-def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
+def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print,
+             ctx: RenderContext | None = None) -> dict[str, Any]:
     """Every target (``cases`` each; None: the test suite's counts, ``DEFAULT_CASES`` for a target not in
-    ``CASES``) in sub-folders of ``folder``.
+    ``CASES``) in sub-folders of ``folder``; the GL targets draw on ``ctx`` (without one, on a hidden window of
+    their own; skipped without OpenGL).
 
     ``{"targets": [FuzzResult records], "cases": total, "failures": total}``, or ``{"skipped": ...}`` when
     hypothesis is not installed.
@@ -411,13 +433,38 @@ def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] 
     records = []
     set_hypothesis_home_dir(folder / ".hypothesis")  # its cache goes there, not into the caller's working folder
     try:
-        for target in targets():
-            result = _run_target(target, folder, CASES.get(target, DEFAULT_CASES) if cases is None else cases)
-            problem = f" (first: {result.first_failure[:160]})" if result.failures else ""
-            log(f"fuzz: {target}: {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s{problem}")
-            records.append(asdict(result))
+        with gl_context(ctx) as gl:
+            for target in targets():
+                if target in GL_SETUPS and gl is None:
+                    log(f"fuzz: {target}: skipped, no OpenGL")
+                    continue
+                result = _run_target(target, folder, CASES.get(target, DEFAULT_CASES) if cases is None else cases,
+                                     gl)
+                problem = f" (first: {result.first_failure[:160]})" if result.failures else ""
+                log(f"fuzz: {target}: {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s"
+                    f"{problem}")
+                records.append(asdict(result))
     finally:
         set_hypothesis_home_dir(None)
     total_cases, total_failures = sum(r["cases"] for r in records), sum(r["failures"] for r in records)
     log(f"fuzz: all {len(records)} targets: {total_cases} cases, {total_failures} failures")
     return {"targets": records, "cases": total_cases, "failures": total_failures}
+
+
+@contextmanager
+def gl_context(ctx: RenderContext | None) -> Iterator[RenderContext | None]:
+    """``ctx``, or the context of a hidden window made (and closed) here; None when there is no OpenGL."""
+    if ctx is not None:
+        yield ctx
+        return
+    from game.render.window import GLUnavailableError, Window
+
+    try:
+        window = Window.create(size=(64, 64), title="cam2dance-fuzz", headless=True, vsync=False)
+    except GLUnavailableError:
+        yield None
+        return
+    try:
+        yield window.ctx
+    finally:
+        window.close()

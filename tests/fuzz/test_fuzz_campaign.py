@@ -55,8 +55,8 @@ def test_without_hypothesis_the_section_is_skipped(tmp_path: Path, monkeypatch: 
     assert fuzz_all(tmp_path, 5) == {"skipped": "hypothesis not installed"}
 
 
-def test_every_target_is_reported_with_its_cases_and_failures(tmp_path: Path,
-                                                             monkeypatch: pytest.MonkeyPatch) -> None:
+def test_every_target_is_reported_with_its_cases_and_failures(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                                             ctx) -> None:
     """Every target of CASES or SETUPS is run and listed (one added to either table shows up on its own); a
     target without a set-up is one failure, not a silent gap."""
     from game.bench import fuzz
@@ -67,7 +67,7 @@ def test_every_target_is_reported_with_its_cases_and_failures(tmp_path: Path,
     monkeypatch.setattr(fuzz, "SETUPS", {**fuzz.SETUPS, "extra": extra})
     monkeypatch.setattr(fuzz, "CASES", {**fuzz.CASES, "orphan": 10})
     lines: list[str] = []
-    result = fuzz.fuzz_all(tmp_path, 2, lines.append)
+    result = fuzz.fuzz_all(tmp_path, 2, lines.append, ctx)
     names = [r["target"] for r in result["targets"]]
     assert names == [*fuzz.CASES, "extra"] and "replay" in names and "orphan" in names
     for record in result["targets"]:
