@@ -4,7 +4,9 @@ A model becomes a ``ModelData``: one ``MeshData`` per (node, mesh) pair of the s
 world transform from the graph, its material's base colour and texture, float32 vertex arrays and uint32
 triangle indices. Broken input (unreadable file, NaN/inf vertices, out-of-range indices, a texture file
 that is missing) raises ``ModelError("<file>: <problem>")``; zero-area triangles are dropped and missing
-or broken normals are computed.
+or broken normals are computed. What is uploaded is float32: positions, texture coordinates and node
+transforms must be finite *as float32* (``1e39`` is a finite float64 and an infinite float32). Referenced
+files follow the one rule of ``game.paths``.
 
 Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh flips glTF's v on load) and
 ``texture`` is stored like the image file, top row first, so an uploader flips the rows for GL.
@@ -21,9 +23,13 @@ from urllib.parse import unquote
 
 import numpy as np
 
+from game.messages import quoted
+from game.paths import PathRefused, inside
+
 FORMATS = (".glb", ".gltf", ".obj")
 _GLB_MAGIC = b"glTF"
 _DEFAULT_COLOR = (0.8, 0.8, 0.8, 1.0)
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class ModelError(Exception):
@@ -106,8 +112,8 @@ def load_model(path: Path | str) -> ModelData:
         if not isinstance(geometry, trimesh.Trimesh):
             continue  # points or lines: nothing to shade
         transform = np.asarray(transform, np.float64)
-        if not np.isfinite(transform).all():
-            raise ModelError(f"{path}: node {node!r} has a non-finite transform")
+        if not _fits_float32(transform).all():
+            raise ModelError(f"{path}: node {quoted(node)} has a transform that is not finite as float32")
         if geometry_name not in converted:
             converted[geometry_name] = _mesh_data(path, str(geometry_name), geometry)
         part = converted[geometry_name]
@@ -126,11 +132,15 @@ def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
     faces = np.asarray(mesh.faces, np.int64).reshape(-1, 3)
     bad = ~np.isfinite(positions).all(axis=1)
     if bad.any():
-        raise ModelError(f"{path}: mesh {name!r} has NaN or infinite coordinates in {int(bad.sum())} of "
+        raise ModelError(f"{path}: mesh {quoted(name)} has NaN or infinite coordinates in {int(bad.sum())} of "
                          f"{len(positions)} vertices (first at index {int(np.argmax(bad))})")
+    far = ~_fits_float32(positions).all(axis=1)
+    if far.any():
+        raise ModelError(f"{path}: mesh {quoted(name)} has coordinates beyond the float32 range (|x| > 3.4e38) "
+                         f"in {int(far.sum())} of {len(positions)} vertices (first at index {int(np.argmax(far))})")
     if faces.size and (faces.min() < 0 or faces.max() >= len(positions)):
         worst = int(faces.max()) if faces.max() >= len(positions) else int(faces.min())
-        raise ModelError(f"{path}: mesh {name!r} has triangle index {worst} out of range for "
+        raise ModelError(f"{path}: mesh {quoted(name)} has triangle index {worst} out of range for "
                          f"{len(positions)} vertices")
     faces = faces[_face_areas(positions, faces) > _area_epsilon(positions)]
     if not len(faces):
@@ -146,6 +156,11 @@ def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
         texture=texture,
         closed=is_closed(positions, faces),
     )
+
+
+def _fits_float32(values: np.ndarray) -> np.ndarray:
+    """Where ``values`` stay finite once cast to float32, the type every vertex and matrix is uploaded as."""
+    return np.isfinite(values) & (np.abs(values) <= _FLOAT32_MAX)
 
 
 def is_closed(positions: np.ndarray, faces: np.ndarray) -> bool:
@@ -231,14 +246,14 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
         uvs = np.asarray(uvs, np.float64)
         if uvs.shape != (len(mesh.vertices), 2):
             uvs = None
-        elif not np.isfinite(uvs).all():
-            raise ModelError(f"{path}: mesh {name!r} has NaN or infinite texture coordinates")
+        elif not _fits_float32(uvs).all():
+            raise ModelError(f"{path}: mesh {quoted(name)} has NaN, infinite or beyond-float32 texture coordinates")
     texture = None
     if image is not None and uvs is not None:
         try:  # PIL decodes lazily: a damaged embedded image fails only here, with one of many error types
             texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
         except Exception as exc:  # OSError, ValueError, SyntaxError, struct.error, ...
-            raise ModelError(f"{path}: mesh {name!r} has a texture that cannot be decoded: "
+            raise ModelError(f"{path}: mesh {quoted(name)} has a texture that cannot be decoded: "
                              f"{type(exc).__name__}: {exc}") from exc
     return uvs, color, texture
 
@@ -247,19 +262,11 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
 
 
 def _inside(base: Path, reference: str, path: Path, what: str) -> Path:
-    """``reference`` resolved against ``base``; refused if absolute or if it leaves ``base``."""
-    relative = reference.replace("\\", "/")
-    if "\0" in relative:
-        raise ModelError(f"{path}: {what} {reference!r} contains a NUL character")
-    if Path(relative).is_absolute():
-        raise ModelError(f"{path}: {what} {reference!r} is an absolute path; use one relative to the model")
+    """``reference`` resolved against ``base``; refused (the rule of ``game.paths``) if it leaves ``base``."""
     try:
-        target = (base / relative).resolve()
-    except (OSError, RuntimeError) as exc:  # a symlink loop
-        raise ModelError(f"{path}: {what} {reference!r} cannot be resolved: {exc}") from None
-    if not target.is_relative_to(base.resolve()):
-        raise ModelError(f"{path}: {what} {reference!r} lies outside the model's folder")
-    return target
+        return inside(base, reference, "the model's folder")
+    except PathRefused as refused:
+        raise ModelError(f"{path}: {what} {quoted(reference, 80)} {refused}") from None
 
 
 def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) -> None:
@@ -269,7 +276,7 @@ def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) 
     except OSError:  # e.g. a name too long for the file system
         found = False
     if not found:
-        raise ModelError(f"{path}: {what} {reference!r} not found")
+        raise ModelError(f"{path}: {what} {quoted(reference, 80)} not found")
     if image:
         from PIL import Image
 
@@ -277,7 +284,7 @@ def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) 
             with Image.open(target) as img:
                 img.verify()
         except Exception as exc:
-            raise ModelError(f"{path}: {what} {reference!r} is not a readable image: {exc}") from exc
+            raise ModelError(f"{path}: {what} {quoted(reference, 80)} is not a readable image: {exc}") from exc
 
 
 def _gltf_json(path: Path) -> dict:
@@ -324,7 +331,7 @@ def _check_obj(path: Path) -> None:
             continue
         head = parts[0]
         if head == "v" and len(parts) < 4:
-            raise ModelError(f"{path}: line {number}: a vertex needs x, y and z, got {line.strip()!r}")
+            raise ModelError(f"{path}: line {number}: a vertex needs x, y and z, got {quoted(line.strip())}")
         if head in counts:
             counts[head] += 1
         elif head == "f":
@@ -351,7 +358,7 @@ def _check_obj(path: Path) -> None:
                 name = parts[1].strip()
                 if name.startswith("-"):
                     raise ModelError(f"{path}: texture options are not supported in {mtl.name} "
-                                     f"('map_Kd {name}'); give just the file name")
+                                     f"({quoted('map_Kd ' + name)}); give just the file name")
                 _check_file(mtl.parent, name, path, f"texture (in {mtl.name})", image=True)
 
 
@@ -366,9 +373,10 @@ def _check_face(path: Path, number: int, corners: list[str], counts: dict[str, i
             try:
                 index = int(value)
             except ValueError:
-                raise ModelError(f"{path}: line {number}: bad face index {value!r}") from None
+                raise ModelError(f"{path}: line {number}: bad face index {quoted(value)}") from None
             available = counts[kind]
             if index == 0 or index > available or index < -available:
                 noun = {"v": "vertex", "vt": "texture coordinate", "vn": "normal"}[kind]
-                raise ModelError(f"{path}: line {number}: face refers to {noun} {index} but only "
+                shown = str(index) if len(str(value)) <= 20 else quoted(value)
+                raise ModelError(f"{path}: line {number}: face refers to {noun} {shown} but only "
                                  f"{available} are defined before it")

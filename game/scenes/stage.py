@@ -21,6 +21,8 @@ from typing import Any
 
 import numpy as np
 
+from game.messages import quoted
+from game.paths import PathRefused, inside
 from game.scenes.model import FORMATS
 
 # The effects a stage may select; game.render.effects maps each name to its class (a test keeps them equal).
@@ -159,20 +161,14 @@ class StageDescriptor:
 
 
 def resolve_inside(root: Path, relative: str, stage_file: Path) -> Path:
-    """``root / relative``, refused when absolute or when it (or a symlink on the way) leaves ``root``."""
+    """``root / relative``, refused when absolute or when it (or a symlink on the way) leaves ``root`` (the one
+    rule of ``game.paths``, shared with simfiles and models)."""
     if not isinstance(relative, str) or not relative:
         raise StageError(f"{stage_file}: a path must be a non-empty string, got {relative!r}")
-    if "\0" in relative:
-        raise StageError(f"{stage_file}: path {relative!r} contains a NUL character")
-    if Path(relative).is_absolute() or re.match(r"^[A-Za-z]:[\\/]", relative):
-        raise StageError(f"{stage_file}: path {relative!r} is absolute; use a path relative to {root}")
     try:
-        target = (root / relative).resolve()
-    except (OSError, RuntimeError) as exc:  # a symlink loop
-        raise StageError(f"{stage_file}: path {relative!r} cannot be resolved: {exc}") from None
-    if not target.is_relative_to(root.resolve()):
-        raise StageError(f"{stage_file}: path {relative!r} leads outside the stage's asset root {root}")
-    return target
+        return inside(root, relative, f"the stage's asset root {root}")
+    except PathRefused as refused:
+        raise StageError(f"{stage_file}: path {quoted(relative, 80)} {refused}") from None
 
 
 def load_stage(path: Path | str, root: Path | str | None = None) -> StageDescriptor:

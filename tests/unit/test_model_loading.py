@@ -322,3 +322,38 @@ def test_short_vertex_lines_are_refused(tmp_path: Path) -> None:
     (tmp_path / "short.obj").write_text("v 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")
     with pytest.raises(ModelError, match=r"short\.obj: line 1: a vertex needs x, y and z"):
         load_model(tmp_path / "short.obj")
+
+
+# -- issue 14: what is uploaded is float32: values finite in float64 but not in float32 are refused ----------
+
+@pytest.mark.parametrize("vertex", ["1e39 0 0", "0 -3.5e38 0", "0 0 " + "9" * 39, "0 0 " + "1" * 309])
+def test_a_vertex_beyond_float32_is_refused(tmp_path: Path, vertex: str) -> None:
+    path = tmp_path / "far.obj"
+    path.write_text(f"v 0 0 0\nv 1 0 0\nv {vertex}\nf 1 2 3\n")
+    with pytest.raises(ModelError, match=r"far\.obj: mesh .* (NaN or infinite|beyond the float32 range)"):
+        load_model(path)
+
+
+def test_texture_coordinates_beyond_float32_are_refused(tmp_path: Path) -> None:
+    path = tmp_path / "uv.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nvt 1e39 0\nvt 0 1\nf 1/1 2/2 3/3\n")
+    with pytest.raises(ModelError, match=r"uv\.obj: mesh .* texture coordinates"):
+        load_model(path)
+
+
+def test_a_node_transform_beyond_float32_is_refused(tmp_path: Path) -> None:
+    path = tmp_path / "scaled.gltf"
+    scene = trimesh.Scene()
+    scene.add_geometry(trimesh.creation.box(), node_name="box", transform=np.diag([1e39, 1.0, 1.0, 1.0]))
+    scene.export(str(path))
+    with pytest.raises(ModelError, match=r"scaled\.gltf: node .* transform"):
+        load_model(path)
+
+
+@pytest.mark.parametrize("digits", [400, 5000])  # 5000 digits pass Python's int() limit: "bad face index"
+def test_a_huge_face_index_is_cut_in_the_message(tmp_path: Path, digits: int) -> None:
+    path = tmp_path / "index.obj"
+    path.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 " + "9" * digits + "\n")
+    with pytest.raises(ModelError, match=r"index\.obj: line 4: (face refers to vertex|bad face index)") as info:
+        load_model(path)
+    assert len(str(info.value)) < 300
