@@ -1,40 +1,47 @@
 """Load one StepMania song folder (.ssc/.sm) into a :class:`Song` with its dance-single charts.
 
 Every problem that makes a song unusable raises :class:`SongLoadError` with one line
-``"<simfile>: <problem>"``; softer problems (a missing audio file, dropped note types, odd
-tags) become ``Song.warnings`` / ``Chart.unsupported`` and the caller decides.
+``"<simfile>: <problem>"`` (cut to a sane length); softer problems (a missing audio file, dropped note
+types, odd tags) become ``Song.warnings`` / ``Chart.unsupported`` and the caller decides. Every number
+comes through ``game.chart.fields`` (so ``game.numeric``), and every file through ``game.paths.inside``.
 """
 
 from __future__ import annotations
 
 import functools
-import math
 import re
 from collections import Counter
 from collections.abc import Callable
-from decimal import Decimal, InvalidOperation
 from pathlib import Path
 
 import numpy as np
-import simfile
 import soundfile
 from simfile.notes import NoteData, NoteType
 from simfile.notes.group import NoteWithTail, OrphanedNotes, group_notes
 from simfile.ssc import SSCSimfile
-from simfile.timing import BeatValues, TimingData
 from simfile.types import Chart as SimfileChart
 from simfile.types import Simfile
 
+from game.chart.fields import (
+    MAX_BEAT,
+    MAX_BPM,
+    MAX_SECONDS,
+    FieldError,
+    beat_values,
+    soft_number,
+    tag_number,
+)
 from game.chart.notes import PANELS, NoteKind, NoteTrack
+from game.chart.reading import SimfileProblem, read_simfile
 from game.chart.song import Chart, Song
 from game.chart.timing import TimingMap
+from game.messages import cut, quoted
+from game.paths import PathRefused, inside
 
 __all__ = ["SongLoadError", "load_song", "music_warning", "SIMFILE_SUFFIXES", "AUDIO_SUFFIXES"]
 
 SIMFILE_SUFFIXES = (".ssc", ".sm")  # in order of preference
 AUDIO_SUFFIXES = (".ogg", ".oga", ".mp3", ".wav", ".flac", ".opus")
-# StepMania's order (simfile.ENCODINGS), then latin-1, which decodes any byte string.
-ENCODINGS = ["utf-8", "cp1252", "cp932", "cp949", "latin-1"]
 DIFFICULTIES = ("Beginner", "Easy", "Medium", "Hard", "Challenge", "Edit")
 # Old names StepMania still reads (its OldStyleStringToDifficulty).
 _DIFFICULTY_ALIASES = {
@@ -42,6 +49,7 @@ _DIFFICULTY_ALIASES = {
     "difficult": "Medium", "ssr": "Hard", "maniac": "Hard", "heavy": "Hard", "smaniac": "Challenge",
     "expert": "Challenge", "oni": "Challenge",
 }  # fmt: skip
+_HITTABLE = (NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT)
 _KINDS = {NoteType.TAP: NoteKind.TAP, NoteType.MINE: NoteKind.MINE, NoteType.LIFT: NoteKind.LIFT,
           NoteType.FAKE: NoteKind.FAKE, NoteType.HOLD_HEAD: NoteKind.HOLD, NoteType.ROLL_HEAD: NoteKind.ROLL}
 _ROW_CHARS = frozenset("0" + "".join(t.value for t in NoteType))
@@ -62,12 +70,13 @@ def load_song(folder: Path) -> Song:
     folder = Path(folder)
     path, warnings = _pick_simfile(folder)
     try:
-        sim, encoding = _open(path)
+        _inside_song(folder, path.name, "the simfile")
+        sim, encoding = read_simfile(path)
         if encoding != "utf-8":
             warnings.append(f"text decoded as {encoding}")
         return _build_song(folder, path, sim, warnings)
-    except _Problem as problem:
-        raise SongLoadError(f"{path}: {problem}") from None
+    except (_Problem, SimfileProblem) as problem:
+        raise SongLoadError(f"{path}: {cut(str(problem))}") from None
 
 
 def music_warning(song: Song) -> str:
@@ -93,44 +102,13 @@ def _pick_simfile(folder: Path) -> tuple[Path, list[str]]:
     raise SongLoadError(f"{folder}: no .ssc or .sm file")
 
 
-def _open(path: Path) -> tuple[Simfile, str]:
-    """Check the raw bytes for the common kinds of damage, then parse with simfile."""
-    try:
-        raw = path.read_bytes()
-    except OSError as exc:
-        raise _Problem(f"cannot read file ({exc.strerror or exc})") from None
-    if not raw.strip():
-        raise _Problem("empty file")
-    if b"\x00" in raw:
-        raise _Problem("binary data, not a text simfile")
-    if not re.search(rb"(^|[\r\n])\s*#[A-Za-z0-9]+", raw):
-        raise _Problem("no #TAGS found, not a simfile")
-    last_tag = raw[raw.rfind(b"#") :]
-    if last_tag[:6].upper() == b"#NOTES" and not _ends_with_semicolon(last_tag):
-        raise _Problem("truncated note data: the file ends inside #NOTES without ';'")
-    try:
-        return simfile.open_with_detected_encoding(str(path), try_encodings=ENCODINGS, strict=False)
-    # e.g. "expected at least 6 chart components"; msdparser's lexer asserts on a file ending in a backslash
-    except (ValueError, KeyError, IndexError, AssertionError) as exc:
-        raise _Problem(f"cannot parse simfile ({exc})") from None
-
-
-def _ends_with_semicolon(text: bytes) -> bool:
-    """Whether the last non-blank, non-comment line of ``text`` ends with ';'."""
-    for line in reversed(text.splitlines()):
-        line = line.split(b"//", 1)[0].strip()
-        if line:
-            return line.endswith(b";")
-    return False
-
-
 def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> Song:
     """Charts first (they can reject the song), then metadata and the audio file."""
     charts: list[Chart] = []
 
     @functools.cache
     def song_timing() -> TimingMap:  # built once, and only if some chart uses the song's timing
-        return _timing_map(sim, None, "song")
+        return _timing_map(sim, "")
 
     steps = [c for c in sim.charts if (c.stepstype or "").strip().lower() == "dance-single"]
     if not steps:
@@ -172,7 +150,7 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
     """One dance-single chart, or None (with a warning) when it has no notes."""
     difficulty = _difficulty(chart.difficulty)
     description = (chart.description or chart.get("CHARTNAME") or "").strip()
-    label = f"{difficulty} chart" + (f" '{description}'" if description else "")
+    label = f"{difficulty} chart" + (f" {quoted(description)}" if description else "")
     notes_text = chart.notes or ""
     if not notes_text.strip():
         warnings.append(f"{label} has no note data; skipped")
@@ -183,7 +161,7 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
 
     owner = _timing_owner(sim, chart)
     if owner is chart and (chart.get("BPMS") or "").strip():
-        timing = _timing_map(sim, chart, label)
+        timing = _timing_map(chart, f"{label}: ")
     else:
         if owner is chart:
             warnings.append(f"{label} has its own timing but no #BPMS; using the song's timing")
@@ -192,12 +170,17 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
     unsupported = [f"{tag} ignored" for tag in ("SPEEDS", "SCROLLS") if _changes(owner.get(tag))]
     if (owner.get("ATTACKS") or chart.get("ATTACKS") or "").strip():
         unsupported.append("ATTACKS ignored")
+    fakes = _fake_ranges(owner.get("FAKES"), "" if owner is sim else f"{label}: ")
     try:
-        track, dropped = _note_track(notes_text, timing, _fake_ranges(owner.get("FAKES")))
+        track, dropped = _note_track(notes_text, timing, fakes)
     except (ValueError, IndexError) as exc:  # rows were checked; this is a last guard
-        raise _Problem(f"{label}: cannot read note data ({exc})") from None
+        raise _Problem(f"{label}: cannot read note data ({cut(str(exc), 120)})") from None
     if len(track) == 0:
         warnings.append(f"{label} has no notes; skipped")
+        return None
+    _check_note_times(track, label)
+    if not track.mask(*_HITTABLE).any():
+        warnings.append(f"{label} has nothing to hit (every note is in a warp or a fake segment); skipped")
         return None
     unsupported += [f"{what} x{count}" for what, count in sorted(dropped.items())]
     return Chart(difficulty=difficulty, meter=_meter(chart.meter), description=description,
@@ -214,7 +197,7 @@ def _row_problem(notes: str) -> str | None:
             if "[" in row:
                 row = _KEYSOUND.sub("", row)
             if len(row) != PANELS:
-                return (f"truncated note data: row {row!r} in measure {m + 1} has {len(row)} "
+                return (f"truncated note data: row {quoted(row)} in measure {m + 1} has {len(row):,} "
                         f"columns, expected {PANELS}")
             bad = set(row) - _ROW_CHARS
             if bad:
@@ -226,39 +209,41 @@ def _timing_owner(sim: Simfile, chart: SimfileChart) -> Simfile | SimfileChart:
     """The chart for .ssc v0.7+ charts with any timing tag (split timing), else the simfile."""
     if not isinstance(sim, SSCSimfile):
         return sim
-    try:
-        version = float(sim.version or "0")
-    except ValueError:
-        version = 0.0
+    version = soft_number(sim.version or "0") or 0.0
     if version >= 0.7 and any((chart.get(key) or "").strip() for key in _CHART_TIMING_KEYS):
         return chart
     return sim
 
 
-def _timing_map(sim: Simfile, chart: SimfileChart | None, label: str) -> TimingMap:
-    """The TimingMap for a chart (or the song), with a clear reason when the timing is bad."""
-    where = "" if chart is None else f"{label}: "
+def _timing_map(owner: Simfile | SimfileChart, where: str) -> TimingMap:
+    """The TimingMap of a chart (``where`` names it) or the song, each number checked where it is read.
+
+    As ``simfile.timing.TimingData`` reads them (the same tags, beats rounded to the tick), but through
+    ``game.chart.fields``: no Fraction of the text, and one line naming the tag for a bad number."""
     try:
-        data = TimingData(sim, chart)
-    except (ValueError, ArithmeticError):
-        raise _Problem(where + _timing_diagnosis(chart if chart is not None else sim)) from None
-    if not data.bpms:
+        bpms = beat_values(owner.bpms, "BPMS", (-MAX_BPM, MAX_BPM), "BPM")
+        stops = beat_values(owner.stops, "STOPS", (-MAX_SECONDS, MAX_SECONDS), "length in seconds")
+        delays = beat_values(owner.delays, "DELAYS", (-MAX_SECONDS, MAX_SECONDS), "length in seconds")
+        warps = beat_values(owner.get("WARPS"), "WARPS", (-MAX_BEAT, MAX_BEAT), "length in beats",
+                            tick_values=True)
+        offset = tag_number(owner.offset, "OFFSET", -MAX_SECONDS, MAX_SECONDS)
+    except FieldError as exc:
+        raise _Problem(f"{where}{exc}") from None
+    if not bpms:
         raise _Problem(f"{where}no #BPMS")
     try:
-        return TimingMap.from_timing_data(data)
+        return TimingMap(offset, bpms, stops, delays, warps)
     except ValueError as exc:
         raise _Problem(f"{where}bad timing: {exc}") from None
 
 
-def _timing_diagnosis(owner: Simfile | SimfileChart) -> str:
-    """Name the timing tag that does not parse."""
-    for tag in ("BPMS", "STOPS", "DELAYS", "WARPS"):
-        text = owner.get(tag)
-        try:
-            BeatValues.from_str(text)
-        except (ValueError, ArithmeticError):
-            return f"#{tag} is not a list of beat=number pairs: {text!r}"
-    return f"#OFFSET is not a number: {owner.get('OFFSET')!r}"
+def _check_note_times(track: NoteTrack, label: str) -> None:
+    """Refuse a chart whose notes come more than a day from the start (a BPM of 0.0001, say)."""
+    far = np.maximum(np.abs(track.time), np.abs(track.end_time)) > MAX_SECONDS
+    if far.any():
+        i = int(np.argmax(far))
+        raise _Problem(f"{label}: the note at beat {track.beat[i]:g} comes at {track.time[i]:.3g} s, more than a "
+                       f"day ({MAX_SECONDS:,.0f} s) into the song, which makes no musical sense")
 
 
 def _note_track(notes_text: str, timing: TimingMap, fakes: list[tuple[float, float]]
@@ -315,54 +300,55 @@ def _note_track(notes_text: str, timing: TimingMap, fakes: list[tuple[float, flo
     return track, dropped
 
 
-def _fake_ranges(text: str | None) -> list[tuple[float, float]]:
-    """#FAKES as (start beat, length) pairs; unparsable entries are ignored."""
+def _fake_ranges(text: str | None, where: str) -> list[tuple[float, float]]:
+    """#FAKES as (start beat, length) pairs; lengths <= 0 are ignored (as StepMania does)."""
     try:
-        return [(float(e.beat), float(e.value)) for e in BeatValues.from_str(text) if e.value > 0]
-    except (ValueError, ArithmeticError):
-        return []
+        pairs = beat_values(text, "FAKES", (-MAX_BEAT, MAX_BEAT), "length in beats")
+    except FieldError as exc:
+        raise _Problem(f"{where}{exc}") from None
+    return [(beat, length) for beat, length in pairs if length > 0]
 
 
 def _changes(text: str | None) -> bool:
-    """Whether a #SPEEDS/#SCROLLS list changes anything (any factor other than 1)."""
+    """Whether a #SPEEDS/#SCROLLS list changes anything (any factor other than 1, or one not a number)."""
     for entry in (text or "").split(","):
         parts = entry.split("=")
-        if len(parts) >= 2:
-            try:
-                if float(parts[1]) != 1.0:
-                    return True
-            except ValueError:
-                return True
+        if len(parts) >= 2 and soft_number(parts[1]) != 1.0:
+            return True
     return False
 
 
-def _outside(folder: Path, name: str) -> bool:
-    """Whether ``name`` leaves the song folder: an absolute path, or ``..`` or a symlink that leads out."""
-    if Path(name).is_absolute() or re.match(r"^[A-Za-z]:[\\/]", name):
-        return True
+def _inside_song(folder: Path, name: str, what: str) -> None:
+    """Refuse ``name`` unless it stays inside the song folder (the one rule of ``game.paths``)."""
     try:
-        return not (folder / name).resolve().is_relative_to(folder.resolve())
-    except (OSError, RuntimeError):  # a symlink loop
-        return True
+        inside(folder, name, "the song folder")
+    except PathRefused as refused:
+        raise _Problem(f"{what} {quoted(name)} {refused}") from None
 
 
 def _song_file(folder: Path, name: str) -> Path | None:
     """``folder / name`` when it is a file inside the song folder."""
     try:
-        return folder / name if not _outside(folder, name) and (folder / name).is_file() else None
-    except OSError:  # a name too long for the file system
+        inside(folder, name, "the song folder")
+        return folder / name if (folder / name).is_file() else None
+    except (PathRefused, OSError):  # OSError: a name too long for the file system
         return None
 
 
 def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
-    """#MUSIC (matched case-insensitively, as on Windows), else the folder's only audio file; never outside."""
+    """#MUSIC (matched case-insensitively, as on Windows), else the folder's only audio file; never outside.
+
+    The warning that says why there is no music starts with "audio file" (see :func:`music_warning`)."""
     try:
         listing = sorted(p for p in folder.iterdir() if _song_file(folder, p.name) is not None)
     except OSError:
         listing = []
+    why = "not found"
     if name:
-        if _outside(folder, name):
-            warnings.append(f"#MUSIC '{name}' points outside the song folder; refused")
+        try:
+            inside(folder, name, "the song folder")
+        except PathRefused as refused:
+            why = str(refused)
         else:
             exact = _song_file(folder, name)
             if exact is not None:
@@ -374,10 +360,10 @@ def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
     audio = [p for p in listing if p.suffix.lower() in AUDIO_SUFFIXES and not p.name.startswith(".")]
     if len(audio) == 1:
         if name:
-            warnings.append(f"#MUSIC '{name}' not found; using {audio[0].name}")
+            warnings.append(f"#MUSIC {quoted(name)} {why}; using {audio[0].name}")
         return audio[0]
     if name:
-        warnings.append(f"audio file '{name}' not found")
+        warnings.append(f"audio file {quoted(name)} {why}" + ("; refused" if why != "not found" else ""))
     elif audio:
         warnings.append(f"no audio file chosen: #MUSIC is empty and there are {len(audio)} candidates")
     else:
@@ -388,12 +374,9 @@ def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
 def _bpm_range(display: str | None, charts: list[Chart]) -> tuple[float, float]:
     """#DISPLAYBPM when it is one or two numbers, else the min/max positive BPM of the charts."""
     parts = [p.strip() for p in (display or "").split(":") if p.strip()]
-    try:
-        values = [float(p) for p in parts]
-    except ValueError:
-        values = []
-    if values and len(values) <= 2 and all(math.isfinite(v) and v > 0 for v in values):
-        return min(values), max(values)
+    values = [soft_number(p, 0.0, MAX_BPM) for p in parts]
+    if values and len(values) <= 2 and all(v is not None and v > 0 for v in values):
+        return min(values), max(values)  # type: ignore[type-var]
     bpms = [v for c in charts for _, v in c.timing.bpms if v > 0]
     return (min(bpms), max(bpms)) if bpms else (0.0, 0.0)
 
@@ -408,22 +391,17 @@ def _difficulty(text: str | None) -> str:
 
 
 def _meter(text: str | None) -> int:
-    """The chart's meter; 0 when missing or not a number."""
-    try:
-        return max(0, int(Decimal((text or "0").strip())))
-    except (InvalidOperation, ValueError, OverflowError):
-        return 0
+    """The chart's meter; 0 when missing, not a number, negative or past any real scale."""
+    value = soft_number((text or "0").strip(), hi=1_000_000.0)
+    return 0 if value is None else max(0, int(value))
 
 
 def _number(text: str | None, default: float, tag: str, warnings: list[str]) -> float:
     """A non-negative float tag, or ``default`` (with a warning when it is garbage)."""
     if not (text or "").strip():
         return default
-    try:
-        value = float(text)
-    except ValueError:
-        value = math.nan
-    if not math.isfinite(value) or value < 0:
-        warnings.append(f"{tag} {text!r} is not a valid number; using {default:g}")
+    value = soft_number(text, 0.0, MAX_SECONDS)
+    if value is None:
+        warnings.append(f"{tag} {quoted(text or '')} is not a valid number; using {default:g}")
         return default
     return value

@@ -18,7 +18,10 @@ Beyond the engine, where it is undefined or differs from StepMania:
   let time run backwards; we follow StepMania and hold the time at its running maximum
   instead: from the beat where time would first go back until the beat where it has caught
   up again, the chart is warped (those beats are unhittable and all sit at the warp's time).
-  Outside those regions the times equal the engine's exactly.
+  A debt that is never repaid (a stop of -1e300 s) warps the rest of the chart, as StepMania's
+  "warp that never ends" does. Outside those regions the times equal the engine's exactly.
+* Negative delays are ignored, as StepMania's loaders do (they keep only positive ones; a zero
+  delay still marks its beat, as in the engine).
 * A first BPM after beat 0 extends back to beat 0; stops and delays before beat 0 and warps of
   length <= 0 are ignored; a warp that starts before beat 0 is clipped to it.
 * Rejected with ValueError (no NaN/inf can come out): no BPM, a non-finite value, a BPM <= 0
@@ -97,7 +100,7 @@ class TimingMap:
         if not bpm_list:
             raise ValueError("no BPM given")
         stop_list = [p for p in _clean(stops, "stop") if p[0] >= 0]
-        delay_list = [p for p in _clean(delays, "delay") if p[0] >= 0]
+        delay_list = [p for p in _clean(delays, "delay") if p[0] >= 0 and p[1] >= 0]
         warp_ranges = _merge_warps(_clean(warps, "warp"))
         self.offset = offset
         self.bpms: tuple[tuple[float, float], ...] = tuple(bpm_list)
@@ -224,6 +227,9 @@ class TimingMap:
                 end = t0 + slope * (b1 - b0)
                 knot(b1, max(end, peak))
                 peak = max(end, peak)
+        if open_at is not None:  # time never catches up again: the rest of the chart is warped
+            starts.append(open_at)
+            ends.append(math.inf)
         self._floor = floor
         self._back_starts = np.array(starts)
         self._back_ends = np.array(ends)

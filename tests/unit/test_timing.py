@@ -212,3 +212,24 @@ def test_queries_are_vectorised_and_fast() -> None:
     seconds = tm.seconds_at(beats)
     assert (np.diff(seconds) >= 0).all()
     np.testing.assert_allclose(tm.beat_at(seconds[::97]), beats[::97], atol=1e-6)
+
+
+@pytest.mark.parametrize("stop", [-1e308, -1e300])
+def test_a_negative_stop_never_repaid_warps_the_rest_of_the_chart(stop: float) -> None:
+    """Issue 14: a debt so large that time never catches up (the crossing overflows) used to leave every later
+    beat hittable at one instant; as StepMania's endless warp, the rest of the chart is unhittable."""
+    tm = TimingMap(0.0, [(0.0, 120.0)], stops=[(2.0, stop)])
+    beats = np.arange(0.0, 64.0, 0.5)
+    seconds = tm.seconds_at(beats)
+    assert np.isfinite(seconds).all() and (np.diff(seconds) >= 0).all()
+    assert tm.hittable(beats).tolist() == [b < 2.0 for b in beats]
+    assert np.isfinite(tm.beat_at(np.linspace(-1.0, 10.0, 50))).all()
+
+
+def test_negative_delays_are_ignored_as_in_stepmania() -> None:
+    plain = TimingMap(0.0, [(0.0, 120.0)])
+    negative = TimingMap(0.0, [(0.0, 120.0)], delays=[(2.0, -1.0), (3.0, -1e300)])
+    beats = np.arange(0.0, 16.0, 0.25)
+    assert negative.delays == ()
+    np.testing.assert_array_equal(negative.seconds_at(beats), plain.seconds_at(beats))
+    assert negative.hittable(beats).all()
