@@ -7,6 +7,7 @@ from pathlib import Path
 
 from game.chart.loader import SIMFILE_SUFFIXES, SongLoadError, load_song, music_warning
 from game.chart.song import BrokenSong, Song
+from game.messages import cut
 
 __all__ = ["scan_songs", "find_song", "library_key", "pack_of"]
 
@@ -86,7 +87,7 @@ def _load(folder: Path) -> Song | BrokenSong:
     except SongLoadError as exc:
         return BrokenSong(folder, str(exc))
     except Exception as exc:  # a bug or an OS oddity must not take the whole library down
-        return BrokenSong(folder, f"{folder}: unexpected error: {type(exc).__name__}: {exc}")
+        return BrokenSong(folder, f"{folder}: unexpected error: {cut(f'{type(exc).__name__}: {exc}')}")
     if song.music_path is None:
         return BrokenSong(folder, f"{song.simfile_path}: {music_warning(song)}")
     return song

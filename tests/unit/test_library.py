@@ -155,3 +155,16 @@ def test_stage_choice_order_and_cycling(tmp_path: Path) -> None:
     problems = choice.problems()
     assert len(problems) == 2 and any(str(stages / "broken.toml") in p for p in problems)
     assert any("stage folder not found" in p for p in problems)
+
+
+def test_an_unexpected_error_is_cut_to_one_short_line(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    write_song(tmp_path / "P", "boom", _text("Boom"))
+
+    def explode(folder: Path) -> None:
+        raise RuntimeError("row 1000\n" + "1" * 1_000_000)
+
+    monkeypatch.setattr(library, "load_song", explode)
+    _, broken = scan_songs([tmp_path])
+    reason = broken[0].reason
+    assert "\n" not in reason and len(reason) < len(str(broken[0].folder)) + 250, len(reason)
+    assert "unexpected error: RuntimeError: row 1000 111" in reason
