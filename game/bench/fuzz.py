@@ -94,6 +94,14 @@ def _names_file(exc: Exception, path: Path) -> str | None:
     return None if str(exc).startswith(f"{path}: ") else f"message does not name the file: {exc}"
 
 
+def _one_short_line(exc: Exception, path: Path, limit: int = 260) -> str | None:
+    """The file's error names it, on one line, and echoes no more than ``limit`` characters of the input."""
+    text = str(exc)
+    if "\n" in text or len(text) > len(str(path)) + limit:
+        return f"message not one short line ({len(text)} characters)"
+    return _names_file(exc, path)
+
+
 def _finite(*arrays: Any) -> bool:
     return all(np.isfinite(a).all() for a in arrays)
 
@@ -235,9 +243,13 @@ SIMFILES = {
 }
 
 
+SIMFILE_SECONDS = 2.0  # the longest one damaged simfile may take to load or be refused (real ones: ms)
+
+
 def _simfile(tmp: Path, suffix: str) -> Campaign:
     import soundfile
 
+    from game.bench.fuzz_examples import check_song, simfile_examples
     from game.chart.loader import SongLoadError, load_song
 
     folder = tmp / "Song"
@@ -245,23 +257,19 @@ def _simfile(tmp: Path, suffix: str) -> Campaign:
     soundfile.write(str(folder / "song.ogg"), np.zeros(1600, dtype=np.float32), 8000, format="OGG", subtype="VORBIS")
 
     def check(path: Path) -> str | None:
+        start = time.perf_counter()
         try:
             song = load_song(path.parent)
         except SongLoadError as exc:
-            return _names_file(exc, path)
-        if not song.charts:
-            return "a song without charts"
-        for chart in song.charts:
-            notes = chart.notes
-            if not (len(notes) and _finite(notes.time, notes.end_time)):
-                return "no notes or times not finite"
-            if not ((np.diff(notes.time) >= 0).all() and ((notes.panel >= 0) & (notes.panel < 4)).all()):
-                return "notes out of order or panel out of range"
-        return None
+            problem = _one_short_line(exc, path)
+        else:
+            problem = check_song(song)
+        if problem is None and time.perf_counter() - start > SIMFILE_SECONDS:
+            problem = f"slow: {time.perf_counter() - start:.1f} s"
+        return problem
 
-    # found by the fuzzer: a file cut after an escaping backslash made msdparser's lexer fail an assert
     return Campaign(f"simfile_{suffix[1:]}", folder / f"Song{suffix}", SIMFILES[suffix], check,
-                    examples=(SIMFILES[suffix][:SIMFILES[suffix].index(b"#MUSIC") + 6] + b"\\",))
+                    examples=simfile_examples(SIMFILES[suffix]))
 
 
 OBJ = b"""mtllib box.mtl
@@ -288,12 +296,13 @@ def _check_model(path: Path) -> str | None:
     try:
         model = load_model(path)
     except ModelError as exc:
-        return _names_file(exc, path)
+        return _one_short_line(exc, path)
     if not model.meshes:
         return "a model without meshes"
-    for mesh in model.meshes:
-        if not _finite(mesh.positions, mesh.normals, mesh.transform):
-            return "mesh data not finite"
+    for mesh in model.meshes:  # what is uploaded is float32: it must be finite as float32
+        uvs = () if mesh.uvs is None else (mesh.uvs,)
+        if not _finite(mesh.positions, mesh.normals, mesh.transform.astype(np.float32), *uvs):
+            return "mesh data not finite as float32"
         if not (mesh.indices.size and int(mesh.indices.max()) < mesh.vertex_count):
             return "no indices or an index out of range"
     return None
@@ -303,10 +312,12 @@ def _model(tmp: Path, kind: str) -> Campaign:
     import trimesh
     from PIL import Image
 
+    from game.bench.fuzz_examples import gltf_examples, obj_examples
+
     if kind == "obj":
         (tmp / "box.mtl").write_text("newmtl skin\nKd 0.8 0.2 0.1\nmap_Kd skin.png\n")
         Image.new("RGBA", (4, 4), (200, 40, 20, 255)).save(tmp / "skin.png")
-        return Campaign("model_obj", tmp / "box.obj", OBJ, _check_model)
+        return Campaign("model_obj", tmp / "box.obj", OBJ, _check_model, examples=obj_examples(OBJ))
     if kind == "glb":
         box = trimesh.creation.box()
         box.visual = trimesh.visual.TextureVisuals(uv=np.random.default_rng(1).random((len(box.vertices), 2)),
@@ -319,7 +330,7 @@ def _model(tmp: Path, kind: str) -> Campaign:
     for name, data in files.items():
         (tmp / name).write_bytes(data)
     return Campaign("model_gltf", tmp / "model.gltf", files["model.gltf"], _check_model, max_edits=4,
-                    examples=(b"[" * 100000,))  # found by the fuzzer: RecursionError escaped json.loads
+                    examples=(b"[" * 100000, *gltf_examples(files["model.gltf"])))  # "[": RecursionError once
 
 
 SETUPS: dict[str, Callable[[Path], Campaign]] = {

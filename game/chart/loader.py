@@ -127,7 +127,7 @@ def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> 
         try:
             length = max(length, float(soundfile.info(str(music_path)).duration))
         except (RuntimeError, OSError, ValueError) as exc:
-            warnings.append(f"cannot read the length of {music_path.name} ({exc})")
+            warnings.append(f"cannot read the length of {music_path.name} ({cut(str(exc), 120)})")
     stage = (sim.get("CAM2DANCESTAGE") or "").strip() or None
     return Song(
         title=(sim.title or "").strip() or folder.name,

@@ -23,7 +23,7 @@ from urllib.parse import unquote
 
 import numpy as np
 
-from game.messages import quoted
+from game.messages import cut, quoted
 from game.paths import PathRefused, inside
 
 FORMATS = (".glb", ".gltf", ".obj")
@@ -103,7 +103,7 @@ def load_model(path: Path | str) -> ModelData:
     try:
         scene = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many types for malformed files
-        raise ModelError(f"{path}: cannot be read as {suffix[1:]}: {type(exc).__name__}: {exc}") from exc
+        raise ModelError(f"{path}: cannot be read as {suffix[1:]}: {cut(f'{type(exc).__name__}: {exc}')}") from exc
     meshes = []
     converted: dict[str, MeshData | None] = {}  # per geometry: nodes sharing a mesh share its arrays
     for node in sorted(scene.graph.nodes_geometry, key=str):  # sorted: a stable order whatever the graph
@@ -254,7 +254,7 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
             texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
         except Exception as exc:  # OSError, ValueError, SyntaxError, struct.error, ...
             raise ModelError(f"{path}: mesh {quoted(name)} has a texture that cannot be decoded: "
-                             f"{type(exc).__name__}: {exc}") from exc
+                             f"{cut(f'{type(exc).__name__}: {exc}')}") from exc
     return uvs, color, texture
 
 
@@ -284,7 +284,8 @@ def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) 
             with Image.open(target) as img:
                 img.verify()
         except Exception as exc:
-            raise ModelError(f"{path}: {what} {quoted(reference, 80)} is not a readable image: {exc}") from exc
+            raise ModelError(f"{path}: {what} {quoted(reference, 80)} is not a readable image: "
+                             f"{cut(str(exc))}") from exc
 
 
 def _gltf_json(path: Path) -> dict:
@@ -300,7 +301,7 @@ def _gltf_json(path: Path) -> dict:
             data = data[20:20 + length]
         document = json.loads(data)
     except (ValueError, UnicodeDecodeError, struct.error) as exc:
-        raise ModelError(f"{path}: cannot be read as glTF: {exc}") from exc
+        raise ModelError(f"{path}: cannot be read as glTF: {cut(str(exc))}") from exc
     except RecursionError:
         raise ModelError(f"{path}: cannot be read as glTF: the JSON is nested too deeply") from None
     if not isinstance(document, dict):
@@ -323,7 +324,7 @@ def _check_obj(path: Path) -> None:
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
-        raise ModelError(f"{path}: cannot read: {exc}") from exc
+        raise ModelError(f"{path}: cannot read: {cut(str(exc))}") from exc
     libraries = []
     for number, line in enumerate(text.splitlines(), start=1):
         parts = line.split()

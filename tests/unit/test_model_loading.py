@@ -326,10 +326,11 @@ def test_short_vertex_lines_are_refused(tmp_path: Path) -> None:
 
 # -- issue 14: what is uploaded is float32: values finite in float64 but not in float32 are refused ----------
 
-@pytest.mark.parametrize("vertex", ["1e39 0 0", "0 -3.5e38 0", "0 0 " + "9" * 39, "0 0 " + "1" * 309])
-def test_a_vertex_beyond_float32_is_refused(tmp_path: Path, vertex: str) -> None:
+@pytest.mark.parametrize("far", ["1e39", "-3.5e38", "9" * 39, "1" * 309])
+def test_a_vertex_beyond_float32_is_refused(tmp_path: Path, far: str) -> None:
+    """A big triangle (not degenerate at its own scale) whose corners are finite in float64, not in float32."""
     path = tmp_path / "far.obj"
-    path.write_text(f"v 0 0 0\nv 1 0 0\nv {vertex}\nf 1 2 3\n")
+    path.write_text(f"v 0 0 0\nv {far} 0 0\nv 0 {far} 0\nf 1 2 3\n")
     with pytest.raises(ModelError, match=r"far\.obj: mesh .* (NaN or infinite|beyond the float32 range)"):
         load_model(path)
 
