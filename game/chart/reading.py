@@ -3,9 +3,10 @@
 The file is read once (at most :data:`MAX_SIMFILE_BYTES`), checked for the common kinds of damage, decoded with
 StepMania's encodings and parsed by ``simfile``/``msdparser``. msdparser's lexer copies the rest of the current
 line for every token (``msd_buffer = msd_buffer[match.end():]``, plus two scans of it for a newline), so a long
-line holding many ``#:;`` tokens is quadratic: 200,000 empty tags on one line took 21 s. Two budgets bound the
-parser's work before it starts: the separators in the whole file, and separators times length of each long
-line. Real simfiles are far inside all three (a few hundred kB, a few thousand separators).
+line holding many ``#:;`` tokens is quadratic: 200,000 empty tags on one line took 21 s, 90,000 colons on one
+1 MB line 13 s. Two budgets bound the parser's work before it starts: the separators in the whole file, and
+separators times length of each long line. Real simfiles are far inside all three (a few hundred kB, a few
+thousand separators, long lines only for #BPMS-like lists with next to no separators).
 """
 
 from __future__ import annotations
@@ -22,8 +23,8 @@ __all__ = ["SimfileProblem", "read_simfile", "MAX_SIMFILE_BYTES", "MAX_SEPARATOR
 # StepMania's order (simfile.ENCODINGS), then latin-1, which decodes any byte string.
 ENCODINGS = ("utf-8", "cp1252", "cp932", "cp949", "latin-1")
 MAX_SIMFILE_BYTES = 4_000_000  # real simfiles are under 1 MB; StepMania caps only edits (60 kB)
-MAX_SEPARATORS = 100_000  # '#', ':' and ';': a simfile with 50 charts has about 5,000
-MAX_LINE_WORK = 2_000_000_000  # separators x characters of one line: about 0.2 s of msdparser's copying
+MAX_SEPARATORS = 50_000  # '#', ':' and ';': 50 charts take about 2,000; the parser needs ~10 us each
+MAX_LINE_WORK = 5_000_000_000  # separators x characters of one line: ~0.7 s of msdparser's copying (2 cores)
 _LONG_LINE = 4096  # shorter lines cost msdparser no more than its 4096-character read buffer does
 
 
@@ -82,7 +83,7 @@ def _check_parser_work(raw: bytes) -> None:
         if count * len(line) > MAX_LINE_WORK:
             row = raw.count(b"\n", 0, match.start()) + 1
             raise SimfileProblem(f"line {row} has {count:,} tags and separators in {len(line):,} characters; "
-                                 "a line this dense would keep the parser busy for minutes (split it into lines)")
+                                 "the parser's time grows with the square of such a line (split it into lines)")
 
 
 def _decode(raw: bytes) -> tuple[str, str]:

@@ -176,7 +176,7 @@ def test_two_hundred_thousand_empty_tags_are_refused_at_once(tmp_path: Path, tag
     assert "tags and separators" in message, message
 
 
-def test_a_dense_line_is_refused_before_the_parser_spends_minutes_on_it(tmp_path: Path) -> None:
+def test_a_dense_line_is_refused_before_the_parser_spends_seconds_on_it(tmp_path: Path) -> None:
     """msdparser copies the rest of a line for every token: 30,000 separators on one long line is quadratic."""
     folder = write_song(tmp_path, "s", _sm().encode() + b"#ATTACKS:" + b"TIME=1.000:" * 30_000 + b";\n")
     start = time.perf_counter()
@@ -193,17 +193,25 @@ def test_a_simfile_over_the_size_budget_is_refused_unread(tmp_path: Path) -> Non
     assert "MB" in message and "limit" in message, message
 
 
-def test_forty_thousand_tags_on_lines_of_their_own_still_load(tmp_path: Path) -> None:
-    """Dense but legal below the budgets: loads in well under the old second."""
-    folder = write_song(tmp_path, "s", _sm().encode() + b"#A:;\n" * 20_000)
+def test_fifteen_thousand_tags_on_lines_of_their_own_still_load(tmp_path: Path) -> None:
+    """Dense but inside the budgets (45,000 separators): loads."""
+    folder = write_song(tmp_path, "s", _sm().encode() + b"#A:;\n" * 15_000)
     assert load_song(folder).charts
 
 
-def test_a_ten_megabyte_note_row_is_cut_in_the_message(tmp_path: Path) -> None:
-    row = "1" * 3_000_000  # under the size budget, far over any message
-    folder = write_song(tmp_path, "s", sm_text([ChartSpec(f"1000\n{row}\n0000\n0000")]))
+def test_a_long_line_with_few_separators_still_loads(tmp_path: Path) -> None:
+    """Old files write #BPMS on one line: 5,000 changes (100 kB, three separators) are a real simfile."""
+    bpms = ",".join(f"{beat}.000={120 + beat % 7}.000" for beat in range(5000))
+    song = load_song(write_song(tmp_path, "s", _sm(BPMS=bpms)))
+    assert len(song.charts[0].timing.bpms) == 5000
+
+
+@pytest.mark.parametrize(("size", "reason"), [(3_000_000, "truncated note data"), (10_000_000, "the limit is")])
+def test_a_huge_note_row_is_not_echoed(tmp_path: Path, size: int, reason: str) -> None:
+    """A 3 MB row (inside the size budget) is quoted cut; a 10 MB one is refused by the size budget, unread."""
+    folder = write_song(tmp_path, "s", sm_text([ChartSpec(f"1000\n{'1' * size}\n0000\n0000")]))
     message = _error(folder)
-    assert "truncated note data" in message and "..." in message, message[:300]
+    assert reason in message, message[:300]
     _, broken = scan_songs([tmp_path])
     assert len(broken[0].reason) < 400
 
