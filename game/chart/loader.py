@@ -59,6 +59,10 @@ _CHART_TIMING_KEYS = ("BPMS", "STOPS", "DELAYS", "TIMESIGNATURES", "TICKCOUNTS",
                       "SPEEDS", "SCROLLS", "FAKES", "LABELS")
 _MUSIC_MISSING = ("audio file ", "no audio file")  # how music warnings start (see music_warning)
 DEFAULT_SAMPLE_LENGTH = 12.0
+# Grouping notes (simfile's Fraction-based iterators) costs ~15 us a note here: a 4 MB file holds 780,000 notes
+# and took 13 s. Real simfiles have a few thousand notes a chart, long marathons a few tens of thousands.
+MAX_NOTES = 200_000
+_NOTE_CHARS = "".join(t.value for t in NoteType)
 
 
 class SongLoadError(Exception):
@@ -113,6 +117,10 @@ def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> 
     steps = [c for c in sim.charts if (c.stepstype or "").strip().lower() == "dance-single"]
     if not steps:
         raise _Problem(f"no dance-single charts (found {len(sim.charts)} chart(s) of other types)")
+    notes = sum((c.notes or "").count(char) for c in steps for char in _NOTE_CHARS)
+    if notes > MAX_NOTES:
+        raise _Problem(f"{notes:,} notes in the dance-single charts; the limit is {MAX_NOTES:,} "
+                       "(real charts have a few thousand)")
     for chart in steps:
         built = _build_chart(sim, chart, song_timing, warnings)
         if built is not None:

@@ -206,10 +206,12 @@ def test_a_long_line_with_few_separators_still_loads(tmp_path: Path) -> None:
     assert len(song.charts[0].timing.bpms) == 5000
 
 
-@pytest.mark.parametrize(("size", "reason"), [(3_000_000, "truncated note data"), (10_000_000, "the limit is")])
-def test_a_huge_note_row_is_not_echoed(tmp_path: Path, size: int, reason: str) -> None:
-    """A 3 MB row (inside the size budget) is quoted cut; a 10 MB one is refused by the size budget, unread."""
-    folder = write_song(tmp_path, "s", sm_text([ChartSpec(f"1000\n{'1' * size}\n0000\n0000")]))
+@pytest.mark.parametrize(("row", "reason"), [("0" * 3_000_000, "truncated note data"),
+                                             ("1" * 3_000_000, "notes"), ("1" * 10_000_000, "MB")])
+def test_a_huge_note_row_is_not_echoed(tmp_path: Path, row: str, reason: str) -> None:
+    """A 3 MB row inside the budgets is quoted cut; full of notes it is past the note budget; at 10 MB it is
+    refused by the size budget, unread."""
+    folder = write_song(tmp_path, "s", sm_text([ChartSpec(f"1000\n{row}\n0000\n0000")]))
     message = _error(folder)
     assert reason in message, message[:300]
     _, broken = scan_songs([tmp_path])
@@ -219,3 +221,14 @@ def test_a_huge_note_row_is_not_echoed(tmp_path: Path, size: int, reason: str) -
 def test_a_long_field_value_is_cut_in_the_message(tmp_path: Path) -> None:
     message = _error(write_song(tmp_path, "s", _sm(BPMS="0=" + "x" * 100_000)))
     assert "#BPMS" in message, message
+
+
+def test_more_notes_than_any_real_simfile_are_refused_before_they_are_read(tmp_path: Path) -> None:
+    """Grouping notes costs ~15 us a note: 780,000 notes fit in 4 MB and took 13 s. The note budget refuses
+    them at once; a chart of 20,000 notes (a long marathon) still loads."""
+    rows = "\n,\n".join(["1000\n0100\n0010\n0001"] * 55_000)  # 220,000 notes in 1.2 MB
+    folder = write_song(tmp_path, "s", sm_text([ChartSpec(rows)], BPMS="0=600"))
+    start = time.perf_counter()
+    message = _error(folder)
+    assert time.perf_counter() - start < 1.0
+    assert "220,000 notes" in message and "limit" in message, message
