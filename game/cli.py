@@ -10,7 +10,7 @@ from pathlib import Path
 
 ASSETS = Path(__file__).resolve().parent.parent / "assets"
 BUNDLED_SONGS = ASSETS / "songs"
-OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench"})  # never open a window
+OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench", "tour"})  # never open a window
 # command -> (module, function): the module is imported only when its command runs (pygame, GL, librosa are heavy)
 HANDLERS = {
     "play": ("game.commands", "cmd_play"), "solo": ("game.commands", "cmd_solo"),
@@ -19,6 +19,7 @@ HANDLERS = {
     "build-assets": ("game.build_assets", "cmd_build_assets"), "calibrate": ("game.tracker_commands", "cmd_calibrate"),
     "tracker-check": ("game.tracker_commands", "cmd_tracker_check"),
     "autochart": ("game.autochart_command", "cmd_autochart"), "bench": ("game.bench.command", "cmd_bench"),
+    "tour": ("game.tour", "cmd_tour"),
 }
 
 
@@ -57,6 +58,7 @@ def build_parser() -> argparse.ArgumentParser:
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--autoplay", action="store_true", help="perfect inputs made from the chart")
     src.add_argument("--replay", type=Path, help="a replay file (.jsonl) to play back")
+    p.add_argument("--force", action="store_true", help="play a replay recorded on another song, chart or simfile")
     p.add_argument("--record", type=Path, default=None, help="record the inputs to this replay file")
     p.add_argument("--headless", action="store_true", help="offscreen, manual clock, as fast as possible")
     p.add_argument("--fps", type=float, default=60.0, help="frames per second of the manual clock")
@@ -88,6 +90,9 @@ def build_parser() -> argparse.ArgumentParser:
     from game.bench.command import add_bench_parser
 
     add_bench_parser(sub)
+    from game.tour import add_tour_parser
+
+    add_tour_parser(sub)
     return parser
 
 

@@ -1,7 +1,8 @@
 """A play: what it is made of (``PlaySetup``), how it is built (``build_play``), how it runs (``Play``).
 
 Every play is made by ``build_play``: live from song select (``live_play``), a kept replay
-(``replay_play``), the ``demo`` command and the soak bench; ``song_clock`` gives each its song clock.
+(``replay_play``), the ``demo`` command and the soak bench. A play shown live follows the music
+(``Services.song_clock``); a scripted, headless one counts frames (``game.clock.FrameSongClock``).
 ``Play`` runs one on the gameplay screen: it reads the song clock once a frame and hands that time down
 (judging, the frame's ``PlaySnapshot``), and stamps input by ``game.clock.input_time``. A finished play's
 scores are kept by ``keep_scores``.
@@ -18,9 +19,11 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
-from game.clock import Clock, FrameSongClock, ManualClock, input_time
+from game.clock import Clock, input_time
 from game.input.events import InputSource, PanelEvent
+from game.names import printable
 from game.play import PlaySession, PlaySnapshot, TimingWindows
+from game.play.presets import judge_preset
 
 if TYPE_CHECKING:
     from game.audio.music import MusicPlayer
@@ -86,8 +89,7 @@ class PlaySetup:
 
 def windows_for(settings: Settings) -> TimingWindows:
     """The timing windows the settings ask for."""
-    make = TimingWindows.itg if settings.judge_preset == "itg" else TimingWindows.stepmania
-    return make(settings.judge_scale)
+    return judge_preset(settings.judge_preset).windows(settings.judge_scale)
 
 
 class Play:
@@ -151,17 +153,6 @@ class Play:
         return min(1.0, max(0.0, (self.t - self.start_s) / span))
 
 
-def song_clock(settings: Settings, music: MusicPlayer | None = None, frames: ManualClock | None = None) -> Clock:
-    """A play's song clock: whole frames of ``frames`` (scripted, headless), else the music's audio clock
-    (silent without a player) with the settings' audio offset."""
-    if frames is not None:
-        return FrameSongClock(frames)
-    from game.audio.music import AudioSongClock, MusicPlayer
-
-    player = music if music is not None else MusicPlayer(None, 44100, 1024)
-    return AudioSongClock(player, user_offset_ms=settings.audio_offset_ms)
-
-
 def build_play(song: Song, chart: Chart, settings: Settings, clock: Clock, sources: Sequence[InputSource], *,
                players: int = 1, keyboard: KeyFeeder | None = None, recorder: ReplayRecorder | None = None,
                stage: str | None = None, stage_dirs: Sequence[Path] | None = None,
@@ -184,7 +175,7 @@ def live_play(host: PlayHost, song: Song, chart: Chart, players: int, stage: str
     from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
 
     settings = host.settings
-    clock = song_clock(settings, load_song_music(host, song))
+    clock = host.services.song_clock(load_song_music(host, song), settings.audio_offset_ms)
     cameras = host.services.cameras
     feet, source, note = open_feet_input(not cameras, key_bindings(settings), functools.partial(input_time, clock),
                                          host.services.dirs.config / CALIBRATION_FILE, players,
@@ -200,7 +191,7 @@ def replay_play(host: PlayHost, song: Song, chart: Chart, replay: Replay, stage:
     """A kept ``replay`` of ``chart`` played back to the music."""
     from game.input.replay import ReplaySource
 
-    clock = song_clock(host.settings, load_song_music(host, song))
+    clock = host.services.song_clock(load_song_music(host, song), host.settings.audio_offset_ms)
     return build_play(song, chart, host.settings, clock, [ReplaySource(replay.events)], stage=stage,
                       stage_dirs=stage_dirs, live=True)
 
@@ -214,14 +205,14 @@ def load_song_music(host: PlayHost, song: Song) -> MusicPlayer | None:
         try:
             music.load(song.music_path)
         except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
-            host.notify(f"{song.music_path}: cannot play the music ({exc}); playing silent")
+            host.notify(f"{printable(song.music_path)}: cannot play the music ({printable(exc)}); playing silent")
         apply_volume(music, host.settings.volume)
     return music
 
 
 def demo_command(path: Path, song: Song, chart: Chart) -> str:
     """The command line that plays replay ``path`` back."""
-    return f'demo --replay "{path}" --song "{song.name}" --difficulty {chart.difficulty}'
+    return f'demo --replay "{printable(path)}" --song "{song.display_name}" --difficulty {chart.difficulty}'
 
 
 def player_events(events: Sequence[PanelEvent], player: int) -> list[PanelEvent]:

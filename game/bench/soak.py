@@ -92,10 +92,10 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
     from game.app import App
     from game.chart.library import scan_songs
     from game.cli import BUNDLED_SONGS
-    from game.clock import ManualClock
+    from game.clock import FrameSongClock, ManualClock
     from game.config import Settings
     from game.input.autoplay import AutoplaySource
-    from game.plays import build_play, song_clock
+    from game.plays import build_play
     from game.render.window import Window
     from game.scores import ScoreBook
     from game.screens.gameplay import GameplayScreen
@@ -120,8 +120,8 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
         try:
             while figures.song_s < song_seconds:
                 song, chart = next(plays)
-                setup = build_play(song, chart, app.settings, song_clock(app.settings, frames=manual),
-                                   [AutoplaySource(chart.notes)], stage=stage or song.stage or "simple")
+                setup = build_play(song, chart, app.settings, FrameSongClock(manual), [AutoplaySource(chart.notes)],
+                                   stage=stage or song.stage or "simple")
                 reports: list[dict] = []
                 screen = GameplayScreen(setup, lambda r, out=reports: (out.extend(r), app.pop()))
 

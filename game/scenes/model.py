@@ -3,8 +3,11 @@
 A model becomes a ``ModelData``: one ``MeshData`` per (node, mesh) pair of the scene graph, each with its
 world transform from the graph, its material's base colour and texture, float32 vertex arrays and uint32
 triangle indices. Broken input (unreadable file, NaN/inf vertices, out-of-range indices, a texture file
-that is missing) raises ``ModelError("<file>: <problem>")``; zero-area triangles are dropped and missing
-or broken normals are computed.
+that is missing, a texture over the image limits of ``game.image_limits``, checked from its header before
+anything is decoded) raises ``ModelError("<file>: <problem>")``; zero-area triangles are dropped and missing
+or broken normals are computed. What is uploaded is float32: positions, texture coordinates and node
+transforms must be finite *as float32* (``1e39`` is a finite float64 and an infinite float32). Referenced
+files follow the one rule of ``game.paths``.
 
 Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh flips glTF's v on load) and
 ``texture`` is stored like the image file, top row first, so an uploader flips the rows for GL.
@@ -12,7 +15,10 @@ Conventions: ``uvs`` follow OpenGL (v = 0 at the bottom of the image; trimesh fl
 
 from __future__ import annotations
 
+import base64
+import binascii
 import dataclasses
+import io
 import json
 import struct
 from dataclasses import dataclass, field
@@ -21,9 +27,14 @@ from urllib.parse import unquote
 
 import numpy as np
 
+from game.image_limits import header_problem, size_problem
+from game.messages import cut, quoted
+from game.paths import PathRefused, inside
+
 FORMATS = (".glb", ".gltf", ".obj")
 _GLB_MAGIC = b"glTF"
 _DEFAULT_COLOR = (0.8, 0.8, 0.8, 1.0)
+_FLOAT32_MAX = float(np.finfo(np.float32).max)
 
 
 class ModelError(Exception):
@@ -91,13 +102,15 @@ def load_model(path: Path | str) -> ModelData:
     if suffix == ".obj":
         _check_obj(path)
     else:
-        _check_gltf_references(path, _gltf_json(path))
+        document, binary = _gltf_json(path)
+        _check_gltf_references(path, document)
+        _check_embedded_images(path, document, binary)
     import trimesh  # heavy import, only when a model is actually loaded
 
     try:
         scene = trimesh.load(str(path), force="scene", process=False)
     except Exception as exc:  # trimesh raises many types for malformed files
-        raise ModelError(f"{path}: cannot be read as {suffix[1:]}: {type(exc).__name__}: {exc}") from exc
+        raise ModelError(f"{path}: cannot be read as {suffix[1:]}: {cut(f'{type(exc).__name__}: {exc}')}") from exc
     meshes = []
     converted: dict[str, MeshData | None] = {}  # per geometry: nodes sharing a mesh share its arrays
     for node in sorted(scene.graph.nodes_geometry, key=str):  # sorted: a stable order whatever the graph
@@ -106,8 +119,8 @@ def load_model(path: Path | str) -> ModelData:
         if not isinstance(geometry, trimesh.Trimesh):
             continue  # points or lines: nothing to shade
         transform = np.asarray(transform, np.float64)
-        if not np.isfinite(transform).all():
-            raise ModelError(f"{path}: node {node!r} has a non-finite transform")
+        if not _fits_float32(transform).all():
+            raise ModelError(f"{path}: node {quoted(node)} has a transform that is not finite as float32")
         if geometry_name not in converted:
             converted[geometry_name] = _mesh_data(path, str(geometry_name), geometry)
         part = converted[geometry_name]
@@ -126,11 +139,15 @@ def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
     faces = np.asarray(mesh.faces, np.int64).reshape(-1, 3)
     bad = ~np.isfinite(positions).all(axis=1)
     if bad.any():
-        raise ModelError(f"{path}: mesh {name!r} has NaN or infinite coordinates in {int(bad.sum())} of "
+        raise ModelError(f"{path}: mesh {quoted(name)} has NaN or infinite coordinates in {int(bad.sum())} of "
                          f"{len(positions)} vertices (first at index {int(np.argmax(bad))})")
+    far = ~_fits_float32(positions).all(axis=1)
+    if far.any():
+        raise ModelError(f"{path}: mesh {quoted(name)} has coordinates beyond the float32 range (|x| > 3.4e38) "
+                         f"in {int(far.sum())} of {len(positions)} vertices (first at index {int(np.argmax(far))})")
     if faces.size and (faces.min() < 0 or faces.max() >= len(positions)):
         worst = int(faces.max()) if faces.max() >= len(positions) else int(faces.min())
-        raise ModelError(f"{path}: mesh {name!r} has triangle index {worst} out of range for "
+        raise ModelError(f"{path}: mesh {quoted(name)} has triangle index {worst} out of range for "
                          f"{len(positions)} vertices")
     faces = faces[_face_areas(positions, faces) > _area_epsilon(positions)]
     if not len(faces):
@@ -146,6 +163,11 @@ def _mesh_data(path: Path, name: str, mesh) -> MeshData | None:
         texture=texture,
         closed=is_closed(positions, faces),
     )
+
+
+def _fits_float32(values: np.ndarray) -> np.ndarray:
+    """Where ``values`` stay finite once cast to float32, the type every vertex and matrix is uploaded as."""
+    return np.isfinite(values) & (np.abs(values) <= _FLOAT32_MAX)
 
 
 def is_closed(positions: np.ndarray, faces: np.ndarray) -> bool:
@@ -231,15 +253,19 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
         uvs = np.asarray(uvs, np.float64)
         if uvs.shape != (len(mesh.vertices), 2):
             uvs = None
-        elif not np.isfinite(uvs).all():
-            raise ModelError(f"{path}: mesh {name!r} has NaN or infinite texture coordinates")
+        elif not _fits_float32(uvs).all():
+            raise ModelError(f"{path}: mesh {quoted(name)} has NaN, infinite or beyond-float32 texture coordinates")
     texture = None
     if image is not None and uvs is not None:
+        size = getattr(image, "size", None)  # PIL's lazy header: nothing is decoded yet
+        problem = size_problem(*size) if isinstance(size, tuple) and len(size) == 2 else None
+        if problem is not None:
+            raise ModelError(f"{path}: mesh {name!r} has a texture that {problem}")
         try:  # PIL decodes lazily: a damaged embedded image fails only here, with one of many error types
             texture = np.ascontiguousarray(np.asarray(image.convert("RGBA"), np.uint8))
         except Exception as exc:  # OSError, ValueError, SyntaxError, struct.error, ...
-            raise ModelError(f"{path}: mesh {name!r} has a texture that cannot be decoded: "
-                             f"{type(exc).__name__}: {exc}") from exc
+            raise ModelError(f"{path}: mesh {quoted(name)} has a texture that cannot be decoded: "
+                             f"{cut(f'{type(exc).__name__}: {exc}')}") from exc
     return uvs, color, texture
 
 
@@ -247,19 +273,11 @@ def _material(path: Path, name: str, mesh) -> tuple[np.ndarray | None, np.ndarra
 
 
 def _inside(base: Path, reference: str, path: Path, what: str) -> Path:
-    """``reference`` resolved against ``base``; refused if absolute or if it leaves ``base``."""
-    relative = reference.replace("\\", "/")
-    if "\0" in relative:
-        raise ModelError(f"{path}: {what} {reference!r} contains a NUL character")
-    if Path(relative).is_absolute():
-        raise ModelError(f"{path}: {what} {reference!r} is an absolute path; use one relative to the model")
+    """``reference`` resolved against ``base``; refused (the rule of ``game.paths``) if it leaves ``base``."""
     try:
-        target = (base / relative).resolve()
-    except (OSError, RuntimeError) as exc:  # a symlink loop
-        raise ModelError(f"{path}: {what} {reference!r} cannot be resolved: {exc}") from None
-    if not target.is_relative_to(base.resolve()):
-        raise ModelError(f"{path}: {what} {reference!r} lies outside the model's folder")
-    return target
+        return inside(base, reference, "the model's folder")
+    except PathRefused as refused:
+        raise ModelError(f"{path}: {what} {quoted(reference, 80)} {refused}") from None
 
 
 def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) -> None:
@@ -269,20 +287,25 @@ def _check_file(base: Path, reference: str, path: Path, what: str, image: bool) 
     except OSError:  # e.g. a name too long for the file system
         found = False
     if not found:
-        raise ModelError(f"{path}: {what} {reference!r} not found")
+        raise ModelError(f"{path}: {what} {quoted(reference, 80)} not found")
     if image:
         from PIL import Image
 
+        problem = header_problem(target)
+        if problem is not None:
+            raise ModelError(f"{path}: {what} {reference!r} {problem}")
         try:
             with Image.open(target) as img:
                 img.verify()
         except Exception as exc:
-            raise ModelError(f"{path}: {what} {reference!r} is not a readable image: {exc}") from exc
+            raise ModelError(f"{path}: {what} {quoted(reference, 80)} is not a readable image: "
+                             f"{cut(str(exc))}") from exc
 
 
-def _gltf_json(path: Path) -> dict:
-    """The JSON part of a .gltf or .glb file."""
+def _gltf_json(path: Path) -> tuple[dict, bytes]:
+    """The JSON part of a .gltf or .glb file, and a .glb's binary chunk (empty when there is none)."""
     data = path.read_bytes()
+    binary = b""
     try:
         if path.suffix.lower() == ".glb":
             if len(data) < 20 or data[:4] != _GLB_MAGIC:
@@ -290,15 +313,17 @@ def _gltf_json(path: Path) -> dict:
             length, kind = struct.unpack_from("<I4s", data, 12)
             if kind != b"JSON":
                 raise ValueError("first chunk is not JSON")
-            data = data[20:20 + length]
+            data, rest = data[20:20 + length], data[20 + length:]
+            if len(rest) >= 8 and rest[4:8] == b"BIN\0":
+                binary = rest[8:8 + struct.unpack_from("<I", rest)[0]]
         document = json.loads(data)
     except (ValueError, UnicodeDecodeError, struct.error) as exc:
-        raise ModelError(f"{path}: cannot be read as glTF: {exc}") from exc
+        raise ModelError(f"{path}: cannot be read as glTF: {cut(str(exc))}") from exc
     except RecursionError:
         raise ModelError(f"{path}: cannot be read as glTF: the JSON is nested too deeply") from None
     if not isinstance(document, dict):
         raise ModelError(f"{path}: cannot be read as glTF: the JSON is not an object")
-    return document
+    return document, binary
 
 
 def _check_gltf_references(path: Path, document: dict) -> None:
@@ -310,13 +335,45 @@ def _check_gltf_references(path: Path, document: dict) -> None:
                 _check_file(path.parent, unquote(uri), path, what, image)
 
 
+def _check_embedded_images(path: Path, document: dict, binary: bytes) -> None:
+    """Images inside a glTF file (data: URIs, views of the .glb's binary chunk) within the image limits,
+    read from their headers; images trimesh cannot open are left to it."""
+    views = document.get("bufferViews")
+    views = views if isinstance(views, list) else []
+    for index, entry in enumerate(document.get("images") or []):
+        blob = _embedded_image(entry, views, binary)
+        problem = None if blob is None else header_problem(io.BytesIO(blob))
+        if problem is not None:
+            raise ModelError(f"{path}: embedded texture {index} {problem}")
+
+
+def _embedded_image(entry: object, views: list, binary: bytes) -> bytes | None:
+    """The bytes of one glTF image held in the file itself, or None (an external file, or not found)."""
+    if not isinstance(entry, dict):
+        return None
+    uri, view = entry.get("uri"), entry.get("bufferView")
+    if isinstance(uri, str):
+        head, _, data = uri.partition(",")
+        if not (head.startswith("data:") and head.endswith(";base64")):
+            return None
+        try:
+            return base64.b64decode(data)
+        except (ValueError, binascii.Error):
+            return None
+    if type(view) is int and 0 <= view < len(views) and isinstance(views[view], dict):
+        start, length = views[view].get("byteOffset", 0), views[view].get("byteLength", 0)
+        if type(start) is int and type(length) is int and start >= 0 and views[view].get("buffer", 0) == 0:
+            return binary[start:start + max(length, 0)]
+    return None
+
+
 def _check_obj(path: Path) -> None:
     """Face indices in range, and every material library and diffuse texture present."""
     counts = {"v": 0, "vt": 0, "vn": 0}
     try:
         text = path.read_text(encoding="utf-8", errors="replace")
     except OSError as exc:
-        raise ModelError(f"{path}: cannot read: {exc}") from exc
+        raise ModelError(f"{path}: cannot read: {cut(str(exc))}") from exc
     libraries = []
     for number, line in enumerate(text.splitlines(), start=1):
         parts = line.split()
@@ -324,7 +381,7 @@ def _check_obj(path: Path) -> None:
             continue
         head = parts[0]
         if head == "v" and len(parts) < 4:
-            raise ModelError(f"{path}: line {number}: a vertex needs x, y and z, got {line.strip()!r}")
+            raise ModelError(f"{path}: line {number}: a vertex needs x, y and z, got {quoted(line.strip())}")
         if head in counts:
             counts[head] += 1
         elif head == "f":
@@ -351,7 +408,7 @@ def _check_obj(path: Path) -> None:
                 name = parts[1].strip()
                 if name.startswith("-"):
                     raise ModelError(f"{path}: texture options are not supported in {mtl.name} "
-                                     f"('map_Kd {name}'); give just the file name")
+                                     f"({quoted('map_Kd ' + name)}); give just the file name")
                 _check_file(mtl.parent, name, path, f"texture (in {mtl.name})", image=True)
 
 
@@ -366,9 +423,10 @@ def _check_face(path: Path, number: int, corners: list[str], counts: dict[str, i
             try:
                 index = int(value)
             except ValueError:
-                raise ModelError(f"{path}: line {number}: bad face index {value!r}") from None
+                raise ModelError(f"{path}: line {number}: bad face index {quoted(value)}") from None
             available = counts[kind]
             if index == 0 or index > available or index < -available:
                 noun = {"v": "vertex", "vt": "texture coordinate", "vn": "normal"}[kind]
-                raise ModelError(f"{path}: line {number}: face refers to {noun} {index} but only "
+                shown = str(index) if len(str(value)) <= 20 else quoted(value)
+                raise ModelError(f"{path}: line {number}: face refers to {noun} {shown} but only "
                                  f"{available} are defined before it")

@@ -56,7 +56,6 @@ class CalibrationScreen:
     def _audio_clock(self, app: App) -> Clock:
         """The music's clock with the current offset; a missing or broken file means a silent, timed run."""
         from game.audio.music import MusicPlayer, apply_volume
-        from game.plays import song_clock
 
         music = app.music if app.music is not None else MusicPlayer(None, 44100, 1024, "no music player")
         self.silent = not music.available
@@ -66,7 +65,7 @@ class CalibrationScreen:
             except Exception as exc:  # noqa: BLE001 - any decoder error: the taps still count, say why
                 app.notify(f"{self.music_file}: cannot play the calibration song ({exc})")
             apply_volume(music, app.settings.volume)
-        return song_clock(app.settings, music)
+        return app.services.song_clock(music, app.settings.audio_offset_ms)
 
     def on_exit(self) -> None:
         if self.clock is not None:
@@ -118,7 +117,7 @@ class CalibrationScreen:
         self._draw_plot(frame, h * 0.42)
         p = self.proposal
         text.draw(f"{len(self.taps)} taps   {p.reason}", w / 2, h * 0.62, max(9, int(h * 0.035)),
-                  ui.TEXT, anchor="center")
+                  ui.TEXT, anchor="center", max_width=w * 0.96)
         self._draw_verdict(frame, p)
 
     def _draw_plot(self, frame: Frame, cy: float) -> None:
@@ -145,7 +144,7 @@ class CalibrationScreen:
             line, color = "not steady enough to propose an offset: Esc goes back", ui.WARN
         else:
             line, color = f"current offset {old:+.1f} ms   Esc goes back", ui.DIM
-        frame.text.draw(line, w / 2, h * 0.74, max(9, int(h * 0.035)), color, anchor="center")
+        frame.text.draw(line, w / 2, h * 0.74, max(9, int(h * 0.035)), color, anchor="center", max_width=w * 0.96)
         if self.silent:
             frame.text.draw("no sound device: the clicks cannot be heard", w / 2, h * 0.84,
                             max(9, int(h * 0.03)), ui.WARN, anchor="center")

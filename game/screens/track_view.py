@@ -13,6 +13,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from game.chart.notes import PANELS, NoteKind
+from game.chart.pads import DANCE_SINGLE
 from game.play.windows import Judgment
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
 from game.screens import ui
@@ -54,7 +55,7 @@ class TrackLayout:
         self.column = 0.095 * h
         self.arrow = self.column * 0.92
         centre = frame.width * (0.3 if players == 1 else (0.25 if player == 0 else 0.75))
-        self.x = centre + (np.arange(PANELS) - 1.5) * self.column
+        self.x = centre + DANCE_SINGLE.columns * self.column
         self.left = float(self.x[0] - self.column / 2)
         self.width = self.column * PANELS
         self.receptor_y = 0.16 * h
@@ -176,10 +177,12 @@ class TrackView:
             color = (*ui.judgment_color(key)[:3], 1.0 - age * age)
             frame.text.draw(label, cx, h * 0.46, int(h * 0.07 * (1.1 - 0.1 * age)), color, anchor="center")
         if live.combo >= 4:
-            frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center")
+            frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center",
+                            max_width=lay.width)
         if live.failed:
             frame.text.draw("FAILED", cx, h * 0.62, int(h * 0.08), ui.WARN, anchor="center")
-        frame.text.draw(f"{live.score_percent:6.2f}%", cx, h * 0.94, int(h * 0.05), ui.TEXT, anchor="center")
+        frame.text.draw(f"{live.score_percent:6.2f}%", cx, h * 0.94, int(h * 0.05), ui.TEXT, anchor="center",
+                        max_width=lay.width)
         chart = self.charts[p]
         frame.text.draw(f"{chart.difficulty} {chart.meter}", lay.left, h * 0.075, int(h * 0.03),
-                        ui.difficulty_color(chart.difficulty))
+                        ui.difficulty_color(chart.difficulty), max_width=lay.width)

@@ -20,7 +20,7 @@ from game.input.autoplay import AutoplaySource
 from game.input.events import PanelEvent
 from game.input.keyboard import KeyboardSource
 from game.input.replay import Replay, ReplayHeader, ReplaySource
-from game.plays import Play, build_play, live_play, replay_play, song_clock
+from game.plays import Play, build_play, live_play, replay_play
 from game.screens.gameplay import GameplayScreen
 from game.services import Services, UserDirs
 
@@ -173,8 +173,7 @@ def test_live_and_replay_plays_run_on_the_audio_clock_with_the_players_offset(so
 
 def test_scripted_plays_count_song_time_in_frames_of_the_app_clock() -> None:
     manual = ManualClock(30.0)
-    clock = song_clock(Settings(audio_offset_ms=40.0), frames=manual)
-    assert isinstance(clock, FrameSongClock)
+    clock = FrameSongClock(manual)
     manual.step(7)
     clock.start(-1.5)
     manual.step(3)
