@@ -14,7 +14,7 @@ from game.screens.stage_choice import StageChoice
 from game.screens.title import TitleScreen
 from game.services import Services, UserDirs
 from game.tour import TourClock, TourRecord, run_leg
-from tests.gl.conftest import GL_TEST_SIZE
+from tests.conftest import GL_TEST_SIZE
 
 
 def _run(gl_window, tmp_path: Path, *legs) -> TourRecord:
