@@ -16,11 +16,11 @@ __all__ = [
 ]
 
 _HOMES = {
-    "Window": "window", "GLUnavailableError": "window",
+    "Window": "window", "GLUnavailableError": "errors",
     "RenderContext": "context",
     "ShaderError": "shaders", "ShaderLibrary": "shaders",
     "Program": "program",
-    "Buffer": "resources", "GLObject": "resources", "Mesh": "resources", "Query": "resources",
+    "Buffer": "resources", "GLObject": "glbase", "Mesh": "resources", "Query": "resources",
     "VertexArray": "resources",
     "Framebuffer": "textures", "FramebufferError": "textures", "Renderbuffer": "textures",
     "Texture": "textures",

@@ -15,37 +15,18 @@ from pathlib import Path
 import numpy as np
 from OpenGL import GL
 
+from game.render.errors import GLUnavailableError
+from game.render.glbase import CountingGL, GLObject
 from game.render.gltypes import texture_format
 from game.render.program import Program
-from game.render.resources import Buffer, GLObject, Mesh, Query, VertexArray
+from game.render.resources import Buffer, Mesh, Query, VertexArray
 from game.render.shaders import ExpandedSource, ShaderLibrary
 from game.render.textures import Framebuffer, Renderbuffer, ScreenFramebuffer, Texture, depth_format
-from game.render.window import GLUnavailableError
 
 DEFAULT_SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
 KINDS = ("buffer", "vertex_array", "texture", "renderbuffer", "framebuffer", "program", "query")
 STRAIGHT_ALPHA = (GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
 _DEFAULT_OFF = (GL.GL_DEPTH_TEST, GL.GL_CULL_FACE, GL.GL_SCISSOR_TEST, GL.GL_STENCIL_TEST)
-
-
-class CountingGL:
-    """Proxy for ``OpenGL.GL``: gl* functions are wrapped to count calls by name; constants pass through."""
-
-    def __init__(self) -> None:
-        self.counts: Counter[str] = Counter()
-
-    def __getattr__(self, name: str) -> object:
-        target = getattr(GL, name)
-        if name.startswith("gl") and callable(target):
-            counts = self.counts
-
-            def call(*args: object, _fn=target, _name=name) -> object:
-                counts[_name] += 1
-                return _fn(*args)
-
-            target = call
-        setattr(self, name, target)  # later lookups skip __getattr__
-        return target
 
 
 class RenderContext:

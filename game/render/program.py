@@ -10,17 +10,13 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from OpenGL import GL
 
+from game.render.glbase import CountingGL, GLObject, GLOwner
 from game.render.gltypes import UNIFORM_DTYPES, UNIFORM_KINDS, UNIFORM_VECTOR_SETTERS, UniformKind
-from game.render.resources import GLObject
 from game.render.shaders import ExpandedSource, ShaderError, map_log
-
-if TYPE_CHECKING:
-    from game.render.context import CountingGL, RenderContext
 
 STAGE_ENUMS = {"vertex": GL.GL_VERTEX_SHADER, "fragment": GL.GL_FRAGMENT_SHADER,
                "geometry": GL.GL_GEOMETRY_SHADER}
@@ -84,7 +80,7 @@ class Program(GLObject):
 
     kind = "program"
 
-    def __init__(self, ctx: RenderContext, stages: Mapping[str, ExpandedSource], label: str = "",
+    def __init__(self, ctx: GLOwner, stages: Mapping[str, ExpandedSource], label: str = "",
                  root: Path | None = None):
         gl = ctx.gl
         shaders: list[int] = []

@@ -1,4 +1,4 @@
-"""GL object wrappers owned by a RenderContext: the base class, buffers, vertex arrays, meshes, queries.
+"""GL object wrappers owned by a RenderContext: buffers, vertex arrays, meshes, queries (the base: glbase).
 
 Every wrapper registers itself with its context on creation and unregisters on ``release()``, so the
 context can count objects and release whatever is left. All GL calls go through ``ctx.gl`` (the counting
@@ -9,50 +9,30 @@ from __future__ import annotations
 
 import ctypes
 from collections.abc import Mapping, Sequence
-from typing import TYPE_CHECKING, ClassVar
+from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 from OpenGL import GL
 from OpenGL.raw.GL.VERSION.GL_3_3 import glGetQueryObjectui64v as raw_query_result64
 
+from game.render.glbase import GLObject, GLOwner, first_name
 from game.render.gltypes import INDEX_TYPES, QUERY_TARGETS, parse_layout
 
 if TYPE_CHECKING:
-    from game.render.context import RenderContext
     from game.render.program import Program
 
-
-def first_name(generated: object) -> int:
-    """The single id from a glGen* result (PyOpenGL returns a scalar or a 1-element array)."""
-    return int(np.ravel(generated)[0])
+__all__ = ["Buffer", "GLObject", "Mesh", "MeshOwner", "Query", "VertexArray", "first_name"]
 
 
-class GLObject:
-    """A GL object name owned by one context; ``release()`` deletes it exactly once."""
+class MeshOwner(GLOwner, Protocol):
+    """A mesh also asks its owner for buffers and a vertex array."""
 
-    kind: ClassVar[str] = "object"
+    def buffer(self, data: np.ndarray | bytes | None = None, reserve: int = 0, dynamic: bool = False,
+               label: str = "") -> Buffer: ...
 
-    def __init__(self, ctx: RenderContext, glo: int, label: str = ""):
-        self.ctx = ctx
-        self.glo = int(glo)
-        self.label = label
-        self.released = False
-        ctx.track(self)
+    def vertex_array(self, program: Program, content: Sequence[tuple], index_buffer: Buffer | None = None,
+                     index_dtype: str = "u4", mode: int = GL.GL_TRIANGLES, label: str = "") -> VertexArray: ...
 
-    def release(self) -> None:
-        """Delete the GL object (idempotent) and tell the context."""
-        if self.released:
-            return
-        self._delete()
-        self.released = True
-        self.ctx.forget(self)
-
-    def _delete(self) -> None:
-        raise NotImplementedError
-
-    def __repr__(self) -> str:
-        state = " released" if self.released else ""
-        return f"<{type(self).__name__} {self.kind} #{self.glo} {self.label!r}{state}>"
 
 
 class Buffer(GLObject):
@@ -61,7 +41,7 @@ class Buffer(GLObject):
     kind = "buffer"
     _EDIT = GL.GL_COPY_WRITE_BUFFER
 
-    def __init__(self, ctx: RenderContext, data: np.ndarray | bytes | None = None, reserve: int = 0,
+    def __init__(self, ctx: GLOwner, data: np.ndarray | bytes | None = None, reserve: int = 0,
                  dynamic: bool = False, label: str = ""):
         super().__init__(ctx, first_name(ctx.gl.glGenBuffers(1)), label)
         self.usage = GL.GL_DYNAMIC_DRAW if dynamic else GL.GL_STATIC_DRAW
@@ -122,7 +102,7 @@ class VertexArray(GLObject):
 
     kind = "vertex_array"
 
-    def __init__(self, ctx: RenderContext, program: Program, content: Sequence[tuple], index_buffer:
+    def __init__(self, ctx: GLOwner, program: Program, content: Sequence[tuple], index_buffer:
                  Buffer | None = None, index_dtype: str = "u4", mode: int = GL.GL_TRIANGLES, label: str = ""):
         super().__init__(ctx, first_name(ctx.gl.glGenVertexArrays(1)), label)
         self.program = program
@@ -200,7 +180,7 @@ class Mesh:
     data every frame through ``write`` (same attributes and count; the triangles stay).
     """
 
-    def __init__(self, ctx: RenderContext, attributes: Mapping[str, np.ndarray],
+    def __init__(self, ctx: MeshOwner, attributes: Mapping[str, np.ndarray],
                  indices: np.ndarray | None = None, mode: int = GL.GL_TRIANGLES, label: str = "",
                  dynamic: bool = False):
         if not attributes:
@@ -278,7 +258,7 @@ class Query(GLObject):
 
     kind = "query"
 
-    def __init__(self, ctx: RenderContext, target: str = "time_elapsed", label: str = ""):
+    def __init__(self, ctx: GLOwner, target: str = "time_elapsed", label: str = ""):
         if target not in QUERY_TARGETS:
             raise ValueError(f"query target must be one of {sorted(QUERY_TARGETS)}, got {target!r}")
         super().__init__(ctx, first_name(ctx.gl.glGenQueries(1)), label)

@@ -27,8 +27,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 from OpenGL import GL
 
+from game.render.glbase import GLObject, first_name
 from game.render.math3d import look_at, perspective, scale, translate
-from game.render.resources import GLObject, first_name
 from game.scenes.effect_params import DEFAULT_DYNAMIC_UPDATE, DYNAMIC_UPDATES, MAP_SIZES
 
 if TYPE_CHECKING:

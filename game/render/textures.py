@@ -7,16 +7,12 @@ first. Framebuffer reads return the top row first, like an image file.
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
 
 import numpy as np
 from OpenGL import GL
 
+from game.render.glbase import GLObject, GLOwner, first_name
 from game.render.gltypes import DEPTH_FORMATS, FILTERS, RENDERBUFFER_FORMATS, WRAPS, TextureFormat
-from game.render.resources import GLObject, first_name
-
-if TYPE_CHECKING:
-    from game.render.context import RenderContext
 
 
 class FramebufferError(RuntimeError):
@@ -27,7 +23,7 @@ class TextureSizeError(ValueError):
     """A texture larger than the GL limit (``RenderContext.max_texture_size``) a side."""
 
 
-def check_texture_size(ctx: RenderContext, size: Sequence[int], label: str) -> None:
+def check_texture_size(ctx: GLOwner, size: Sequence[int], label: str) -> None:
     """Raise TextureSizeError when a side of ``size`` is over the context's GL limit (GL would fail)."""
     limit = getattr(ctx, "max_texture_size", None)
     if limit is not None and max(size) > limit:
@@ -41,7 +37,7 @@ class Texture(GLObject):
 
     kind = "texture"
 
-    def __init__(self, ctx: RenderContext, size: tuple[int, ...], fmt: TextureFormat, components: int,
+    def __init__(self, ctx: GLOwner, size: tuple[int, ...], fmt: TextureFormat, components: int,
                  data: np.ndarray | None = None, filter: str = "linear", wrap: str = "clamp",
                  depth: bool = False, compare: bool = False, label: str = ""):
         if len(size) not in (1, 2) or min(size) < 1:
@@ -152,7 +148,7 @@ class Renderbuffer(GLObject):
 
     kind = "renderbuffer"
 
-    def __init__(self, ctx: RenderContext, size: tuple[int, int], format: str = "depth24", samples: int = 0,
+    def __init__(self, ctx: GLOwner, size: tuple[int, int], format: str = "depth24", samples: int = 0,
                  label: str = ""):
         if format not in RENDERBUFFER_FORMATS:
             raise ValueError(f"renderbuffer format must be one of {sorted(RENDERBUFFER_FORMATS)}, "
@@ -176,7 +172,7 @@ class Renderbuffer(GLObject):
 class FramebufferOps:
     """Binding, clearing and reading shared by offscreen framebuffers and the window's default one."""
 
-    ctx: RenderContext
+    ctx: GLOwner
     glo: int
     size: tuple[int, int]
     _read_buffer: int
@@ -235,7 +231,7 @@ class FramebufferOps:
 class ScreenFramebuffer(FramebufferOps):
     """The window's default framebuffer (name 0); not owned or counted by the context."""
 
-    def __init__(self, ctx: RenderContext, size: tuple[int, int]):
+    def __init__(self, ctx: GLOwner, size: tuple[int, int]):
         self.ctx = ctx
         self.glo = 0
         self.size = (int(size[0]), int(size[1]))
@@ -247,7 +243,7 @@ class Framebuffer(GLObject, FramebufferOps):
 
     kind = "framebuffer"
 
-    def __init__(self, ctx: RenderContext, color: Sequence[Texture | Renderbuffer] = (),
+    def __init__(self, ctx: GLOwner, color: Sequence[Texture | Renderbuffer] = (),
                  depth: Texture | Renderbuffer | None = None, label: str = ""):
         attachments = [*color, *([depth] if depth is not None else [])]
         if not attachments:

@@ -16,14 +16,14 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pygame
 
+from game.render.errors import GLUnavailableError
+
 if TYPE_CHECKING:
     from game.render.context import RenderContext
 
+__all__ = ["GLUnavailableError", "Window", "prepare_headless_environment"]
+
 log = logging.getLogger(__name__)
-
-
-class GLUnavailableError(RuntimeError):
-    """No OpenGL 3.3 core context could be made (no display, no EGL, too old a driver)."""
 
 
 def prepare_headless_environment() -> None:
