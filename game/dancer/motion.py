@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from game.chart.notes import PANELS
-from game.dancer import ik
+from game.dancer.ik import SOFT, bone_frame, two_bone
 from game.dancer.layout import GROUND, SOLE_FORWARD
 from game.dancer.planner import FootPlan, StepPlan, plan_steps
 from game.dancer.skeleton import (
@@ -40,7 +40,7 @@ PELVIS_HEIGHT = 0.925  # standing height of the pelvis joint, knees a little sof
 BOB = 0.028  # depth of the dip on the beat, m
 SWAY = 0.012  # side sway over two bounces, m
 FOOT_YAW = 0.14  # toes out, rad
-REACH = ik.SOFT * (THIGH + SHIN) * 0.995  # a planted foot's ankle stays within this of its hip
+REACH = SOFT * (THIGH + SHIN) * 0.995  # a planted foot's ankle stays within this of its hip
 _J = {name: joint_index(name) for name in JOINTS}
 
 
@@ -215,9 +215,9 @@ class DancerMotion:
             toes = feet.rotation[:, f, :, 2]
             outward = pelvis_rot[:, :, 0] * (0.15 if f == 0 else -0.15)
             pole = 0.6 * toes + 0.4 * body_forward + outward
-            knee_pos, ankle_pos = ik.two_bone(hip_pos, ankles[:, f], pole, THIGH, SHIN)
-            thigh = ik.bone_frame(hip_pos, knee_pos, pole, rest_axis)
-            shin = ik.bone_frame(knee_pos, ankle_pos, pole, rest_axis)
+            knee_pos, ankle_pos = two_bone(hip_pos, ankles[:, f], pole, THIGH, SHIN)
+            thigh = bone_frame(hip_pos, knee_pos, pole, rest_axis)
+            shin = bone_frame(knee_pos, ankle_pos, pole, rest_axis)
             local[:, _J[hip]] = np.swapaxes(pelvis_rot, -1, -2) @ thigh
             local[:, _J[knee]] = np.swapaxes(thigh, -1, -2) @ shin
             local[:, _J[ankle]] = np.swapaxes(shin, -1, -2) @ feet.rotation[:, f]
