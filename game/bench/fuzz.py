@@ -14,12 +14,13 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from contextlib import contextmanager
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from game.bench.fuzz_core import Campaign, FuzzResult, all_finite, damaged, names_file, one_short_line
 from game.bench.fuzz_media import GL_SETUPS, image_campaign
 
 if TYPE_CHECKING:
@@ -31,96 +32,6 @@ if TYPE_CHECKING:
 CASES = {"replay": 3000, "scores": 1500, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
          "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000, "image": 200, "text": 150}
 DEFAULT_CASES = 1000  # a target of SETUPS not (yet) given its count in CASES
-
-# Bytes that matter to the formats under test (separators, quotes, signs, digits), mixed with random ones.
-_SPECIAL = list(b"#:;,=.-+0123456789/\\[]{}\"'\n\r\t ") + [0, 0xFF, 0xC3]
-_OPENERS = (b"[", b"{", b'{"a":', b"a=[", b"{a=")
-
-
-def damaged(base: bytes, max_edits: int = 6, tokens: tuple[bytes, ...] = ()) -> Any:
-    """A hypothesis strategy: mostly ``base`` after 1..max_edits random edits; now and then random bytes or text.
-
-    One of the edits is deep nesting: recursive parsers must not overflow the stack. ``tokens`` are inserted
-    and put in place of spans as well (hostile numbers and names, say).
-    """
-    from hypothesis import strategies as st
-
-    payload = st.binary(max_size=12) | st.lists(st.sampled_from(_SPECIAL), max_size=12).map(bytes)
-    if tokens:
-        payload = payload | st.sampled_from(tokens)
-    kinds = ("delete", "insert", "replace", "repeat", "truncate", "swap", "nest")
-
-    def edit(draw: Callable[[Any], Any], data: bytes) -> bytes:
-        at, span, kind = draw(st.integers(0, len(data))), draw(st.integers(0, 16)), draw(st.sampled_from(kinds))
-        if kind == "delete":
-            return data[:at] + data[at + span:]
-        if kind == "insert":
-            return data[:at] + draw(payload) + data[at:]
-        if kind == "replace":
-            return data[:at] + draw(payload) + data[at + span:]
-        if kind == "repeat":
-            return data[:at] + data[at:at + span] * draw(st.integers(2, 50)) + data[at:]
-        if kind == "nest":
-            return data[:at] + draw(st.sampled_from(_OPENERS)) * draw(st.integers(100, 5000)) + data[at:]
-        if kind == "truncate":
-            return data[:at]
-        a, b = sorted((at, draw(st.integers(0, len(data)))))  # swap two spans
-        return data[:a] + data[b:b + span] + data[a + span:b] + data[a:a + span] + data[b + span:]
-
-    @st.composite
-    def edited(draw: Callable[[Any], Any]) -> bytes:
-        data = base
-        for _ in range(draw(st.integers(1, max_edits))):
-            data = edit(draw, data)
-        return data
-
-    text = st.text(max_size=200).map(lambda s: s.encode("utf-8", "surrogatepass"))
-    return st.one_of(edited(), edited(), edited(), st.binary(max_size=200), text)
-
-
-@dataclass(frozen=True)
-class Campaign:
-    """One target: the file that gets damaged, its valid contents, and the check of one load."""
-
-    name: str
-    path: Path
-    base: bytes
-    check: Callable[[Path], str | None]  # None: a sound item or a clear error; else the problem
-    max_edits: int = 6
-    examples: tuple[bytes, ...] = ()  # inputs tried before the random ones (earlier finds, each field's cases)
-    tokens: tuple[bytes, ...] = ()  # pieces the random edits also insert (see ``damaged``)
-    strategy: Callable[[], Any] | None = None  # a hypothesis strategy of whole inputs instead of damaged copies
-    cleanup: Callable[[], None] = lambda: None  # releases what the target made (GL objects), after the run
-
-
-@dataclass
-class FuzzResult:
-    """What one campaign found."""
-
-    target: str
-    cases: int = 0
-    failures: int = 0
-    seconds: float = 0.0
-    slowest_case_ms: float = 0.0
-    first_failure: str | None = None  # the problem and the start of the input
-    failure_kinds: dict[str, int] = field(default_factory=dict)  # problem's first word -> count
-
-
-def _names_file(exc: Exception, path: Path) -> str | None:
-    return None if str(exc).startswith(f"{path}: ") else f"message does not name the file: {exc}"
-
-
-def _one_short_line(exc: Exception, path: Path, limit: int = 260) -> str | None:
-    """The file's error names it, on one line, and echoes no more than ``limit`` characters of the input."""
-    text = str(exc)
-    if "\n" in text or len(text) > len(str(path)) + limit:
-        return f"message not one short line ({len(text)} characters)"
-    return _names_file(exc, path)
-
-
-def _finite(*arrays: Any) -> bool:
-    return all(np.isfinite(a).all() for a in arrays)
-
 
 def _saved(target: str) -> Callable[[Path], Campaign]:
     """A target of the player's saved files, set up by game.bench.fuzz_saved (imported when it runs)."""
@@ -182,10 +93,10 @@ def _stage(tmp: Path) -> Campaign:
         try:
             stage = load_stage(path)
         except StageError as exc:
-            return _names_file(exc, path)
-        if not all(_finite(*stage.camera.pose(t)) for t in (0.0, 3.3, 1e7)):
+            return names_file(exc, path)
+        if not all(all_finite(*stage.camera.pose(t)) for t in (0.0, 3.3, 1e7)):
             return "camera pose not finite"
-        return None if all(_finite(ref.matrix()) for ref in stage.models) else "model matrix not finite"
+        return None if all(all_finite(ref.matrix()) for ref in stage.models) else "model matrix not finite"
 
     examples = (b"a = " + b"[" * 100000, b"a = " + b"{b=" * 100000,
                 STAGE.replace(b"models/box.obj", b"models/\\u0000box.obj"),
@@ -268,7 +179,7 @@ def _simfile(tmp: Path, suffix: str) -> Campaign:
         try:
             song = load_song(path.parent)
         except SongLoadError as exc:
-            problem = _one_short_line(exc, path)
+            problem = one_short_line(exc, path)
         else:
             problem = check_song(song)
         if problem is None and time.perf_counter() - start > SIMFILE_SECONDS:
@@ -303,12 +214,12 @@ def _check_model(path: Path) -> str | None:
     try:
         model = load_model(path)
     except ModelError as exc:
-        return _one_short_line(exc, path)
+        return one_short_line(exc, path)
     if not model.meshes:
         return "a model without meshes"
     for mesh in model.meshes:  # what is uploaded is float32: it must be finite as float32
         uvs = () if mesh.uvs is None else (mesh.uvs,)
-        if not _finite(mesh.positions, mesh.normals, mesh.transform.astype(np.float32), *uvs):
+        if not all_finite(mesh.positions, mesh.normals, mesh.transform.astype(np.float32), *uvs):
             return "mesh data not finite as float32"
         if not (mesh.indices.size and int(mesh.indices.max()) < mesh.vertex_count):
             return "no indices or an index out of range"

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from game.bench.fuzz import Campaign
+    from game.bench.fuzz_core import Campaign
     from game.render.context import RenderContext
 
 WIDTHS = (None, 0, 1, 37, 240)  # box widths in pixels (None: only the GL limit)
@@ -54,7 +54,7 @@ def _box(anchor: str, x: int, width: int) -> tuple[int, int]:
 
 def text_campaign(tmp: Path, ctx: RenderContext) -> Campaign:
     """Strings drawn through a TextRenderer (a small cache: evictions are exercised too)."""
-    from game.bench.fuzz import Campaign
+    from game.bench.fuzz_core import Campaign
     from game.render.batch2d import Batch2D
     from game.render.text import ANCHORS, TextRenderer
 
@@ -110,7 +110,7 @@ def oversized_images(base: bytes) -> Any:
     """A hypothesis strategy: image headers with sides near and far past the limits, or damaged PNGs."""
     from hypothesis import strategies as st
 
-    from game.bench.fuzz import damaged
+    from game.bench.fuzz_core import damaged
     from game.image_limits import MAX_PIXELS, MAX_SIDE
 
     edges = (1, 2, 4095, 4096, 8191, 8192, MAX_SIDE - 1, MAX_SIDE, MAX_SIDE + 1, 65535, 100000, 2 ** 31 - 1)
@@ -126,7 +126,7 @@ def image_campaign(tmp: Path) -> Campaign:
     """The fuzzed file is a model's texture (OBJ + MTL) and, in the same case, a toon ramp."""
     from PIL import Image
 
-    from game.bench.fuzz import Campaign, _names_file
+    from game.bench.fuzz_core import Campaign, names_file
     from game.image_limits import size_problem
     from game.render.ramps import RampError, load_ramp
     from game.scenes.model import ModelError, load_model
@@ -141,7 +141,7 @@ def image_campaign(tmp: Path) -> Campaign:
         try:
             texture = load_model(model).meshes[0].texture
         except ModelError as exc:
-            problem = _names_file(exc, model)
+            problem = names_file(exc, model)
         else:
             shape = (0, 0) if texture is None else texture.shape
             problem = size_problem(shape[1], shape[0]) and f"a texture of {shape} was loaded"
@@ -149,7 +149,7 @@ def image_campaign(tmp: Path) -> Campaign:
             try:
                 ramp = load_ramp(path)
             except RampError as exc:
-                problem = _names_file(exc, path)
+                problem = names_file(exc, path)
             else:
                 problem = size_problem(len(ramp), 1) and f"a ramp of {len(ramp)} texels was loaded"
         seconds = time.perf_counter() - start

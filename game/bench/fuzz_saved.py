@@ -15,7 +15,7 @@ from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
-from game.bench.fuzz import Campaign, _names_file
+from game.bench.fuzz_core import Campaign, names_file
 
 __all__ = ["HOSTILE_VALUES", "HOSTILE_STRINGS", "HOSTILE_TOKENS", "field_cases", "SETUPS"]
 
@@ -98,7 +98,7 @@ def _replay(tmp: Path) -> Campaign:
         try:
             replay = load_replay(path)
         except ReplayError as exc:
-            return _names_file(exc, path) or _printable_line(str(exc), path)
+            return names_file(exc, path) or _printable_line(str(exc), path)
         times = [e.t for e in replay.events]
         if times != sorted(times) or not all(type(t) is float for t in times):
             return "events out of time order or times not floats"
