@@ -25,13 +25,13 @@ def asset_tasks(root: Path) -> list[Task]:
     """(label, build) for every generated asset under ``root``; each build returns the paths it wrote."""
     # imported here, not at the top: the CLI imports this module for its parser, and the builders pull in
     # trimesh and PIL, which only a build needs
-    from game.content.calibration import write_calibration
+    from game.content.sync_song import write_calibration
     from game.render.ramps import write_presets
-    from game.scenes.builders.campus import write_campus
-    from game.scenes.builders.floor import write_simple_floor
-    from game.scenes.builders.showcase import write_showcase
-    from game.scenes.builders.stonehenge import write_stonehenge
-    from game.scenes.builders.textures import write_textures
+    from game.stages.builders.campus import write_campus
+    from game.stages.builders.floor import write_simple_floor
+    from game.stages.builders.showcase import write_showcase
+    from game.stages.builders.stonehenge import write_stonehenge
+    from game.stages.builders.textures import write_textures
 
     models, textures = root / "models", root / "textures"
     for folder in (models, textures / "ramps"):

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from game.atomic import write_png_atomic
-from game.scenes import (
+from game.stages import (
     BUNDLED_STAGES,
     BrokenStage,
     ModelError,

@@ -53,7 +53,7 @@ def _calibration_path(args: argparse.Namespace) -> Path:
 
 def cmd_calibrate(args: argparse.Namespace) -> int:
     """Calibrate and save; prints the reprojection error."""
-    from game.input.tracker.calibrate import CalibrationError, ChessboardSpec, calibrate_stereo, load_image_pairs
+    from game.input.tracker.rig_calibration import CalibrationError, ChessboardSpec, calibrate_stereo, load_image_pairs
 
     spec = ChessboardSpec(args.cols, args.rows, args.square)
     try:
@@ -61,8 +61,8 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
             window = _window()
             if window is None:
                 return 1
-            from game.input.tracker.check import calibrate_rig
-            from game.input.tracker.synthetic import SyntheticRig
+            from game.tracker_check.check import calibrate_rig
+            from game.tracker_check.rig import SyntheticRig
 
             rig = SyntheticRig(window.ctx, chessboard=spec)
             try:
@@ -88,8 +88,8 @@ def cmd_tracker_check(args: argparse.Namespace) -> int:
     from game.chart.library import find_song, scan_songs
     from game.cli import BUNDLED_SONGS
     from game.demo import pick_chart
-    from game.input.tracker.calibrate import CalibrationError, StereoCalibration
-    from game.input.tracker.check import run_check
+    from game.input.tracker.rig_calibration import CalibrationError, StereoCalibration
+    from game.tracker_check.check import run_check
 
     songs, _broken = scan_songs([BUNDLED_SONGS])
     song = find_song(songs, args.song)

@@ -6,7 +6,7 @@ in vec2 in_uv;  // the vertex's texel in the figure's palette
 
 uniform mat4 u_mvp;
 uniform mat4 u_model;  // rigid: its 3x3 part turns normals too
-uniform sampler2D u_palette;  // linear RGBA per material (game.dancer.figure)
+uniform sampler2D u_palette;  // linear RGBA per material (game.render.dancer_view)
 uniform vec3 u_light;  // unit direction towards the light, mat frame
 
 out vec3 v_color;

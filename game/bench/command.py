@@ -13,7 +13,7 @@ import json
 from pathlib import Path
 from typing import Any
 
-from game.scenes.effect_params import FILTERS  # GL-free: the CLI builds its parser before GL's platform is chosen
+from game.stages.effect_params import FILTERS  # GL-free: the CLI builds its parser before GL's platform is chosen
 
 
 def _size(text: str) -> tuple[int, int]:

@@ -23,7 +23,7 @@ if TYPE_CHECKING:
     from game.chart.song import Chart
     from game.render.context import RenderContext
     from game.render.stage_renderer import StageRenderer
-    from game.scenes.stage import DancerDesc, StageDescriptor
+    from game.stages.stage import DancerDesc, StageDescriptor
 
 # (name, shadow effect overrides, frustum culling, back-face culling) of the target check's renderers
 REDRAW = {"dynamic_update": "redraw"}
@@ -58,9 +58,9 @@ class Extras:
             return
         if dancer:
             try:
-                from game.dancer.figure import DancerView
                 from game.dancer.layout import placement_of
                 from game.dancer.motion import DancerMotion
+                from game.render.dancer_view import DancerView
             except ImportError as exc:
                 self.notes.append(f"dancer not importable ({exc}); frames without it")
             else:  # placed by the stage's [dancer] table, as gameplay places it

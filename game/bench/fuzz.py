@@ -82,7 +82,7 @@ nested = { colors = ["#ff0000", "ramps/other.png"] }
 
 
 def _stage(tmp: Path) -> Campaign:
-    from game.scenes.stage import StageError, load_stage
+    from game.stages.stage import StageError, load_stage
 
     (tmp / "stages").mkdir()
     (tmp / "models").mkdir()
@@ -209,7 +209,7 @@ f -1/-1/-1 -2/-2/-1 -3/-3/-1
 
 
 def _check_model(path: Path) -> str | None:
-    from game.scenes.model import ModelError, load_model
+    from game.stages.model import ModelError, load_model
 
     try:
         model = load_model(path)

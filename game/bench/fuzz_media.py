@@ -129,7 +129,7 @@ def image_campaign(tmp: Path) -> Campaign:
     from game.bench.fuzz_core import Campaign, names_file
     from game.image_limits import size_problem
     from game.render.ramps import RampError, load_ramp
-    from game.scenes.model import ModelError, load_model
+    from game.stages.model import ModelError, load_model
 
     model = tmp / "tri.obj"
     model.write_text("mtllib tri.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nusemtl skin\n"

@@ -6,11 +6,11 @@ import time
 from typing import TYPE_CHECKING, Any
 
 from game.bench.scenes import offscreen_target, release_target
-from game.scenes import load_stage, stage_counts
+from game.stages import load_stage, stage_counts
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
-    from game.scenes.stage import StageDescriptor
+    from game.stages.stage import StageDescriptor
 
 
 def stage_loading(ctx: RenderContext, descriptor: StageDescriptor, size: tuple[int, int]) -> dict[str, Any]:

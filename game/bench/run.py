@@ -70,7 +70,7 @@ def _section(results: dict, name: str, log: Callable[[str], None], work: Callabl
 
 
 def _stage_descriptors(names: tuple[str, ...]) -> list:
-    from game.scenes import BUNDLED_STAGES, find_stage, scan_stages
+    from game.stages import BUNDLED_STAGES, find_stage, scan_stages
 
     if names:
         found = []
@@ -115,7 +115,7 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
     from game.bench.frames import bench_chart
     from game.bench.scenes import stage_scene, synthetic_scene
     from game.bench.timers import FrameTimer
-    from game.scenes import BUNDLED_STAGES, find_stage
+    from game.stages import BUNDLED_STAGES, find_stage
 
     ctx = window.ctx
     has_stonehenge = (BUNDLED_STAGES / f"{STONEHENGE}.toml").exists()

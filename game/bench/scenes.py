@@ -17,12 +17,12 @@ import trimesh
 
 from game.render import math3d
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
-from game.scenes.model import load_model
+from game.stages.model import load_model
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.textures import Framebuffer
-    from game.scenes.stage import StageDescriptor
+    from game.stages.stage import StageDescriptor
 
 SYNTHETIC_LIGHT = SpotLight(position=np.array([6.0, 7.0, 2.5]), target=np.zeros(3), inner_deg=35.0,
                             outer_deg=45.0, near=1.0, far=30.0)

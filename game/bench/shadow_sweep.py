@@ -32,7 +32,7 @@ DEFAULT_SETTING = (ShadowParams.filter, ShadowParams.map_size)  # the shadow eff
 def default_setting(scene: str) -> tuple[str, int]:
     """(filter, map size) a scene is drawn with by default: a bundled stage's own parameters where it names
     them (Stonehenge), else the shadow effect's defaults (the synthetic scene, any stage without them)."""
-    from game.scenes import BUNDLED_STAGES, find_stage
+    from game.stages import BUNDLED_STAGES, find_stage
 
     if not (BUNDLED_STAGES / f"{scene}.toml").exists():
         return DEFAULT_SETTING

@@ -18,7 +18,7 @@ from game.render.sky import Sky
 if TYPE_CHECKING:
     from game.bench.timers import FrameTimer
     from game.render.context import RenderContext
-    from game.scenes.stage import StageDescriptor
+    from game.stages.stage import StageDescriptor
 
 RESOLUTIONS = (1.0, 0.5, 0.25)  # full resolution first: the reference of the others
 

@@ -16,7 +16,7 @@ import numpy as np
 from game.chart.pads import DANCE_SINGLE
 
 if TYPE_CHECKING:
-    from game.scenes.stage import DancerDesc
+    from game.stages.stage import DancerDesc
 
 PITCH = 0.32  # centre-to-centre distance of the mat's squares
 PANEL_SIZE = 0.29  # side of one panel square

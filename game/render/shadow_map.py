@@ -29,7 +29,7 @@ from OpenGL import GL
 
 from game.render.glbase import GLObject, first_name
 from game.render.math3d import look_at, perspective, scale, translate
-from game.scenes.effect_params import DEFAULT_DYNAMIC_UPDATE, DYNAMIC_UPDATES, MAP_SIZES
+from game.stages.effect_params import DEFAULT_DYNAMIC_UPDATE, DYNAMIC_UPDATES, MAP_SIZES
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext

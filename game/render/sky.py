@@ -27,7 +27,7 @@ if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.effects.base import SceneView
     from game.render.textures import Framebuffer, Texture
-    from game.scenes.stage import SkyDesc
+    from game.stages.stage import SkyDesc
 
 
 CLOUD_TEXELS = 512  # the baked noise's side

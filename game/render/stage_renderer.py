@@ -21,14 +21,14 @@ from game.render.effects import create_effect
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight, culls_back
 from game.render.math3d import look_at, perspective
 from game.render.sky import Sky
-from game.scenes.model import MeshData, ModelError, load_model
+from game.stages.model import MeshData, ModelError, load_model
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
     from game.render.effects.base import Effect
     from game.render.resources import Mesh
     from game.render.textures import Texture
-    from game.scenes.stage import ModelRef, StageDescriptor
+    from game.stages.stage import ModelRef, StageDescriptor
 
 CLEAR_COLOR = (0.0, 0.0, 0.0, 1.0)  # what shows where a stage without sky has no geometry
 LIGHT_CULL_MARGIN_DEG = 10.0  # widen the light's cone when keeping shadow casters: culling must not clip

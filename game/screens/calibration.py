@@ -1,7 +1,7 @@
 """Sync calibration: the click track plays, the player taps any panel key on each click, the game proposes.
 
 Each tap is stamped with the song clock when it is read (the clock already includes the current audio
-offset), so the mean tap error is the change the offset needs. The proposal (game.play.calibration) is
+offset), so the mean tap error is the change the offset needs. The proposal (game.play.sync_offset) is
 shown live; Enter accepts it once it is steady enough, Escape leaves the offset as it was.
 """
 
@@ -13,8 +13,8 @@ import numpy as np
 import pygame
 
 from game.config import key_bindings
-from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
-from game.play.calibration import BeatTrack, Proposal, propose_offset, tap_errors_ms
+from game.content.sync_song import CALIBRATION_FILE, CALIBRATION_TRACK
+from game.play.sync_offset import BeatTrack, Proposal, propose_offset, tap_errors_ms
 from game.screens import ui
 from game.screens.base import Frame
 

@@ -30,9 +30,9 @@ if TYPE_CHECKING:
     from game.audio.clock import ManualClock
     from game.chart.song import Chart, Song
     from game.config import Settings
-    from game.dancer.figure import DancerView
     from game.input.events import InputSource, PanelEvent
     from game.input.replay import ReplayRecorder
+    from game.render.dancer_view import DancerView
     from game.render.stage_renderer import StageRenderer
 
 LEAD_IN_S = 1.5  # time before the first note, at least
@@ -143,9 +143,9 @@ class GameplayScreen:
             return
         self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name, "passes": []}
         if self.setup.dancer and len(self.setup.charts[0].notes):
-            from game.dancer.figure import DancerView
             from game.dancer.layout import placement_of
             from game.dancer.motion import DancerMotion
+            from game.render.dancer_view import DancerView
 
             try:
                 self.dancer = DancerView(app.window.ctx, DancerMotion.from_chart(self.setup.charts[0]),

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from game.scenes import BUNDLED_STAGES, BrokenStage, StageDescriptor, StageError, find_stage, scan_stages
+from game.stages import BUNDLED_STAGES, BrokenStage, StageDescriptor, StageError, find_stage, scan_stages
 
 if TYPE_CHECKING:
     from game.chart.song import Song

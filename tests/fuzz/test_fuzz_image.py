@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from game.bench.fuzz import CASES, prepare, run_campaign
-from game.scenes.model import load_model
+from game.stages.model import load_model
 
 
 def test_oversized_images_are_refused_from_their_headers(tmp_path: Path) -> None:
@@ -22,11 +22,11 @@ def test_a_loader_without_the_limits_is_caught(tmp_path: Path, monkeypatch) -> N
     import dataclasses
 
     import game.render.ramps
-    import game.scenes.model
+    import game.stages.model
 
     campaign = prepare("image", tmp_path)
-    for module in (game.scenes.model, game.render.ramps):
+    for module in (game.stages.model, game.render.ramps):
         monkeypatch.setattr(module, "header_problem", lambda source: None)
-    monkeypatch.setattr(game.scenes.model, "size_problem", lambda width, height: None)
+    monkeypatch.setattr(game.stages.model, "size_problem", lambda width, height: None)
     result = run_campaign(dataclasses.replace(campaign, examples=campaign.examples[:1]), 3)
     assert result.failures >= 1 and "was loaded" in result.first_failure, result.first_failure

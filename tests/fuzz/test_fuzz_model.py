@@ -6,7 +6,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from game.bench.fuzz import CASES, prepare, run_campaign
-from game.scenes.model import load_model
+from game.stages.model import load_model
 
 
 def test_damaged_obj_files(tmp_path: Path) -> None:

@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 
 from game.bench.fuzz import CASES, prepare, run_campaign
-from game.scenes.stage import load_stage
+from game.stages.stage import load_stage
 
 
 def test_damaged_stage_files(tmp_path: Path) -> None:

@@ -7,7 +7,7 @@ from game.bench.frames import TARGET_VARIANTS, bench_chart, target_check
 from game.bench.report import markdown
 from game.bench.timers import FrameTimer
 from game.render.context import RenderContext
-from game.scenes import find_stage
+from game.stages import find_stage
 
 
 def test_target_check_measures_every_variant(ctx: RenderContext) -> None:

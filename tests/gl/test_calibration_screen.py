@@ -12,7 +12,7 @@ from PIL import Image
 from game.app import App
 from game.audio.clock import ManualClock
 from game.config import Settings, load_settings
-from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
+from game.content.sync_song import CALIBRATION_FILE, CALIBRATION_TRACK
 from game.screens.calibration import CalibrationScreen
 from game.screens.gameplay import FrameSongClock
 from game.screens.options import OptionsScreen

@@ -7,7 +7,7 @@ import pytest
 
 from game.render.context import RenderContext
 from game.render.stage_renderer import StageRenderer
-from game.scenes import find_stage
+from game.stages import find_stage
 
 SIZE = (160, 90)
 

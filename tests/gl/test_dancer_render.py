@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from game.dancer.figure import DancerFigure, DancerView
 from game.dancer.motion import DancerMotion
 from game.render.context import RenderContext
+from game.render.dancer_view import DancerFigure, DancerView
 from game.render.stage_renderer import StageRenderer
-from game.scenes import find_stage
+from game.stages import find_stage
 from tests.unit.test_dancer_planner import D, L, R, U, track
 
 SIZE = (256, 192)
@@ -86,9 +86,9 @@ def test_lit_panels_and_moving_feet_change_the_picture(ctx: RenderContext, motio
 def test_the_body_is_one_skinned_mesh_inside_its_bounds(ctx: RenderContext, motion: DancerMotion) -> None:
     """One draw for the whole body: vertices rewritten per pose, all inside the item's bounds, every joint's
     part where the skeleton puts it, the colours looked up in the palette."""
-    from game.dancer.figure import PALETTE, TEXELS, panel_rgba
     from game.dancer.geometry import body_parts
     from game.dancer.skeleton import joint_index
+    from game.render.dancer_view import PALETTE, TEXELS, panel_rgba
 
     figure = DancerFigure(ctx)
     try:

@@ -19,7 +19,6 @@ from game.input.autoplay import AutoplaySource
 from game.input.keyboard import KeyboardSource
 from game.input.replay import load_replay
 from game.render.stage_renderer import StageRenderer
-from game.scenes import BUNDLED_STAGES, find_stage
 from game.scores import ScoreBook
 from game.screens import ui
 from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup
@@ -28,6 +27,7 @@ from game.screens.song_select import SongSelectScreen
 from game.screens.stage_choice import StageChoice
 from game.screens.track_view import LANE_BACKDROP, TrackLayout
 from game.services import Services, UserDirs
+from game.stages import BUNDLED_STAGES, find_stage
 
 ROOT = Path(__file__).resolve().parents[2]
 

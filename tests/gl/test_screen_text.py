@@ -15,7 +15,6 @@ from game.audio.clock import ManualClock
 from game.chart.library import scan_songs
 from game.chart.song import BrokenSong
 from game.config import Settings
-from game.scenes import BUNDLED_STAGES
 from game.scores import ScoreBook, ScoreEntry
 from game.screens import overlay
 from game.screens.autochart_prompt import AutochartPromptScreen
@@ -25,6 +24,7 @@ from game.screens.results import ROWS, ResultsScreen
 from game.screens.song_select import SongSelectScreen
 from game.screens.stage_choice import StageChoice
 from game.services import Services, UserDirs
+from game.stages import BUNDLED_STAGES
 
 ROOT = Path(__file__).resolve().parents[2]
 SIZES = ((800, 600), (1280, 720))

@@ -11,7 +11,7 @@ from game.render.context import RenderContext
 from game.render.effects.base import SceneView
 from game.render.math3d import look_at, perspective
 from game.render.sky import Sky
-from game.scenes.stage import CloudsDesc, SkyDesc
+from game.stages.stage import CloudsDesc, SkyDesc
 
 CLOUDY = SkyDesc(top=(0.16, 0.22, 0.46), horizon=(0.98, 0.62, 0.36), bottom=(0.30, 0.24, 0.20),
                  clouds=CloudsDesc(coverage=0.45, color=(1.0, 0.72, 0.55), scale=70.0, height=120.0))

@@ -18,7 +18,7 @@ from game.render.effects.base import DrawItem, Material
 from game.render.math3d import translate
 from game.render.sky import sky_inverse_view_projection
 from game.render.stage_renderer import StageRenderer, boxes_outside, frustum_planes
-from game.scenes import find_stage, load_stage
+from game.stages import find_stage, load_stage
 from tests.gl.golden import assert_matches_golden
 
 SIZE = (256, 192)

@@ -10,8 +10,8 @@ from PIL import Image
 
 from game.render.context import RenderContext
 from game.render.stage_renderer import StageRenderer
-from game.scenes import ModelError, find_stage
 from game.screens.stage_choice import FALLBACK_NOTE, open_stage
+from game.stages import ModelError, find_stage
 
 OBJ = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nusemtl skin\nf 1/1 2/2 3/3\n"
 

@@ -16,7 +16,7 @@ from game.render.context import RenderContext
 from game.render.effects import create_effect
 from game.render.effects.base import DrawItem, Material, SceneView, SpotLight
 from game.render.stage_renderer import StageRenderer
-from game.scenes import find_stage
+from game.stages import find_stage
 
 SIZE = (96, 72)
 BACKGROUND = (0.25, 0.5, 0.75, 1.0)

@@ -11,13 +11,13 @@ import pytest
 from PIL import Image
 
 from game.chart.loader import load_song
-from game.input.tracker.calibrate import StereoCalibration, calibrate_stereo, load_image_pairs
-from game.input.tracker.check import run_check
 from game.input.tracker.dancer_path import DancerFeetPath, foot_frames
 from game.input.tracker.markers import MarkerDetector, corner_id, foot_id
 from game.input.tracker.mat import corner_marker_corners, foot_from_marker, foot_marker_corners
+from game.input.tracker.rig_calibration import StereoCalibration, calibrate_stereo, load_image_pairs
 from game.input.tracker.stereo import StereoTracker
-from game.input.tracker.synthetic import SyntheticRig, true_calibration
+from game.tracker_check.check import run_check
+from game.tracker_check.rig import SyntheticRig, true_calibration
 
 SONG = Path(__file__).resolve().parents[2] / "assets" / "songs" / "Cam2Dance" / "GearShift"
 FPS = 60.0

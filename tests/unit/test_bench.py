@@ -110,7 +110,7 @@ def test_audio_clock_follows_the_sample_position() -> None:
 
 
 def test_a_bundled_stage_is_judged_by_its_own_shadow_setting() -> None:
-    from game.scenes import find_stage
+    from game.stages import find_stage
 
     params = find_stage("stonehenge").effect_params
     assert default_setting("stonehenge") == (params["filter"], params["map_size"])

@@ -14,11 +14,11 @@ import pytest
 import trimesh
 
 from game.build_assets import ProgressBar, add_build_assets_parser, cmd_build_assets, differing
-from game.scenes.builders import campus, showcase, stonehenge, stonehenge_plan, teapot_data, textures
-from game.scenes.builders.glb import GlbWriter, Material
-from game.scenes.builders.rock import RockStyle, make_rock
-from game.scenes.builders.teapot import teapot, torus_knot
-from game.scenes.model import load_model
+from game.stages.builders import campus, showcase, stonehenge, stonehenge_plan, teapot_data, textures
+from game.stages.builders.glb import GlbWriter, Material
+from game.stages.builders.rock import RockStyle, make_rock
+from game.stages.builders.teapot import teapot, torus_knot
+from game.stages.model import load_model
 
 ASSETS = Path(__file__).resolve().parents[2] / "assets"
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from game.play.calibration import MAX_STD_MS, MIN_TAPS, BeatTrack, propose_offset, tap_errors_ms
+from game.play.sync_offset import MAX_STD_MS, MIN_TAPS, BeatTrack, propose_offset, tap_errors_ms
 
 TRACK = BeatTrack(bpm=120.0, first_s=1.0, length_s=30.0)
 

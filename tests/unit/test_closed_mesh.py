@@ -1,11 +1,11 @@
-"""Which meshes may be drawn with back faces culled (game.scenes.model.is_closed)."""
+"""Which meshes may be drawn with back faces culled (game.stages.model.is_closed)."""
 
 from __future__ import annotations
 
 import numpy as np
 import trimesh
 
-from game.scenes.model import is_closed
+from game.stages.model import is_closed
 
 
 def test_a_box_is_closed_whole_or_split_at_its_seams() -> None:

@@ -12,7 +12,7 @@ from game.chart.notes import NoteKind, NoteTrack
 from game.chart.timing import TimingMap
 from game.dancer.layout import DOWN, HOME_XZ, LEFT, PANEL_XZ, RIGHT, UP, lateral, placement_of
 from game.dancer.planner import FootPlan, StepPlan, plan_steps, swing_bounds
-from game.scenes.stage import StageError, load_stage
+from game.stages.stage import StageError, load_stage
 
 L, D, U, R = LEFT, DOWN, UP, RIGHT
 

@@ -17,7 +17,7 @@ from PIL import Image
 
 from game.image_limits import MAX_PIXELS, MAX_SIDE, header_problem, size_problem
 from game.render.ramps import RampError, load_ramp
-from game.scenes.model import ModelError, load_model
+from game.stages.model import ModelError, load_model
 
 OBJ = "mtllib m.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nvt 0 0\nvt 1 0\nvt 1 1\nusemtl skin\nf 1/1 2/2 3/3\n"
 WIDE = (100000, 1)  # wider than any GL's texture limit, 375 bytes of PNG

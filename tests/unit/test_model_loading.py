@@ -11,7 +11,7 @@ import pytest
 import trimesh
 from PIL import Image
 
-from game.scenes.model import ModelError, load_model
+from game.stages.model import ModelError, load_model
 
 RED, GREEN, BLUE = (255, 0, 0, 255), (0, 255, 0, 255), (0, 0, 255, 255)
 

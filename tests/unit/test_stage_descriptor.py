@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 import trimesh
 
-from game.scenes import EFFECT_NAMES, StageError, find_stage, load_stage, scan_stages
-from game.scenes.registry import BUNDLED_STAGES, stage_counts
+from game.stages import EFFECT_NAMES, StageError, find_stage, load_stage, scan_stages
+from game.stages.registry import BUNDLED_STAGES, stage_counts
 
 FULL = """
 name = "club"

@@ -23,7 +23,7 @@ from game.render import math3d
 from game.render.effects.base import DrawItem, Material, SpotLight
 from game.render.shadow_map import TEXTURE_FROM_CLIP, light_view_projection, texel_world_scale
 from game.render.stage_renderer import boxes_outside, front_to_back, frustum_planes
-from game.scenes.model import ModelError, load_model
+from game.stages.model import ModelError, load_model
 
 TEN_HOURS = 36_000.0
 

@@ -6,7 +6,6 @@ from __future__ import annotations
 import cv2
 import numpy as np
 
-from game.input.tracker.calibrate import ChessboardSpec
 from game.input.tracker.markers import corner_id, foot_id, marker_image
 from game.input.tracker.mat import (
     CORNER_CENTERS,
@@ -15,6 +14,7 @@ from game.input.tracker.mat import (
     PANEL_CENTERS,
     PANEL_SIZE,
 )
+from game.input.tracker.rig_calibration import ChessboardSpec
 
 MAT_MARGIN = 0.05  # mat border beyond the 3x3 cells (m)
 MAT_EXTENT = MAT_SIZE + 2 * MAT_MARGIN

@@ -21,7 +21,7 @@ def open_feet_input(solo: bool, bindings: KeyBindings, clock: Callable[[], float
     With cameras the feeder is None (keys do nothing); without, keys drive the simulated feet.
     """
     if not solo:
-        from game.input.tracker.calibrate import CalibrationError, StereoCalibration
+        from game.input.tracker.rig_calibration import CalibrationError, StereoCalibration
         from game.input.tracker.stereo import CameraFootTracker, StereoTracker, probe_cameras
 
         if not (probe or probe_cameras)():

@@ -18,10 +18,10 @@ from collections.abc import Callable
 import cv2
 import numpy as np
 
-from game.input.tracker.calibrate import StereoCalibration
 from game.input.tracker.interface import FEET, FeetFrame
 from game.input.tracker.markers import CORNERS, MarkerDetector, corner_id, foot_id
 from game.input.tracker.mat import corner_marker_corners, foot_from_marker, foot_marker_corners
+from game.input.tracker.rig_calibration import StereoCalibration
 
 DOWN_HEIGHT = 0.02  # a sole below this height counts as down (the tracker's own flag)
 MIN_CORNER_MARKERS = 2  # corner markers (4 points each) needed to place a mat

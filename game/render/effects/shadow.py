@@ -3,7 +3,7 @@
 Passes: ``shadow_map`` (static casters' depth, only when the light or the static geometry changed),
 ``shadow_dynamic`` (moving casters added to the map, every frame that has any) and ``lit``. No outline pass.
 The filter is a ``#define`` variant of one lit shader (``shaders/common/shadow_filters.glsl``); its radius a
-uniform. The parameters are the GL-free ``game.scenes.effect_params.ShadowParams``, checked when a stage loads.
+uniform. The parameters are the GL-free ``game.stages.effect_params.ShadowParams``, checked when a stage loads.
 """
 
 from __future__ import annotations
@@ -24,7 +24,7 @@ from game.render.shadow_map import (
     poisson_disk,
     texel_world_scale,
 )
-from game.scenes.effect_params import FILTERS, SHADOW_OUTPUTS, ShadowParams
+from game.stages.effect_params import FILTERS, SHADOW_OUTPUTS, ShadowParams
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext

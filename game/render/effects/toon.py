@@ -35,7 +35,7 @@ from game.render.program import Program
 from game.render.ramps import diffuse_ramp, load_ramp, ramp_texture, specular_ramp
 from game.render.resources import Mesh
 from game.render.textures import Framebuffer, Renderbuffer, Texture
-from game.scenes.effect_params import ToonParams
+from game.stages.effect_params import ToonParams
 
 DEFAULT_OUTLINE_WIDTH_PX = ToonParams.outline_width_px
 DEFAULT_CREASE_DEG = ToonParams.crease_deg

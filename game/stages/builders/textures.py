@@ -14,7 +14,7 @@ import numpy as np
 from PIL import Image
 
 from game.atomic import write_bytes_atomic
-from game.scenes.builders.noise import tileable_noise
+from game.stages.builders.noise import tileable_noise
 
 TEXTURE_DIR = Path(__file__).resolve().parents[3] / "assets" / "textures"
 

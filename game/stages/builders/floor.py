@@ -1,7 +1,7 @@
 """The bundled "simple" stage's model: a dance floor of coloured tiles, low pillars and two speakers.
 
 Deterministic (no randomness), so re-running the generator rewrites the same file:
-``python -m game.scenes.builders.floor`` writes ``assets/models/simple_floor.glb``. Units are metres,
+``python -m game.stages.builders.floor`` writes ``assets/models/simple_floor.glb``. Units are metres,
 y is up, the floor's top is at y = 0 and the dancer stands at the origin facing +z (the camera).
 """
 

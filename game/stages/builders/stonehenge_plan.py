@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.scenes.builders.rock import RockStyle
+from game.stages.builders.rock import RockStyle
 
 AXIS_AZIMUTH_DEG = 50.0
 SARSEN_RADIUS = 15.6

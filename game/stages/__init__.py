@@ -1,8 +1,8 @@
 """Stages as data: model import, stage descriptors (TOML) and the stage registry. No GL here."""
 
-from game.scenes.model import FORMATS, MeshData, ModelData, ModelError, load_model
-from game.scenes.registry import BUNDLED_STAGES, BrokenStage, find_stage, scan_stages, stage_counts
-from game.scenes.stage import (
+from game.stages.model import FORMATS, MeshData, ModelData, ModelError, load_model
+from game.stages.registry import BUNDLED_STAGES, BrokenStage, find_stage, scan_stages, stage_counts
+from game.stages.stage import (
     EFFECT_NAMES,
     CameraDesc,
     CameraKey,

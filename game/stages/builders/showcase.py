@@ -1,6 +1,6 @@
 """The toon showcase's model: round things where cel bands and ink read best, each on its own plinth.
 
-``python -m game.scenes.builders.showcase`` writes ``assets/models/showcase.glb``: the Utah teapot (left),
+``python -m game.stages.builders.showcase`` writes ``assets/models/showcase.glb``: the Utah teapot (left),
 a trefoil knot (right) and a lumpy seeded pebble (a noise-displaced sphere, at the back),
 on round plinths around a disc floor where the dancer stands at the origin facing +z.
 """
@@ -10,10 +10,10 @@ from __future__ import annotations
 from pathlib import Path
 
 from game.atomic import write_bytes_atomic
-from game.scenes.builders.glb import GlbWriter, Material
-from game.scenes.builders.noise import ValueNoise3, fbm
-from game.scenes.builders.shapes import Surface, cylinder, merge, sphere
-from game.scenes.builders.teapot import teapot, torus_knot
+from game.stages.builders.glb import GlbWriter, Material
+from game.stages.builders.noise import ValueNoise3, fbm
+from game.stages.builders.shapes import Surface, cylinder, merge, sphere
+from game.stages.builders.teapot import teapot, torus_knot
 
 DEFAULT_PATH = Path(__file__).resolve().parents[3] / "assets" / "models" / "showcase.glb"
 SEED = 1975  # the year Martin Newell drew the teapot

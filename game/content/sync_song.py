@@ -1,6 +1,6 @@
 """The sync calibration song: a click track at 120 BPM, 30 s, made with the synthesizer.
 
-Run ``python -m game.content.calibration [OUT_DIR]`` to regenerate ``assets/calibration/``; the output is the
+Run ``python -m game.content.sync_song [OUT_DIR]`` to regenerate ``assets/calibration/``; the output is the
 same bytes on every run (a fixed Ogg serial, as for the bundled songs). Every click is a snare with a hi-hat on
 top: a sharp attack to tap to, gone before the next beat (a kick would still ring); the bar's first is louder.
 """
@@ -16,7 +16,7 @@ import numpy as np
 from game.atomic import write_bytes_atomic
 from game.audio.synth import Tone, render
 from game.content.songs import encode_ogg
-from game.play.calibration import BeatTrack
+from game.play.sync_offset import BeatTrack
 
 __all__ = ["CALIBRATION_FILE", "CALIBRATION_TRACK", "DEFAULT_OUT_DIR", "click_track", "write_calibration"]
 

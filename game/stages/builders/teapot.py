@@ -11,8 +11,8 @@ from math import comb
 
 import numpy as np
 
-from game.scenes.builders.shapes import Surface
-from game.scenes.builders.teapot_data import PATCHES, POINTS
+from game.stages.builders.shapes import Surface
+from game.stages.builders.teapot_data import PATCHES, POINTS
 
 
 def _bernstein(t: np.ndarray) -> np.ndarray:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.scenes.builders.noise import ValueNoise3, fbm
+from game.stages.builders.noise import ValueNoise3, fbm
 
 NOISE_SEED = 20061  # one lattice for every stone; each stone samples it at its own random offset
 

@@ -1,6 +1,6 @@
 """Render the dancer on a stage to PNG frames, and time its per-frame cost (offscreen).
 
-``python -m game.dancer.frames OUT_DIR [--song NAME] [--difficulty Medium] [--stage simple]
+``python -m game.render.dancer_frames OUT_DIR [--song NAME] [--difficulty Medium] [--stage simple]
 [--start 10] [--seconds 2] [--fps 30] [--size 480x360] [--effect toon]`` writes ``frame_XXXX.png`` with
 a strip of four squares on top (left, down, up, right) that fill when a note of the chart hits in that
 frame, so one can check that the feet land on the arrows' panels as the arrows hit. It prints the
@@ -22,8 +22,8 @@ from game.chart.notes import PANELS, NoteTrack
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
-    from game.dancer.figure import DancerView
     from game.render.context import RenderContext
+    from game.render.dancer_view import DancerView
     from game.render.stage_renderer import StageRenderer
 
 __all__ = ["render_dancer_frames", "frame_cost", "main"]
@@ -104,7 +104,7 @@ def frame_cost(ctx: RenderContext, stage: StageRenderer, view: DancerView, times
 
 def main(argv: Sequence[str] | None = None) -> int:
     """The command line described in the module docstring."""
-    parser = argparse.ArgumentParser(prog="python -m game.dancer.frames", description=__doc__.splitlines()[0])
+    parser = argparse.ArgumentParser(prog="python -m game.render.dancer_frames", description=__doc__.splitlines()[0])
     parser.add_argument("out", type=Path)
     parser.add_argument("--song", default="Night Circuit")
     parser.add_argument("--difficulty", default="Medium")
@@ -119,12 +119,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     from game.chart.library import find_song, scan_songs
     from game.cli import BUNDLED_SONGS
-    from game.dancer.figure import DancerView
     from game.dancer.layout import placement_of
     from game.dancer.motion import DancerMotion
+    from game.render.dancer_view import DancerView
     from game.render.stage_renderer import StageRenderer
     from game.render.window import Window
-    from game.scenes import find_stage
+    from game.stages import find_stage
 
     songs, _ = scan_songs([BUNDLED_SONGS])
     song = find_song(songs, args.song)

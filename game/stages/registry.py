@@ -6,8 +6,8 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
 
-from game.scenes.model import load_model
-from game.scenes.stage import StageDescriptor, StageError, load_stage
+from game.stages.model import load_model
+from game.stages.stage import StageDescriptor, StageError, load_stage
 
 BUNDLED_STAGES = Path(__file__).resolve().parents[2] / "assets" / "stages"
 

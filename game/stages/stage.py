@@ -4,7 +4,7 @@ Paths inside a stage file are relative to its asset root: the folder above the o
 (``assets/`` for ``assets/stages/simple.toml``, so a model is ``"models/simple_floor.glb"``). A path that
 is absolute, or that leaves the root (``../``, a symlink pointing out), is refused. Every value is
 checked here, ``[effect_params]`` too: against the selected effect's parameter type
-(``game.scenes.effect_params``), so a misspelt filter is refused when the stage loads, not when it is drawn.
+(``game.stages.effect_params``), so a misspelt filter is refused when the stage loads, not when it is drawn.
 A string in ``[effect_params]`` that looks like a file name (``"ramps/three.png"``: no spaces, ends in a
 letter-led extension) is an asset path too: it is resolved the same way and handed to the effect as a
 ``Path``. Problems raise ``StageError("<file>: <problem>")``. Pure data and numpy: no GL.
@@ -24,8 +24,8 @@ import numpy as np
 
 from game.messages import quoted
 from game.paths import PathRefused, inside
-from game.scenes.effect_params import EFFECT_NAMES, parse_effect_params
-from game.scenes.model import FORMATS
+from game.stages.effect_params import EFFECT_NAMES, parse_effect_params
+from game.stages.model import FORMATS
 
 SKY_KINDS = ("gradient", "none")
 SKY_MIN_RESOLUTION = 0.125  # coarser than 1/8 of the frame the clouds smear

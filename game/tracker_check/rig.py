@@ -15,14 +15,14 @@ from dataclasses import dataclass
 import numpy as np
 from OpenGL import GL
 
-from game.dancer.figure import DancerFigure
 from game.dancer.skeleton import Skeleton
-from game.input.tracker.calibrate import ChessboardSpec, StereoCalibration
 from game.input.tracker.dancer_path import MAT_FROM_DANCER, foot_frames
 from game.input.tracker.interface import FEET
 from game.input.tracker.mat import FOOT_PLATE_SIZE, foot_from_marker
+from game.input.tracker.rig_calibration import ChessboardSpec, StereoCalibration
 from game.input.tracker.scene_images import MAT_EXTENT, chessboard_image, foot_plate_image, mat_image
 from game.render.context import RenderContext
+from game.render.dancer_view import DancerFigure
 from game.render.math3d import translate
 
 SAMPLES = 4

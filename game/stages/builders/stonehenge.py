@@ -1,6 +1,6 @@
 """The Stonehenge stage's model: the restored monument (``stonehenge_plan``) on its earthwork and turf.
 
-``python -m game.scenes.builders.stonehenge`` writes ``assets/models/stonehenge.glb``. Every stone is its
+``python -m game.stages.builders.stonehenge`` writes ``assets/models/stonehenge.glb``. Every stone is its
 own seeded rock (no two alike); stones of a kind share one mesh and material, so the file holds a handful of
 meshes. The ground is a polar grid, finest across the bank and ditch.
 """
@@ -13,11 +13,11 @@ from pathlib import Path
 import numpy as np
 
 from game.atomic import write_bytes_atomic
-from game.scenes.builders.glb import GlbWriter, Material
-from game.scenes.builders.noise import ValueNoise3, fbm
-from game.scenes.builders.rock import Rock, make_rock, merge_rocks
-from game.scenes.builders.stonehenge_plan import Stone, axis_direction, monument
-from game.scenes.builders.textures import grass_png, stone_png
+from game.stages.builders.glb import GlbWriter, Material
+from game.stages.builders.noise import ValueNoise3, fbm
+from game.stages.builders.rock import Rock, make_rock, merge_rocks
+from game.stages.builders.stonehenge_plan import Stone, axis_direction, monument
+from game.stages.builders.textures import grass_png, stone_png
 
 DEFAULT_PATH = Path(__file__).resolve().parents[3] / "assets" / "models" / "stonehenge.glb"
 SEED = 1986  # the year the site was inscribed as a World Heritage Site

@@ -15,9 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from game.atomic import write_bytes_atomic
-from game.scenes.builders.glb import GlbWriter, Material
-from game.scenes.builders.noise import ValueNoise3
-from game.scenes.builders.shapes import (
+from game.stages.builders.glb import GlbWriter, Material
+from game.stages.builders.noise import ValueNoise3
+from game.stages.builders.shapes import (
     Surface,
     box,
     cap,
@@ -29,7 +29,7 @@ from game.scenes.builders.shapes import (
     sphere,
     walls,
 )
-from game.scenes.builders.textures import brick_png, concrete_png, sandstone_png
+from game.stages.builders.textures import brick_png, concrete_png, sandstone_png
 
 MODEL_DIR = Path(__file__).resolve().parents[3] / "assets" / "models"
 SEED = 2006

@@ -16,12 +16,12 @@ from pathlib import Path
 import numpy as np
 
 from game.chart.song import Chart
-from game.input.tracker.calibrate import StereoCalibration, calibrate_stereo
 from game.input.tracker.dancer_path import DancerFeetPath
 from game.input.tracker.interface import FeetToPanels
+from game.input.tracker.rig_calibration import StereoCalibration, calibrate_stereo
 from game.input.tracker.stereo import StereoTracker
-from game.input.tracker.synthetic import SyntheticRig
 from game.render.context import RenderContext
+from game.tracker_check.rig import SyntheticRig
 
 MATCH_WINDOW_S = 0.1  # a press this close to a note on its panel is that note's press
 EDGE_S = 0.1  # presses and notes this close to the excerpt's ends are not counted
