@@ -171,6 +171,11 @@ class RenderContext:
 
     # ---- frame statistics ---------------------------------------------------------------------------------
 
+    def clear(self, color: Sequence[float]) -> None:
+        """Clear the bound framebuffer's colour (to ``color``) and depth."""
+        self.gl.glClearColor(*color)
+        self.gl.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+
     def begin_frame(self) -> None:
         """Start counting GL calls for a new frame."""
         self.gl.counts.clear()

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from OpenGL import GL
 
 from game.chart.pads import DANCE_SINGLE
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
@@ -46,9 +45,7 @@ def grade_color(grade: str) -> tuple[float, ...]:
 
 def clear(frame: Frame, color: tuple[float, ...]) -> None:
     """Clear the frame's colour and depth."""
-    gl = frame.ctx.gl
-    gl.glClearColor(*color)
-    gl.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    frame.ctx.clear(color)
 
 
 def rect(frame: Frame, x: float, y: float, w: float, h: float, color: tuple[float, ...],
