@@ -11,11 +11,12 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
+from game.paths import AUTOCHART_SONGS
 from game.progress_text import bar_text
 
 __all__ = ["DEFAULT_OUT", "add_autochart_parser", "cmd_autochart"]
 
-DEFAULT_OUT = Path(__file__).resolve().parent.parent / "assets" / "songs" / "Autochart"
+DEFAULT_OUT = AUTOCHART_SONGS
 
 
 def add_autochart_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:

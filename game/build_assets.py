@@ -15,9 +15,10 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
+from game.paths import ASSETS
 from game.progress_text import BAR_WIDTH, bar_text
 
-ASSET_ROOT = Path(__file__).resolve().parents[1] / "assets"
+ASSET_ROOT = ASSETS
 Task = tuple[str, Callable[[], list[Path]]]
 
 

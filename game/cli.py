@@ -8,8 +8,6 @@ import os
 import sys
 from pathlib import Path
 
-ASSETS = Path(__file__).resolve().parent.parent / "assets"
-BUNDLED_SONGS = ASSETS / "songs"
 OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench", "tour"})  # never open a window
 # command -> (module, function): the module is imported only when its command runs (pygame, GL, librosa are heavy)
 HANDLERS = {

@@ -7,8 +7,8 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from game.cli import BUNDLED_SONGS
 from game.names import printable
+from game.paths import BUNDLED_SONGS
 from game.services import Services, UserDirs
 
 if TYPE_CHECKING:

@@ -1,5 +1,6 @@
-"""One rule for every file a user's data names relative to its folder: simfiles and their audio, models and
-their textures and material libraries, stage assets.
+"""Where the project's own files live (one place for every ``assets/`` and ``shaders/`` path), and one rule for
+every file a user's data names relative to its folder: simfiles and their audio, models and their textures
+and material libraries, stage assets.
 
 A name is refused when it holds a NUL, is absolute (``/x``, ``C:\\x``), cannot be resolved (a symlink loop),
 or resolves -- through ``..`` or a symlink anywhere on the way -- to a place outside the folder. Backslashes
@@ -11,7 +12,20 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-__all__ = ["PathRefused", "inside"]
+__all__ = ["ASSETS", "AUTOCHART_SONGS", "BUNDLED_SONGS", "BUNDLED_STAGES", "GENERATED_SONGS", "MODELS",
+           "PROJECT_ROOT", "RAMPS", "SHADERS", "SYNC_SONG_DIR", "TEXTURES", "PathRefused", "inside"]
+
+PROJECT_ROOT = Path(__file__).resolve().parent.parent
+SHADERS = PROJECT_ROOT / "shaders"
+ASSETS = PROJECT_ROOT / "assets"
+BUNDLED_SONGS = ASSETS / "songs"  # always scanned, beside the player's own songs folders
+GENERATED_SONGS = BUNDLED_SONGS / "Cam2Dance"  # the synthesizer's songs (game.content.songs)
+AUTOCHART_SONGS = BUNDLED_SONGS / "Autochart"  # where autochart writes the songs it makes
+BUNDLED_STAGES = ASSETS / "stages"
+MODELS = ASSETS / "models"
+TEXTURES = ASSETS / "textures"
+RAMPS = TEXTURES / "ramps"
+SYNC_SONG_DIR = ASSETS / "calibration"  # the sync calibration's click track
 
 
 class PathRefused(ValueError):

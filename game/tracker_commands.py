@@ -86,9 +86,9 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 def cmd_tracker_check(args: argparse.Namespace) -> int:
     """Run the synthetic check and write the report."""
     from game.chart.library import find_song, scan_songs
-    from game.cli import BUNDLED_SONGS
     from game.demo import pick_chart
     from game.input.tracker.rig_calibration import CalibrationError, StereoCalibration
+    from game.paths import BUNDLED_SONGS
     from game.tracker_check.check import run_check
 
     songs, _broken = scan_songs([BUNDLED_SONGS])

@@ -10,17 +10,17 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
 from game.audio.beat_testset import CASE_NAMES, BeatCase, make_case
 from game.audio.beats import BeatSettings, analyze_beats
 from game.audio.decode import AudioError
+from game.paths import GENERATED_SONGS
 
 __all__ = ["BenchRow", "beat_errors", "bench_autochart", "bundled_cases"]
 
-SONGS_DIR = Path(__file__).resolve().parents[2] / "assets" / "songs" / "Cam2Dance"
+SONGS_DIR = GENERATED_SONGS
 
 
 @dataclass(frozen=True)

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from game.bench.scenes import offscreen_target, release_target
 from game.bench.timers import FrameTimer, median_ms, pass_timing
-from game.cli import BUNDLED_SONGS
+from game.paths import BUNDLED_SONGS
 
 if TYPE_CHECKING:
     from game.chart.song import Chart

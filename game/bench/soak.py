@@ -92,9 +92,9 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
     from game.app import App
     from game.audio.clock import ManualClock
     from game.chart.library import scan_songs
-    from game.cli import BUNDLED_SONGS
     from game.config import Settings
     from game.input.autoplay import AutoplaySource
+    from game.paths import BUNDLED_SONGS
     from game.render.window import Window
     from game.scores import ScoreBook
     from game.screens.gameplay import FrameSongClock, GameplayScreen, PlaySetup

@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from game.audio.clock import simulate_audio_clock
-from game.cli import BUNDLED_SONGS
 from game.input.autoplay import AutoplaySource
+from game.paths import BUNDLED_SONGS
 from game.play import PlaySession, TimingWindows
 
 FRAME_RATES = (30.0, 60.0, 144.0, 1000.0)

@@ -25,13 +25,14 @@ from game.audio.compose import SONGS, Composition, SongSpec, compose, render_com
 from game.audio.synth import SAMPLE_RATE
 from game.chart.ssc_writer import PREVIEW_S, add_charts, ssc_beat
 from game.chart.stepgen import StepChart, generate_all
+from game.paths import GENERATED_SONGS
 
 __all__ = ["ARTIST", "DEFAULT_OUT_DIR", "STAGES", "build_song", "build_songs", "encode_ogg", "make_simfile"]
 
 ARTIST = "Cam2Dance Synth"
 # The stage each bundled song asks for (#CAM2DANCESTAGE); a machine too slow for it falls back to "simple".
 STAGES = {"GearShift": "stonehenge", "NeonArcade": "showcase", "NightCircuit": "campus"}
-DEFAULT_OUT_DIR = Path(__file__).resolve().parents[2] / "assets" / "songs" / "Cam2Dance"
+DEFAULT_OUT_DIR = GENERATED_SONGS
 OGG_COMPRESSION = 0.6  # libsndfile's scale: Vorbis quality 0.4 (~80 kbit/s mono), under 1 MB a song
 OGG_CHUNK = 1 << 15  # frames per write: one huge write overflows libvorbis's stack (it allocas per call)
 

@@ -16,12 +16,13 @@ import numpy as np
 from game.atomic import write_bytes_atomic
 from game.audio.synth import Tone, render
 from game.content.songs import encode_ogg
+from game.paths import SYNC_SONG_DIR
 from game.play.sync_offset import BeatTrack
 
 __all__ = ["CALIBRATION_FILE", "CALIBRATION_TRACK", "DEFAULT_OUT_DIR", "click_track", "write_calibration"]
 
 CALIBRATION_TRACK = BeatTrack(bpm=120.0, first_s=1.0, length_s=30.0)
-DEFAULT_OUT_DIR = Path(__file__).resolve().parents[2] / "assets" / "calibration"
+DEFAULT_OUT_DIR = SYNC_SONG_DIR
 CALIBRATION_FILE = DEFAULT_OUT_DIR / "click_120bpm.ogg"
 SEED = zlib.crc32(b"cam2dance calibration")
 

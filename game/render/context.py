@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 from OpenGL import GL
 
+from game.paths import SHADERS
 from game.render.errors import GLUnavailableError
 from game.render.glbase import CountingGL, GLObject
 from game.render.gltypes import texture_format
@@ -23,7 +24,7 @@ from game.render.resources import Buffer, Mesh, Query, VertexArray
 from game.render.shaders import ExpandedSource, ShaderLibrary
 from game.render.textures import Framebuffer, Renderbuffer, ScreenFramebuffer, Texture, depth_format
 
-DEFAULT_SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
+DEFAULT_SHADER_DIR = SHADERS
 KINDS = ("buffer", "vertex_array", "texture", "renderbuffer", "framebuffer", "program", "query")
 STRAIGHT_ALPHA = (GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
 _DEFAULT_OFF = (GL.GL_DEPTH_TEST, GL.GL_CULL_FACE, GL.GL_SCISSOR_TEST, GL.GL_STENCIL_TEST)

@@ -118,9 +118,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     size = tuple(int(v) for v in args.size.split("x"))
 
     from game.chart.library import find_song, scan_songs
-    from game.cli import BUNDLED_SONGS
     from game.dancer.layout import placement_of
     from game.dancer.motion import DancerMotion
+    from game.paths import BUNDLED_SONGS
     from game.render.dancer_view import DancerView
     from game.render.stage_renderer import StageRenderer
     from game.render.window import Window

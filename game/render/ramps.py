@@ -21,6 +21,7 @@ import numpy as np
 from PIL import Image, UnidentifiedImageError
 
 from game.image_limits import header_problem
+from game.paths import RAMPS
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
@@ -29,7 +30,7 @@ if TYPE_CHECKING:
 DEFAULT_WIDTH = 256
 MAX_WIDTH = 4096
 MIN_BANDS, MAX_BANDS = 2, 5
-ASSET_DIR = Path(__file__).resolve().parents[2] / "assets" / "textures" / "ramps"
+ASSET_DIR = RAMPS
 
 
 class RampError(ValueError):

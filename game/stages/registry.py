@@ -6,10 +6,11 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import NamedTuple
 
+from game import paths
 from game.stages.model import load_model
 from game.stages.stage import StageDescriptor, StageError, load_stage
 
-BUNDLED_STAGES = Path(__file__).resolve().parents[2] / "assets" / "stages"
+BUNDLED_STAGES = paths.BUNDLED_STAGES
 
 
 class BrokenStage(NamedTuple):

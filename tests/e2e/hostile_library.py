@@ -14,7 +14,7 @@ import json
 import os
 from pathlib import Path
 
-from game.cli import BUNDLED_SONGS
+from game.paths import BUNDLED_SONGS
 from tests.unit.simfile_factory import ChartSpec, note_rows, ssc_text, stream, write_silence, write_song
 
 LONG = 1500

@@ -15,6 +15,7 @@ from pathlib import Path
 import numpy as np
 
 from game.atomic import write_bytes_atomic
+from game.paths import MODELS
 from game.stages.builders.glb import GlbWriter, Material
 from game.stages.builders.noise import ValueNoise3
 from game.stages.builders.shapes import (
@@ -31,7 +32,7 @@ from game.stages.builders.shapes import (
 )
 from game.stages.builders.textures import brick_png, concrete_png, sandstone_png
 
-MODEL_DIR = Path(__file__).resolve().parents[3] / "assets" / "models"
+MODEL_DIR = MODELS
 SEED = 2006
 STOREY = 3.6
 ROOF_GREY = (0.36, 0.38, 0.44, 1.0)

@@ -14,8 +14,9 @@ import trimesh
 from PIL import Image
 
 from game.atomic import write_bytes_atomic
+from game.paths import MODELS
 
-DEFAULT_PATH = Path(__file__).resolve().parents[3] / "assets" / "models" / "simple_floor.glb"
+DEFAULT_PATH = MODELS / "simple_floor.glb"
 TILE = 1.0  # tile pitch, metres
 GRID = 6  # tiles per side
 TILE_COLORS = (  # RGBA 0..255: the disco palette, assigned in a diagonal pattern

@@ -10,12 +10,13 @@ from __future__ import annotations
 from pathlib import Path
 
 from game.atomic import write_bytes_atomic
+from game.paths import MODELS
 from game.stages.builders.glb import GlbWriter, Material
 from game.stages.builders.noise import ValueNoise3, fbm
 from game.stages.builders.shapes import Surface, cylinder, merge, sphere
 from game.stages.builders.teapot import teapot, torus_knot
 
-DEFAULT_PATH = Path(__file__).resolve().parents[3] / "assets" / "models" / "showcase.glb"
+DEFAULT_PATH = MODELS / "showcase.glb"
 SEED = 1975  # the year Martin Newell drew the teapot
 PLINTH_HEIGHT = 0.9
 TEAPOT_AT, KNOT_AT, BLOB_AT = (-2.4, -0.8), (2.4, -0.8), (0.0, -3.6)

@@ -13,13 +13,14 @@ from pathlib import Path
 import numpy as np
 
 from game.atomic import write_bytes_atomic
+from game.paths import MODELS
 from game.stages.builders.glb import GlbWriter, Material
 from game.stages.builders.noise import ValueNoise3, fbm
 from game.stages.builders.rock import Rock, make_rock, merge_rocks
 from game.stages.builders.stonehenge_plan import Stone, axis_direction, monument
 from game.stages.builders.textures import grass_png, stone_png
 
-DEFAULT_PATH = Path(__file__).resolve().parents[3] / "assets" / "models" / "stonehenge.glb"
+DEFAULT_PATH = MODELS / "stonehenge.glb"
 SEED = 1986  # the year the site was inscribed as a World Heritage Site
 BANK_RADIUS, DITCH_RADIUS, COUNTER_RADIUS = 47.0, 52.5, 57.5
 GROUND_RADIUS, HORIZON_RADIUS = 120.0, 600.0

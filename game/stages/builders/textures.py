@@ -14,9 +14,10 @@ import numpy as np
 from PIL import Image
 
 from game.atomic import write_bytes_atomic
+from game.paths import TEXTURES
 from game.stages.builders.noise import tileable_noise
 
-TEXTURE_DIR = Path(__file__).resolve().parents[3] / "assets" / "textures"
+TEXTURE_DIR = TEXTURES
 
 
 def png_bytes(rgb: np.ndarray) -> bytes:
