@@ -64,7 +64,7 @@ class PlayHost(Protocol):
 
 def bundled_stage_dirs() -> list[Path]:
     """The stage folders of a play that names none: the bundled stages."""
-    from game.scenes.registry import BUNDLED_STAGES
+    from game.stages.registry import BUNDLED_STAGES
 
     return [BUNDLED_STAGES]
 

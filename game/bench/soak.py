@@ -91,10 +91,10 @@ def run_soak(song_seconds: float, tmp: Path, play_cap_s: float | None = None, fp
     """
     from game.app import App
     from game.chart.library import scan_songs
-    from game.cli import BUNDLED_SONGS
     from game.clock import FrameSongClock, ManualClock
     from game.config import Settings
     from game.input.autoplay import AutoplaySource
+    from game.paths import BUNDLED_SONGS
     from game.plays import build_play
     from game.render.window import Window
     from game.scores import ScoreBook

@@ -2,7 +2,7 @@
 
 Each tap is stamped with the song clock by the one input rule (``game.clock.input_time``; the clock already
 includes the current audio offset), so the mean tap error is the change the offset needs. The click
-track's song time is its clock's, read once a frame in ``update``. The proposal (game.play.calibration) is
+track's song time is its clock's, read once a frame in ``update``. The proposal (game.play.sync_offset) is
 shown live; Enter accepts it once it is steady enough, Escape leaves the offset as it was.
 """
 
@@ -15,8 +15,8 @@ import pygame
 
 from game.clock import input_time
 from game.config import key_bindings
-from game.content.calibration import CALIBRATION_FILE, CALIBRATION_TRACK
-from game.play.calibration import BeatTrack, Proposal, propose_offset, tap_errors_ms
+from game.content.sync_song import CALIBRATION_FILE, CALIBRATION_TRACK
+from game.play.sync_offset import BeatTrack, Proposal, propose_offset, tap_errors_ms
 from game.screens import ui
 from game.screens.base import Frame
 

@@ -23,9 +23,9 @@ from game.screens.track_view import TrackView
 
 if TYPE_CHECKING:
     from game.app import App
-    from game.dancer.figure import DancerView
     from game.play import PlaySession
     from game.plays import PlaySetup
+    from game.render.dancer_view import DancerView
     from game.render.stage_renderer import StageRenderer
 
 FALLBACK_STAGE = "simple"  # the fastest stage, for machines too slow for the chosen one
@@ -83,9 +83,9 @@ class GameplayScreen:
             return
         self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name, "passes": []}
         if self.setup.dancer and len(self.setup.charts[0].notes):
-            from game.dancer.figure import DancerView
             from game.dancer.layout import placement_of
             from game.dancer.motion import DancerMotion
+            from game.render.dancer_view import DancerView
 
             try:
                 self.dancer = DancerView(app.window.ctx, DancerMotion.from_chart(self.setup.charts[0]),

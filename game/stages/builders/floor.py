@@ -1,7 +1,7 @@
 """The bundled "simple" stage's model: a dance floor of coloured tiles, low pillars and two speakers.
 
 Deterministic (no randomness), so re-running the generator rewrites the same file:
-``python -m game.scenes.builders.floor`` writes ``assets/models/simple_floor.glb``. Units are metres,
+``python -m game.stages.builders.floor`` writes ``assets/models/simple_floor.glb``. Units are metres,
 y is up, the floor's top is at y = 0 and the dancer stands at the origin facing +z (the camera).
 """
 
@@ -14,8 +14,9 @@ import trimesh
 from PIL import Image
 
 from game.atomic import write_bytes_atomic
+from game.paths import MODELS
 
-DEFAULT_PATH = Path(__file__).resolve().parents[3] / "assets" / "models" / "simple_floor.glb"
+DEFAULT_PATH = MODELS / "simple_floor.glb"
 TILE = 1.0  # tile pitch, metres
 GRID = 6  # tiles per side
 TILE_COLORS = (  # RGBA 0..255: the disco palette, assigned in a diagonal pattern
