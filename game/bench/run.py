@@ -111,10 +111,15 @@ def _fuzz(config: BenchConfig, log: Callable[[str], None], ctx: RenderContext) -
 
 
 def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
-    from game.bench import dynamic, frames, loading, shading, shadow_sweep, sky, timing
-    from game.bench.frames import bench_chart
+    from game.bench.dynamic import measure as dynamic_measure
+    from game.bench.frames import bench_chart, stage_frames, target_check
+    from game.bench.loading import stage_loading
     from game.bench.scenes import stage_scene, synthetic_scene
+    from game.bench.shading import phong_accuracy, toon_accuracy
+    from game.bench.shadow_sweep import bias_sweep, sweep
+    from game.bench.sky import sky_resolutions
     from game.bench.timers import FrameTimer
+    from game.bench.timing import audio_clock, judgment_error
     from game.stages import BUNDLED_STAGES, find_stage
 
     ctx = window.ctx
@@ -132,13 +137,13 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
         records = []
         scene = synthetic_scene(ctx, config.synthetic.mask_size)
         try:
-            records += shadow_sweep.sweep(ctx, scene, config.synthetic, timer)
+            records += sweep(ctx, scene, config.synthetic, timer)
         finally:
             scene.release()
         if has_stonehenge:
             scene = stage_scene(ctx, find_stage(STONEHENGE), config.stage.mask_size)
             try:
-                records += shadow_sweep.sweep(ctx, scene, config.stage, timer)
+                records += sweep(ctx, scene, config.stage, timer)
             finally:
                 scene.release()
         return records
@@ -146,31 +151,31 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
     def bias() -> list[dict]:
         scene = synthetic_scene(ctx, config.synthetic.mask_size)
         try:
-            return shadow_sweep.bias_sweep(ctx, scene, config.synthetic)
+            return bias_sweep(ctx, scene, config.synthetic)
         finally:
             scene.release()
 
     def dynamic_update() -> list[dict]:
-        measured = dynamic.measure(ctx, config.dynamic_sizes, frames=max(3, config.frames))
+        measured = dynamic_measure(ctx, config.dynamic_sizes, frames=max(3, config.frames))
         return [{"update": update, "size": size, "ms": ms} for (update, size), ms in sorted(measured.items())]
 
     descriptors = _stage_descriptors(config.stages)
     work = {
         "shadow": sweep_all,
         "bias": bias,
-        "shading": lambda: [shading.phong_accuracy(ctx), shading.toon_accuracy(ctx)],
+        "shading": lambda: [phong_accuracy(ctx), toon_accuracy(ctx)],
         "dynamic_update": dynamic_update,
         "sky": lambda: [record for d in descriptors
-                        for record in sky.sky_resolutions(ctx, d, config.frame_size, config.frames, timer)],
-        "frames": lambda: [frames.stage_frames(ctx, d, config.frame_size, config.frames, timer, chart,
+                        for record in sky_resolutions(ctx, d, config.frame_size, config.frames, timer)],
+        "frames": lambda: [stage_frames(ctx, d, config.frame_size, config.frames, timer, chart,
                                                config.gpu_timers, config.stage_params) for d in descriptors],
-        "target": lambda: frames.target_check(ctx, find_stage(STONEHENGE), config.target_size,
+        "target": lambda: target_check(ctx, find_stage(STONEHENGE), config.target_size,
                                               config.target_frames, timer, chart, config.stage_params)
         if has_stonehenge else
         {"skipped": f"assets/stages/{STONEHENGE}.toml is missing"},
-        "timing": lambda: {"judgment": timing.judgment_error(limit=config.judgment_charts),
-                           "audio_clock": timing.audio_clock(config.clock_s)},
-        "loading": lambda: [loading.stage_loading(ctx, d, config.frame_size) for d in descriptors],
+        "timing": lambda: {"judgment": judgment_error(limit=config.judgment_charts),
+                           "audio_clock": audio_clock(config.clock_s)},
+        "loading": lambda: [stage_loading(ctx, d, config.frame_size) for d in descriptors],
         "soak": lambda: _soak(window, config),
         "fuzz": lambda: _fuzz(config, log, ctx),
     }
