@@ -9,12 +9,16 @@ GL-free: the ``stages`` command checks what ``render`` and play would upload.
 
 from __future__ import annotations
 
+import struct
 import warnings
+import zlib
 from pathlib import Path
 from typing import BinaryIO
 
 MAX_SIDE = 16384
 MAX_PIXELS = 8192 * 4096  # 128 MiB as RGBA: an 8k x 4k texture fits, a 12000x12000 one does not
+# What PIL raises while decoding a damaged image file (its PNG reader says "broken PNG file" as a SyntaxError)
+DECODE_ERRORS = (OSError, ValueError, SyntaxError, EOFError, struct.error, zlib.error)
 
 
 def size_problem(width: int, height: int, max_side: int = MAX_SIDE, max_pixels: int = MAX_PIXELS) -> str | None:

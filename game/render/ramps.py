@@ -18,9 +18,9 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
+from PIL import Image
 
-from game.image_limits import header_problem
+from game.image_limits import DECODE_ERRORS, header_problem
 from game.paths import RAMPS
 
 if TYPE_CHECKING:
@@ -129,7 +129,7 @@ def load_ramp(source: Path | str | np.ndarray) -> np.ndarray:
             rgba = np.asarray(image.convert("RGBA"))
     except FileNotFoundError as exc:
         raise RampError(f"{path}: ramp file not found") from exc
-    except (UnidentifiedImageError, OSError, ValueError) as exc:
+    except DECODE_ERRORS as exc:  # UnidentifiedImageError is an OSError
         raise RampError(f"{path}: not a readable image: {exc}") from exc
     return validate_ramp(rgba[0], str(path))
 
