@@ -163,7 +163,7 @@ def image_campaign(tmp: Path) -> Campaign:
     examples = (png((100000, 1)), png((1, 20000)), png((12000, 12000), "1"), png((16384, 1)), png((16385, 1)),
                 image_header("png", 2 ** 31 - 1, 2 ** 31 - 1), image_header("gif", 65535, 65535),
                 image_header("bmp", 100000, -100000),
-                png((4, 4))[:41] + b"x\x9cc" + b"[" * 500)  # a broken chunk: PIL says so as a SyntaxError (found by this campaign)
+                png((4, 4))[:41] + b"x\x9cc" + b"[" * 500)  # a broken chunk: PIL raises SyntaxError (found here)
     return Campaign("image", tmp / "skin.png", png((4, 4)), check, examples=examples,
                     strategy=lambda: oversized_images(png((4, 4))))
 
