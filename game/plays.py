@@ -22,7 +22,7 @@ from typing import TYPE_CHECKING, Protocol
 from game.clock import Clock, input_time
 from game.input.events import InputSource, PanelEvent
 from game.names import printable
-from game.play import PlaySession, PlaySnapshot, TimingWindows
+from game.play import PlaySession, PlaySnapshot
 from game.play.presets import judge_preset
 
 if TYPE_CHECKING:
@@ -87,11 +87,6 @@ class PlaySetup:
     frame_timer: Callable[[], float] | None = None  # wall clock of a live play, to spot a too-slow stage
 
 
-def windows_for(settings: Settings) -> TimingWindows:
-    """The timing windows the settings ask for."""
-    return judge_preset(settings.judge_preset).windows(settings.judge_scale)
-
-
 class Play:
     """One play running: its session, fed once a frame at the song time its clock gives then.
 
@@ -104,8 +99,8 @@ class Play:
         self.setup = setup
         settings = setup.settings
         tracks = [c.notes for c in setup.charts]
-        self.session = PlaySession(tracks, windows_for(settings), players=len(tracks),
-                                   fail_enabled=settings.fail_enabled)
+        self.session = PlaySession.for_preset(tracks, judge_preset(settings.judge_preset), settings.judge_scale,
+                                              players=len(tracks), fail_enabled=settings.fail_enabled)
         firsts = [float(t.time[0]) for t in tracks if len(t)]
         self.start_s = min(0.0, min(firsts, default=0.0) - LEAD_IN_S)
         last = self.session.last_deadline

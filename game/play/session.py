@@ -6,12 +6,13 @@ only this package touches a judge or a score keeper.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from typing import Any, NamedTuple
 
 from game.chart.notes import NoteTrack
 from game.input.events import PanelEvent
 from game.play.judge import Judge, JudgmentEvent
+from game.play.presets import JudgePreset
 from game.play.scoring import LifeRules, ScoreKeeper, ScoreWeights
 from game.play.snapshot import PlayerSnapshot, PlaySnapshot, read_only, read_only_track
 from game.play.windows import Judgment, TimingWindows
@@ -58,6 +59,7 @@ class PlaySession:
         weights: ScoreWeights | None = None,
         life: LifeRules | None = None,
         vanish_worst: Judgment = Judgment.W3,
+        grade_rule: Callable[..., str] | None = None,
     ) -> None:
         if players not in (1, 2):
             raise ValueError(f"a play session has 1 or 2 players, got {players}")
@@ -66,10 +68,17 @@ class PlaySession:
             raise ValueError(f"{players} player(s) need {players} note track(s), got {len(tracks)}")
         self.players = players
         self.judges = tuple(Judge(track, windows, vanish_worst) for track in tracks)
-        self.keepers = tuple(ScoreKeeper(track, weights, life, fail_enabled) for track in tracks)
+        self.keepers = tuple(ScoreKeeper(track, weights, life, fail_enabled, grade_rule) for track in tracks)
         # Read-only views of each judge's per-note state, made once and shared by every snapshot.
         self._views = tuple((read_only_track(j.notes), read_only(j.judgment), read_only(j.vanished),
                              read_only(j.hold_result)) for j in self.judges)
+
+    @classmethod
+    def for_preset(cls, notes: NoteTrack | Sequence[NoteTrack], preset: JudgePreset, judge_scale: float = 1.0,
+                   players: int = 1, fail_enabled: bool = True) -> PlaySession:
+        """A session judged, scored, graded and with life as the judging ``preset`` says."""
+        return cls(notes, preset.windows(judge_scale), players, fail_enabled, preset.score_weights, preset.life,
+                   grade_rule=preset.grade_rule)
 
     @property
     def last_deadline(self) -> float | None:

@@ -3,7 +3,7 @@
 import pytest
 
 from game.config import Settings, validated
-from game.play import ScoreKeeper
+from game.play import PlaySession, ScoreKeeper
 from game.play.presets import JUDGE_PRESETS, judge_preset
 from game.play.windows import TimingWindows
 from game.screens.option_rows import option_rows
@@ -40,3 +40,12 @@ def test_a_preset_grade_rule_grades_the_play() -> None:
     keeper = ScoreKeeper(track((1.0, 0, TAP), (2.0, 1, TAP)), grade_rule=rule)
     assert keeper.grade() == "X" and seen == [(2, 0.0, False)]
     assert ScoreKeeper(track((1.0, 0, TAP))).grade() == judge_preset("stepmania").grade({}, 0.0, total_taps=1)
+
+
+def test_a_session_for_a_preset_judges_scores_and_grades_by_it() -> None:
+    preset = judge_preset("itg")
+    session = PlaySession.for_preset(track((1.0, 0, TAP)), preset, judge_scale=0.5, players=2)
+    for judge, keeper in zip(session.judges, session.keepers, strict=True):
+        assert judge.windows == preset.windows(0.5)
+        assert keeper.weights is preset.score_weights and keeper.life.rules is preset.life
+        assert keeper.grade_rule is preset.grade_rule
