@@ -76,8 +76,7 @@ clouds = { coverage = 0.5, scale = 30, wind = [1, 2] }
 
 [effect_params]
 map_size = 1024
-ramp = "ramps/bands.png"
-nested = { colors = ["#ff0000", "ramps/other.png"] }
+filter = "gauss3"
 """
 
 

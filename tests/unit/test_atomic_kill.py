@@ -43,7 +43,7 @@ while True:
 
 def tables(gen: int) -> dict[str, list[ScoreEntry]]:
     """The score tables of generation ``gen``: every entry carries it, so a mixed file would show."""
-    entry = ScoreEntry("A", float(gen), {"W1": gen, "Miss": 0}, gen, "2024-01-01T00:00:00+00:00",
+    entry = ScoreEntry("A", float(gen % 101), {"W1": gen, "Miss": 0}, gen, "2024-01-01T00:00:00+00:00",
                        f"r{gen}.jsonl")
     return {f"Pack/Song{i:05d}|Hard||{gen:016x}": [entry] * 3 for i in range(CHARTS)}
 
@@ -54,7 +54,7 @@ def generation(dirs: UserDirs) -> int:
     assert not book.warnings, book.warnings
     if not book.tables:
         return 0
-    gen = int(next(iter(book.tables.values()))[0].percent)
+    gen = next(iter(book.tables.values()))[0].max_combo  # the percent is checked to 0..100: the combo counts
     assert book.tables == tables(gen), "scores file mixes generations"
     return gen
 
