@@ -11,21 +11,25 @@ import sys
 from pathlib import Path
 from typing import TextIO
 
+from game.cli_args import Integer, output_dir, path_arg
 from game.progress_text import bar_text
 
 __all__ = ["DEFAULT_OUT", "add_autochart_parser", "cmd_autochart"]
 
+HOPS = (64, 128, 256, 512, 1024)
 DEFAULT_OUT = Path(__file__).resolve().parent.parent / "assets" / "songs" / "Autochart"
 
 
 def add_autochart_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Add the ``autochart`` sub-command to ``subparsers``."""
     p = subparsers.add_parser("autochart", help="make step charts for music files (OGG, MP3, WAV, FLAC)")
-    p.add_argument("audio", nargs="+", type=Path, help="music files to chart")
-    p.add_argument("--out", type=Path, default=DEFAULT_OUT, help=f"songs folder to write into (default {DEFAULT_OUT})")
+    p.add_argument("audio", nargs="+", type=path_arg, help="music files to chart")
+    p.add_argument("--out", type=output_dir, default=DEFAULT_OUT,
+                   help=f"songs folder to write into (default {DEFAULT_OUT})")
     p.add_argument("--difficulties", nargs="+", default=None,
                    help="Beginner Easy Medium Hard Challenge (default: all five)")
-    p.add_argument("--hop", type=int, default=256, help="onset-envelope hop at 22050 Hz (default 256)")
+    p.add_argument("--hop", type=Integer(64, 1024), choices=HOPS, default=256, metavar="HOP",
+                   help="onset-envelope hop at 22050 Hz: 64, 128, 256, 512 or 1024 (default 256)")
     return p
 
 
@@ -51,7 +55,7 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
             err.write(f"autochart: unknown difficulty {bad[0]!r}; choose from {', '.join(names.values())}\n")
             return 2
         wanted = tuple(names[d.lower()] for d in args.difficulties)
-    if getattr(args, "hop", 256) not in (64, 128, 256, 512, 1024):
+    if getattr(args, "hop", 256) not in HOPS:
         err.write(f"autochart: --hop must be one of 64, 128, 256, 512, 1024, not {args.hop}\n")
         return 2
     settings = BeatSettings(hop=getattr(args, "hop", 256))

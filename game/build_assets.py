@@ -15,6 +15,7 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import TextIO
 
+from game.cli_args import output_dir
 from game.progress_text import BAR_WIDTH, bar_text
 
 ASSET_ROOT = Path(__file__).resolve().parents[1] / "assets"
@@ -106,7 +107,7 @@ def cmd_build_assets(args: argparse.Namespace) -> int:
 def add_build_assets_parser(subparsers: argparse._SubParsersAction) -> argparse.ArgumentParser:
     """Register ``build-assets`` on a sub-command parser set; returns its parser."""
     p = subparsers.add_parser("build-assets", help="rebuild every generated model and texture from its seed")
-    p.add_argument("--root", type=Path, default=ASSET_ROOT, help="asset root to write into (default: assets/)")
+    p.add_argument("--root", type=output_dir, default=ASSET_ROOT, help="asset root to write into (default: assets/)")
     p.add_argument("--check", action="store_true",
                    help="build into a temporary folder and list the files that differ from the root's")
     return p

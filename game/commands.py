@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from game.cli import BUNDLED_SONGS
+from game.cli_args import say
 from game.services import Services, UserDirs
 
 if TYPE_CHECKING:
@@ -101,7 +102,7 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
         window = Window.create(size=size, title="Cam2Dance", headless=headless,
                                vsync=services.settings.vsync, fullscreen=services.settings.fullscreen)
     except GLUnavailableError as exc:
-        print(exc)
+        say(str(exc))
         return 1
     services.music = MusicPlayer.open()
     if not services.music.available:

@@ -14,7 +14,9 @@ from pathlib import Path
 from typing import Any
 
 from game.chart.song import Chart, Song
+from game.cli_args import say
 from game.commands import load_services, stage_choice
+from game.numeric import _shown
 
 
 def pick_chart(song: Song, difficulty: str | None) -> Chart | None:
@@ -61,22 +63,22 @@ def cmd_demo(args: argparse.Namespace) -> int:
     services = load_services(args)
     services.settings = Settings()  # scripted plays are reproducible: they never use personal settings
     if not services.songs:
-        print("demo: no playable songs found")
+        say("demo: no playable songs found")
         return 2
     song = find_song(services.songs, args.song) if args.song else services.songs[0]
     if song is None:
-        print(f"demo: no song matches '{args.song}'")
+        say(f"demo: no song matches {_shown(args.song, 80)}")
         return 2
     chart = pick_chart(song, args.difficulty)
     if chart is None:
         names = ", ".join(c.difficulty for c in song.charts)
-        print(f"demo: '{song.title}' has no {args.difficulty} chart (it has: {names})")
+        say(f"demo: {_shown(song.title, 80)} has no {_shown(args.difficulty, 40)} chart (it has: {names})")
         return 2
     if args.replay is not None:
         try:
             replay = load_replay(args.replay)
         except ReplayError as exc:
-            print(f"demo: {exc}")
+            say(f"demo: {exc}")
             return 2
         source = ReplaySource(replay.events)
         services.settings = judged_as_recorded(services.settings, replay.header.settings, args.replay)
@@ -86,18 +88,32 @@ def cmd_demo(args: argparse.Namespace) -> int:
     report = run_play(args, services, song, chart, source, recorder)
     if report is None:
         return 1
-    if recorder is not None:
-        recorder.save(args.record)
-    if args.report is not None:
-        from game.atomic import write_text_atomic
-
-        write_text_atomic(args.report, json.dumps(report, indent=2) + "\n")
+    failed = _save_outputs(args, recorder, report)
     j = report["judgments"]
     print(f"{song.title} [{chart.difficulty} {chart.meter}]: {report['score_percent']:.2f}% {report['grade']}, "
           f"W1 {j['W1']} W2 {j['W2']} W3 {j['W3']} Miss {j['Miss']}, "
           f"max |error| {report['timing_error_ms']['max_abs']:.3f} ms, "
           f"{report['frames']} frames in {report['wall_s']:.1f} s, {_stage_text(report['stage'])}")
-    return 0
+    return 1 if failed else 0
+
+
+def _save_outputs(args: argparse.Namespace, recorder: Any, report: dict[str, Any]) -> bool:
+    """Write the replay and the report; a file that cannot be written after all (its folder went away during
+    the play) is one line each, and True."""
+    from game.atomic import write_text_atomic
+
+    failed = False
+    writes = [(args.record, "replay", lambda: recorder.save(args.record))] if recorder is not None else []
+    if args.report is not None:
+        writes.append((args.report, "report",
+                       lambda: write_text_atomic(args.report, json.dumps(report, indent=2) + "\n")))
+    for path, what, write in writes:
+        try:
+            write()
+        except OSError as exc:
+            say(f"{path}: cannot write the {what} ({exc.strerror or exc})")
+            failed = True
+    return failed
 
 
 def _stage_text(stage: dict | None) -> str:
@@ -116,11 +132,16 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
     try:
         window = Window.create(size=args.size, title="Cam2Dance demo", headless=args.headless, vsync=False)
     except GLUnavailableError as exc:
-        print(exc)
+        say(str(exc))
         return None
     hook = None
     if args.frames_dir is not None:
-        args.frames_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            args.frames_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            say(f"{args.frames_dir}: cannot make the frames folder ({exc.strerror or exc})")
+            window.close()
+            return None
         every = max(1, args.frame_every)
 
         def hook(app: Any, index: int) -> None:

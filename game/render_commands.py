@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from game.atomic import write_png_atomic
+from game.cli_args import say
 from game.scenes import (
     BUNDLED_STAGES,
     BrokenStage,
@@ -66,7 +67,7 @@ def cmd_render(args: argparse.Namespace) -> int:
     try:
         stage = find_stage(args.stage, stage_dirs(args))
     except StageError as exc:
-        print(exc)
+        say(str(exc))
         return 2
     params = {}
     if getattr(args, "shadow_size", None) is not None:
@@ -77,13 +78,13 @@ def cmd_render(args: argparse.Namespace) -> int:
     try:
         window = Window.create(size=size, title="cam2dance render", headless=True, vsync=False)
     except GLUnavailableError as exc:
-        print(exc)
+        say(str(exc))
         return 1
     try:
         image, passes = _render_frame(window.ctx, stage, getattr(args, "effect", None), params, size,
                                       float(getattr(args, "time", 0.0) or 0.0))
     except (StageError, ModelError, EffectError, ShaderError) as exc:
-        print(exc)
+        say(str(exc))
         return 2
     finally:
         window.close()

@@ -14,6 +14,8 @@ import json
 from pathlib import Path
 
 from game.atomic import write_text_atomic
+from game.cli_args import Integer, Number, input_file, output_dir, output_file, path_arg, say
+from game.numeric import _shown
 
 DEFAULT_SONG = "GearShift"
 DEFAULT_DIFFICULTY = "Medium"
@@ -23,23 +25,23 @@ def add_tracker_parsers(subparsers: argparse._SubParsersAction) -> None:
     """Add ``calibrate`` and ``tracker-check`` to the command line."""
     p = subparsers.add_parser("calibrate", help="stereo-calibrate the two tracker cameras with a chessboard")
     src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--images", type=Path, help="a folder of left_*.png / right_*.png chessboard pairs")
+    src.add_argument("--images", type=path_arg, help="a folder of left_*.png / right_*.png chessboard pairs")
     src.add_argument("--synthetic", action="store_true", help="calibrate the synthetic rig from its renders")
-    p.add_argument("--cols", type=int, default=9, help="inner corners along the board's width")
-    p.add_argument("--rows", type=int, default=6, help="inner corners along the board's height")
-    p.add_argument("--square", type=float, default=0.04, help="square size in metres")
-    p.add_argument("--out", type=Path, default=None,
+    p.add_argument("--cols", type=Integer(2, 64), default=9, help="inner corners along the board's width")
+    p.add_argument("--rows", type=Integer(2, 64), default=6, help="inner corners along the board's height")
+    p.add_argument("--square", type=Number(0.0, 10.0, open_lo=True), default=0.04, help="square size in metres")
+    p.add_argument("--out", type=output_file, default=None,
                    help="where to save the calibration (default: tracker_calibration.json in the config folder)")
     p = subparsers.add_parser("tracker-check", help="track a synthetic stereo rig and report the accuracy")
     p.add_argument("--synthetic", action="store_true", required=True, help="render the rig with our renderer")
-    p.add_argument("--report", type=Path, required=True, help="write the JSON report here")
+    p.add_argument("--report", type=output_file, required=True, help="write the JSON report here")
     p.add_argument("--song", default=DEFAULT_SONG, help="bundled song folder or title")
     p.add_argument("--difficulty", default=DEFAULT_DIFFICULTY, help="chart difficulty")
-    p.add_argument("--start", type=float, default=4.0, help="excerpt start (song seconds)")
-    p.add_argument("--duration", type=float, default=4.0, help="excerpt length (seconds)")
-    p.add_argument("--fps", type=float, default=60.0, help="camera frames per second")
-    p.add_argument("--calibration", type=Path, default=None, help="use this calibration instead of calibrating")
-    p.add_argument("--frames-dir", type=Path, default=None, help="write every 30th stereo pair here as PNG")
+    p.add_argument("--start", type=Number(0.0, 86400.0), default=4.0, help="excerpt start (song seconds)")
+    p.add_argument("--duration", type=Number(0.0, 600.0, open_lo=True), default=4.0, help="excerpt length (seconds)")
+    p.add_argument("--fps", type=Number(1.0, 240.0), default=60.0, help="camera frames per second")
+    p.add_argument("--calibration", type=input_file, default=None, help="use this calibration instead of calibrating")
+    p.add_argument("--frames-dir", type=output_dir, default=None, help="write every 30th stereo pair here as PNG")
 
 
 def _calibration_path(args: argparse.Namespace) -> Path:
@@ -73,7 +75,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
         else:
             calibration = calibrate_stereo(load_image_pairs(args.images), spec)
     except CalibrationError as exc:
-        print(exc)
+        say(str(exc))
         return 2
     out = _calibration_path(args)
     out.parent.mkdir(parents=True, exist_ok=True)
@@ -95,12 +97,12 @@ def cmd_tracker_check(args: argparse.Namespace) -> int:
     song = find_song(songs, args.song)
     chart = pick_chart(song, args.difficulty) if song else None
     if chart is None:
-        print(f"tracker-check: no bundled song '{args.song}' with a {args.difficulty} chart")
+        say(f"tracker-check: no bundled song {_shown(args.song, 80)} with a {_shown(args.difficulty, 40)} chart")
         return 2
     try:
         calibration = StereoCalibration.load(args.calibration) if args.calibration else None
     except CalibrationError as exc:
-        print(exc)
+        say(str(exc))
         return 2
     window = _window()
     if window is None:
@@ -127,5 +129,5 @@ def _window():
     try:
         return Window.create(size=(64, 64), title="cam2dance tracker", headless=True, vsync=False)
     except GLUnavailableError as exc:
-        print(exc)
+        say(str(exc))
         return None

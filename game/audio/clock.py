@@ -51,8 +51,8 @@ class ManualClock:
     """Song time advanced by whole frames: ``start + frame / fps`` (no accumulated float deltas)."""
 
     def __init__(self, fps: float, start: float = 0.0) -> None:
-        if not fps > 0:
-            raise ValueError(f"fps must be positive, not {fps!r}")
+        if not (math.isfinite(fps) and fps > 0):  # inf would make every frame the same instant: no end
+            raise ValueError(f"fps must be a positive finite number, not {fps!r}")
         self.fps = float(fps)
         self.start = float(start)
         self.frame = 0

@@ -4,14 +4,19 @@ import argparse
 import sys
 
 from game.bench.command import add_bench_parser
+from game.cli_args import Parser
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The bench command's parser, on its own."""
+    parser = Parser(prog="python -m game.bench")
+    add_bench_parser(parser.add_subparsers(dest="command"))
+    return parser
 
 
 def main(argv: list[str] | None = None) -> int:
     """Parse the bench arguments and run it."""
-    parser = argparse.ArgumentParser(prog="python -m game.bench")
-    sub = parser.add_subparsers(dest="command")
-    add_bench_parser(sub)
-    args = parser.parse_args(["bench", *(sys.argv[1:] if argv is None else argv)])
+    args = build_parser().parse_args(["bench", *(sys.argv[1:] if argv is None else argv)])
     return args.handler(args)
 
 

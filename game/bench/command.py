@@ -9,36 +9,33 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import json
 from pathlib import Path
 from typing import Any
+
+from game.cli_args import Integer, Size, input_file, output_dir, say
 
 # game.render.effects.shadow.FILTERS, written out: this module must not import OpenGL (the CLI builds its parser
 # before the headless platform is chosen); a unit test keeps the two equal
 FILTERS = ("none", "bilinear", "gauss3", "poisson", "pcss")
-
-
-def _size(text: str) -> tuple[int, int]:
-    try:
-        w, h = (int(v) for v in text.lower().split("x"))
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"size must look like 1280x720, not {text!r}") from None
-    return w, h
+# game.bench.run's sections, written out for the same reason (a unit test keeps them equal)
+SECTIONS = ("shadow", "bias", "shading", "dynamic_update", "sky", "frames", "target", "timing", "loading", "soak",
+            "fuzz")
 
 
 def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     """Add the ``bench`` sub-command to an argparse sub-parser set; its handler is ``cmd_bench``."""
     p = subparsers.add_parser("bench", help="benchmark run time against error; write bench.json/.md and plots")
-    p.add_argument("--out", type=Path, required=True, help="folder for bench.json, bench.md and the plots")
+    p.add_argument("--out", type=output_dir, required=True, help="folder for bench.json, bench.md and the plots")
     p.add_argument("--quick", action="store_true", help="a subset that finishes in about two minutes")
     p.add_argument("--gpu-timers", action="store_true", help="GL_TIME_ELAPSED timer queries per frame and pass")
-    p.add_argument("--size", type=_size, default=None, help="frame size WxH of the frame sections")
-    p.add_argument("--section", action="append", default=None,
+    p.add_argument("--size", type=Size(), default=None, help="frame size WxH of the frame sections")
+    p.add_argument("--section", action="append", default=None, choices=SECTIONS,
                    help="run only this section (repeatable): shadow, bias, shading, dynamic_update, sky, frames, "
                         "target, timing, loading, soak, fuzz")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
-    p.add_argument("--map-size", type=int, default=None, help="shadow map size of the frame sections' stages")
-    p.add_argument("--from-json", action="append", type=Path, default=None, metavar="BENCH_JSON",
+    p.add_argument("--map-size", type=Integer(16, 16384), default=None,
+                   help="shadow map size of the frame sections' stages")
+    p.add_argument("--from-json", action="append", type=input_file, default=None, metavar="BENCH_JSON",
                    help="run nothing: write the report and plots of earlier runs' bench.json files (repeatable; "
                         "sections merge, the first file's machine is named)")
     p.set_defaults(handler=cmd_bench)
@@ -71,6 +68,22 @@ def merge_results(parts: list[dict[str, Any]]) -> dict[str, Any]:
     return merged
 
 
+def _read_json(path: Path) -> dict[str, Any] | None:
+    """An earlier run's bench.json, or None with one line saying why it cannot be used."""
+    from game.strict_json import loads_finite
+    from game.userfile import read_user_text
+
+    try:
+        data = loads_finite(read_user_text(path))
+    except (OSError, ValueError, RecursionError) as exc:  # UnicodeDecodeError and JSON errors are ValueErrors
+        say(f"{path}: cannot read this bench result ({getattr(exc, 'strerror', None) or exc})")
+        return None
+    if not isinstance(data, dict) or not isinstance(data.get("meta"), dict):
+        say(f"{path}: not a bench.json (no meta table)")
+        return None
+    return data
+
+
 def cmd_bench(args: argparse.Namespace) -> int:
     """Run the benchmark and write its files; 1 when no GL context can be made."""
     from game.bench.plots import bias_plot, pareto_plot, passes_plot
@@ -81,12 +94,15 @@ def cmd_bench(args: argparse.Namespace) -> int:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     if args.from_json:
-        results = summarise(merge_results([json.loads(path.read_text()) for path in args.from_json]))
+        parts = [_read_json(path) for path in args.from_json]
+        if None in parts:
+            return 2
+        results = summarise(merge_results(parts))
     else:
         try:
             results = summarise(run_bench(config_from_args(args)))
         except GLUnavailableError as exc:
-            print(exc)
+            say(str(exc))
             return 1
     plots = []
     shadow = results.get("shadow")

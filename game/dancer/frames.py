@@ -10,6 +10,7 @@ dancer's cost per frame: CPU pose and items, and the whole frame with and withou
 from __future__ import annotations
 
 import argparse
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -19,6 +20,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from game.chart.notes import NoteTrack
+from game.numeric import _shown
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
@@ -102,20 +104,27 @@ def frame_cost(ctx: RenderContext, stage: StageRenderer, view: DancerView, times
     return ms
 
 
-def main(argv: Sequence[str] | None = None) -> int:
+def build_parser() -> argparse.ArgumentParser:
     """The command line described in the module docstring."""
-    parser = argparse.ArgumentParser(prog="python -m game.dancer.frames", description=__doc__.splitlines()[0])
-    parser.add_argument("out", type=Path)
+    from game.cli_args import Number, Parser, Size, output_dir
+
+    parser = Parser(prog="python -m game.dancer.frames", description=__doc__.splitlines()[0])
+    parser.add_argument("out", type=output_dir)
     parser.add_argument("--song", default="Night Circuit")
     parser.add_argument("--difficulty", default="Medium")
     parser.add_argument("--stage", default="simple")
     parser.add_argument("--effect", default=None)
-    parser.add_argument("--start", type=float, default=10.0)
-    parser.add_argument("--seconds", type=float, default=2.0)
-    parser.add_argument("--fps", type=float, default=30.0)
-    parser.add_argument("--size", default="480x360")
-    args = parser.parse_args(argv)
-    size = tuple(int(v) for v in args.size.split("x"))
+    parser.add_argument("--start", type=Number(0.0, 86400.0), default=10.0)
+    parser.add_argument("--seconds", type=Number(0.0, 60.0, open_lo=True), default=2.0)
+    parser.add_argument("--fps", type=Number(1.0, 240.0), default=30.0)
+    parser.add_argument("--size", type=Size(), default=(480, 360))
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Render the frames the arguments ask for (see the module docstring)."""
+    args = build_parser().parse_args(argv)
+    size = args.size
 
     from game.chart.library import find_song, scan_songs
     from game.cli import BUNDLED_SONGS
@@ -131,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     chart = next((c for c in song.charts if c.difficulty.casefold() == args.difficulty.casefold()), None) if song \
         else None
     if chart is None:
-        print(f"no chart {args.difficulty!r} of song {args.song!r}")
+        print(f"no chart {_shown(args.difficulty, 40)} of song {_shown(args.song, 80)}", file=sys.stderr)
         return 2
     window = Window.create(size=size, headless=True, vsync=False)
     try:

@@ -132,7 +132,7 @@ def test_corrupt_replay_is_one_clear_message(game, tmp_path: Path) -> None:
     bad = tmp_path / "bad.jsonl"
     bad.write_text('{"format": "cam2dance-replay", "version": 1}\n{"p": 0, "panel": 9, "down": tr')
     result = game("demo", "--headless", "--replay", str(bad), *FAST, expect=2)
-    assert str(bad) in result.stdout and "Traceback" not in result.stderr
+    assert str(bad) in result.stderr and len(result.stderr.splitlines()) == 1 and "Traceback" not in result.stderr
 
 
 def test_headless_frames_are_written(game, tmp_path: Path) -> None:

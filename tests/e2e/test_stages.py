@@ -144,5 +144,5 @@ def test_render_command_writes_a_png(game, tmp_path: Path) -> None:
 def test_render_command_bad_stage_exits_2(game, tmp_path: Path) -> None:
     out = tmp_path / "never.png"
     result = game("render", "--stage", "nowhere", "--out", str(out), expect=2)
-    assert "nowhere" in result.stdout and len(result.stdout.strip().splitlines()) == 1
+    assert "nowhere" in result.stderr and len(result.stderr.strip().splitlines()) == 1 and not result.stdout
     assert not out.exists() and "Traceback" not in result.stderr

@@ -1,0 +1,152 @@
+"""Command-line arguments: no prefix matching anywhere, every bad value refused before any work, in one line."""
+
+from __future__ import annotations
+
+import argparse
+import os
+import time
+from pathlib import Path
+
+import pytest
+
+from game.bench.fuzz_cli import all_parsers, run_main
+from game.cli import build_parser
+
+DEMO = ("demo", "--autoplay", "--headless", "--size", "16x16")
+
+
+def _one_line_refusal(argv: list[str], *needles: str) -> str:
+    outcome = run_main(argv, limit_s=30.0)
+    assert outcome.problem is None, outcome
+    assert outcome.code == 2, outcome
+    lines = outcome.stderr.splitlines()
+    assert len(lines) == 1 and "Traceback" not in outcome.stdout + outcome.stderr, outcome
+    for needle in needles:
+        assert needle in lines[0], lines[0]
+    return lines[0]
+
+
+def test_no_parser_matches_abbreviations() -> None:
+    parsers = list(all_parsers())
+    names = {p.prog for p in parsers}
+    assert {"cam2dance", "cam2dance demo", "cam2dance bench", "python -m game.bench",
+            "python -m game.dancer.frames"} <= names
+    assert all(not p.allow_abbrev for p in parsers), [p.prog for p in parsers if p.allow_abbrev]
+
+
+@pytest.mark.parametrize("argv", [
+    ["play", "--song", "X"],  # would have been --songs-dir
+    ["songs", "--songs", "X"],
+    ["demo", "--autoplay", "--songs", "X"],
+    ["demo", "--autoplay", "--frame", "2"],  # --frames-dir or --frame-every
+    ["render", "--stage", "simple", "--out", "x.png", "--shadow", "512"],
+])
+def test_abbreviated_options_are_refused(argv: list[str]) -> None:
+    _one_line_refusal(argv, "unrecognized arguments")
+
+
+def test_every_numeric_option_is_checked_by_the_one_validator() -> None:
+    """No option converts with bare int/float (which take nan, inf, 1e309 and 400-digit integers)."""
+    for parser in all_parsers():
+        for action in parser._actions:
+            assert action.type not in (int, float), (parser.prog, action.option_strings)
+
+
+@pytest.mark.parametrize("value", ["0", "-5", "nan", "inf", "-inf", "1e309", "1" * 400, "", "fast", "\udcff"])
+def test_demo_fps_must_be_a_usable_number(value: str) -> None:
+    start = time.perf_counter()
+    line = _one_line_refusal([*DEMO, "--fps", value], "--fps")
+    assert time.perf_counter() - start < 10.0, "refused before the song is played"
+    assert len(line) < 300
+
+
+@pytest.mark.parametrize(("argv", "needle"), [
+    (["play", "--max-frames", "-1"], "--max-frames"),
+    (["play", "--max-frames", "9" * 400], "--max-frames"),
+    (["solo", "--size", "0x0"], "--size"),
+    (["solo", "--size", "nanxnan"], "--size"),
+    (["demo", "--autoplay", "--frame-every", "0"], "--frame-every"),
+    (["render", "--stage", "simple", "--out", "x.png", "--time", "nan"], "--time"),
+    (["render", "--stage", "simple", "--out", "x.png", "--shadow-size", "1" * 400], "--shadow-size"),
+    (["calibrate", "--synthetic", "--cols", "1e9"], "--cols"),
+    (["calibrate", "--synthetic", "--square", "-0.04"], "--square"),
+    (["tracker-check", "--synthetic", "--report", "r.json", "--fps", "inf"], "--fps"),
+    (["tracker-check", "--synthetic", "--report", "r.json", "--duration", "1e309"], "--duration"),
+    (["autochart", "a.ogg", "--hop", "100"], "--hop"),
+    (["bench", "--out", "b", "--size", "99999x99999"], "--size"),
+    (["bench", "--out", "b", "--map-size", "nan"], "--map-size"),
+])
+def test_bad_numbers_of_every_command_are_one_line(argv: list[str], needle: str) -> None:
+    _one_line_refusal(argv, needle)
+
+
+def test_report_and_record_into_a_missing_folder_are_refused_before_playing(tmp_path: Path) -> None:
+    missing = tmp_path / "no" / "such" / "folder"
+    for option in ("--report", "--record"):
+        start = time.perf_counter()
+        _one_line_refusal([*DEMO, option, str(missing / "out.json")], option, "does not exist")
+        assert time.perf_counter() - start < 10.0
+
+
+@pytest.mark.parametrize("option", ["--report", "--record"])
+def test_report_onto_a_device_or_folder_is_refused(tmp_path: Path, option: str) -> None:
+    _one_line_refusal([*DEMO, option, os.devnull], option, "not a regular file")
+    _one_line_refusal([*DEMO, option, str(tmp_path)], option, "not a regular file")
+
+
+def test_frames_dir_must_be_a_folder(tmp_path: Path) -> None:
+    _one_line_refusal([*DEMO, "--frames-dir", os.devnull], "--frames-dir", "not a folder")
+    (tmp_path / "file").write_text("x")
+    _one_line_refusal([*DEMO, "--frames-dir", str(tmp_path / "file" / "frames")], "--frames-dir", "not a folder")
+
+
+def test_render_out_onto_a_device_is_refused() -> None:
+    _one_line_refusal(["render", "--stage", "simple", "--out", os.devnull], "--out")
+
+
+def test_replay_must_be_a_regular_file(tmp_path: Path) -> None:
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    _one_line_refusal(["demo", "--headless", "--replay", str(fifo)], "--replay", "not a regular file")
+    _one_line_refusal(["demo", "--headless", "--replay", str(tmp_path / "gone.jsonl")], "--replay", "not found")
+
+
+def test_long_and_unprintable_values_are_cut_in_the_message() -> None:
+    line = _one_line_refusal([*DEMO, "--fps", "9" * 5000])
+    assert len(line) < 300
+
+
+def test_a_song_name_that_is_not_text_prints_without_a_traceback(tmp_path: Path) -> None:
+    """A name from argv in undecodable bytes (a lone surrogate) printed to a strict UTF-8 stdout."""
+    outcome = run_main(["demo", "--autoplay", "--headless", "--song", "caf\udce9"], limit_s=60.0)
+    assert outcome.problem is None and outcome.code == 2, outcome
+    assert "no song matches" in outcome.stdout + outcome.stderr
+
+
+def test_help_is_not_an_error() -> None:
+    outcome = run_main(["demo", "--help"], limit_s=30.0)
+    assert outcome.code == 0 and "--fps" in outcome.stdout
+
+
+def test_valid_arguments_still_parse(tmp_path: Path) -> None:
+    args = build_parser().parse_args(["demo", "--autoplay", "--headless", "--fps", "30", "--size", "160x90",
+                                      "--report", str(tmp_path / "r.json"), "--frames-dir", str(tmp_path / "f" / "g"),
+                                      "--frame-every", "5", "--songs-dir", str(tmp_path / "missing")])
+    assert (args.fps, args.size, args.frame_every) == (30.0, (160, 90), 5)
+    assert isinstance(args.report, Path) and args.songs_dir == [tmp_path / "missing"]
+    assert isinstance(build_parser(), argparse.ArgumentParser)
+
+
+def test_bench_sections_match_the_bench() -> None:
+    from game.bench.command import SECTIONS
+    from game.bench.run import BenchConfig
+
+    assert SECTIONS == BenchConfig().sections
+
+
+def test_a_broken_bench_json_is_one_line(tmp_path: Path) -> None:
+    bad = tmp_path / "bench.json"
+    bad.write_text('{"meta": ' + "[" * 100000)
+    outcome = run_main(["bench", "--out", str(tmp_path / "out"), "--from-json", str(bad)])
+    assert outcome.problem is None and outcome.code == 2, outcome
+    assert len(outcome.stderr.splitlines()) == 1 and str(bad) in outcome.stderr
