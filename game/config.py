@@ -1,7 +1,10 @@
 """Typed settings with their defaults in one place, saved as TOML (only the differences).
 
-Loaded in ``main()`` (never at import). A broken or unreadable settings file gives
-one clear warning naming the file, and the defaults are used in memory.
+Loaded in ``main()`` (never at import). Nothing the player saved is lost: a settings file that is not TOML
+(or not UTF-8) is renamed ``settings.toml.corrupt-<time>`` with one warning naming both, and the defaults are
+used; an entry that cannot be used (out of range, a setting this version does not know) is a warning, and is
+written back unchanged when the settings are saved, unless the player set that option since. A path that is
+not a regular file (a FIFO, a folder) or cannot be read is never read past, renamed or replaced.
 """
 
 from __future__ import annotations
@@ -11,6 +14,7 @@ import math
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
@@ -18,6 +22,8 @@ import tomli_w
 
 from game.atomic import write_text_atomic
 from game.input.keyboard import BindingError, KeyBindings
+from game.numeric import NumberError, bounded_int, finite_float
+from game.userfile import read_user_text
 
 JUDGE_PRESETS = ("stepmania", "itg")
 # Shadow quality presets: (map size, filter) given to stages with the shadow effect; "stage" keeps the stage's own.
@@ -49,18 +55,18 @@ class Settings:
     bindings: dict[str, Any] = field(default_factory=dict)  # {"p1": {"left": "a"}}: overrides only
 
 
+# the range of every numeric setting (each checked by game.numeric, the one validator)
+_RANGES: dict[str, tuple[float, float]] = {
+    "scroll_speed": (0.1, 20.0), "judge_scale": (0.1, 5.0), "volume": (0.0, 1.0),
+    "width": (160, 16384), "height": (120, 16384),
+    "audio_offset_ms": (-2000.0, 2000.0), "visual_delay_ms": (-2000.0, 2000.0),
+}
 _CHECKS = {
-    "scroll_speed": lambda v: 0.1 <= v <= 20,
-    "judge_scale": lambda v: 0.1 <= v <= 5,
-    "volume": lambda v: 0.0 <= v <= 1.0,
-    "width": lambda v: 160 <= v <= 16384,
-    "height": lambda v: 120 <= v <= 16384,
     "judge_preset": lambda v: v in JUDGE_PRESETS,
-    "audio_offset_ms": lambda v: abs(v) <= 2000,
-    "visual_delay_ms": lambda v: abs(v) <= 2000,
     "default_stage": lambda v: bool(v.strip()),
     "shadow_quality": lambda v: v in SHADOW_QUALITIES,
 }
+SETTINGS_READ_LIMIT = 1 << 20  # bytes: a settings file is a few hundred
 
 
 class SettingsError(ValueError):
@@ -77,13 +83,15 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
     if isinstance(default, bool):
         if not isinstance(value, bool):
             raise ValueError(f"'{name}' must be true or false")
-    elif isinstance(default, float):
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise ValueError(f"'{name}' must be a finite number")
-        value = float(value)
-    elif isinstance(default, int):
-        if isinstance(value, bool) or not isinstance(value, int):
-            raise ValueError(f"'{name}' must be an integer")
+    elif isinstance(default, float | int):
+        lo, hi = _RANGES.get(name, (None, None))
+        try:
+            if isinstance(default, float):
+                value = finite_float(value, -math.inf if lo is None else lo, math.inf if hi is None else hi)
+            else:
+                value = bounded_int(value, lo, hi)
+        except NumberError as exc:
+            raise ValueError(f"'{name}' {exc}") from None
     elif isinstance(default, str):
         if not isinstance(value, str):
             raise ValueError(f"'{name}' must be a string")
@@ -109,7 +117,7 @@ def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
     known = {f.name for f in dataclasses.fields(Settings)}
     for name, value in data.items():
         if name not in known:
-            warnings.append(f"unknown setting '{name}' ignored")
+            warnings.append(f"unknown setting {name!r:.60} ignored (it stays in the file)")
             continue
         try:
             values[name] = _coerce(name, value, getattr(defaults, name))
@@ -118,14 +126,50 @@ def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
     return dataclasses.replace(defaults, **values), warnings
 
 
-def load_settings(path: Path) -> tuple[Settings, list[str]]:
-    """Read settings from ``path``; a missing file means defaults, a broken one a warning and defaults."""
-    if not path.exists():
-        return Settings(), []
+class _Broken(Exception):
+    """The file is there and readable but is not a settings file (not UTF-8, not TOML)."""
+
+
+def _read_entries(path: Path) -> dict[str, Any] | None:
+    """The TOML table in ``path``; None when there is no file. Raises _Broken, or OSError when it cannot be
+    read (not a regular file among them): such a file must be left as it is."""
     try:
-        data = tomllib.loads(path.read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError, RecursionError) as exc:
-        return Settings(), [f"{path}: cannot read settings ({exc}); using defaults"]
+        text = read_user_text(path, SETTINGS_READ_LIMIT)
+    except (FileNotFoundError, NotADirectoryError):
+        return None
+    except UnicodeDecodeError as exc:
+        raise _Broken(f"not UTF-8 text ({exc.reason} at byte {exc.start})") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise _Broken(f"not valid TOML: {exc}") from None
+    except RecursionError:
+        raise _Broken("not valid TOML: nested too deeply") from None
+
+
+def _set_aside(path: Path, problem: str) -> str:
+    """Rename the broken file out of the way (never delete it); the one line that says so."""
+    stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%f")
+    aside = path.with_name(f"{path.name}.corrupt-{stamp}")
+    try:
+        path.rename(aside)
+    except OSError as exc:
+        return f"{path}: settings file is broken ({problem}) and could not be renamed ({exc.strerror or exc}); " \
+               f"using defaults, and it will not be replaced"
+    return f"{path}: settings file is broken ({problem}); kept as {aside.name}; using defaults"
+
+
+def load_settings(path: Path) -> tuple[Settings, list[str]]:
+    """Read settings from ``path``: a missing file means defaults; a broken one is kept aside (a warning,
+    defaults); an unreadable one a warning and defaults; a bad entry a warning and that setting's default."""
+    try:
+        data = _read_entries(path)
+    except _Broken as exc:
+        return Settings(), [_set_aside(path, str(exc))]
+    except OSError as exc:
+        return Settings(), [f"{path}: cannot read settings ({exc.strerror or exc}); using defaults"]
+    if data is None:
+        return Settings(), []
     settings, warnings = settings_from_dict(data)
     return settings, [f"{path}: {w}" for w in warnings]
 
@@ -141,10 +185,43 @@ def settings_diff(settings: Settings) -> dict[str, Any]:
     return {k: v for k, v in dataclasses.asdict(settings).items() if defaults[k] != v}
 
 
-def save_settings(settings: Settings, path: Path) -> None:
-    """Write the non-default settings atomically (the old file survives a crash mid-write); raises OSError."""
+def _unused_entries(data: Mapping[str, Any], settings: Settings) -> dict[str, Any]:
+    """The entries of a settings file that gave no setting (unknown, or a bad value of an option still at its
+    default): saved again as they are, so a newer version's options and a player's typo are not lost."""
+    defaults = Settings()
+    known = {f.name for f in dataclasses.fields(Settings)}
+    kept: dict[str, Any] = {}
+    for name, value in data.items():
+        if name not in known:
+            kept[name] = value
+        elif getattr(settings, name) == getattr(defaults, name):
+            try:
+                _coerce(name, value, getattr(defaults, name))
+            except ValueError:
+                kept[name] = value
+    return kept
+
+
+def save_settings(settings: Settings, path: Path) -> list[str]:
+    """Write the non-default settings atomically (the old file survives a crash mid-write), with the entries of
+    the file there that gave no setting; returns notices (a broken file there was kept aside first).
+
+    Raises OSError, writing nothing, when the file there cannot be read or is not a regular file, or when a broken
+    one cannot be renamed: what the player saved is never replaced unread.
+    """
+    notices: list[str] = []
+    try:
+        existing = _read_entries(path) or {}
+    except _Broken as exc:
+        notice = _set_aside(path, str(exc))
+        if path.exists():
+            raise OSError(f"{path} is broken and could not be kept aside; not replacing it") from None
+        notices.append(notice)
+        existing = {}
+    document = {**_unused_entries(existing, settings), **settings_diff(settings)}
     path.parent.mkdir(parents=True, exist_ok=True)
-    write_text_atomic(path, tomli_w.dumps(settings_diff(settings)))
+    write_text_atomic(path, tomli_w.dumps(document))
+    return notices
 
 
 def effect_overrides(settings: Settings) -> dict[str, dict[str, Any]]:

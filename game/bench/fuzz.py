@@ -201,14 +201,43 @@ right = "l"
 """
 
 
+# Numbers every setting must refuse with a warning: huge integers (no float holds them), 1e309 (inf), nan, inf,
+# a bool, a string, a table; -0.0 is a number (0.0).
+HOSTILE_NUMBERS = (b"1" * 400, b"-" + b"9" * 400, b"1e309", b"-1e309", b"nan", b"inf", b"-inf", b"-0.0", b"true",
+                   b'"1"', b"{}", b"[1]", b"0x7fffffffffffffffffff", b"1_000_000_000_000_000_000_000")
+
+
+def settings_examples() -> tuple[bytes, ...]:
+    """Every setting given every hostile number, beside a valid file's other lines; and deep nesting."""
+    from game.config import Settings
+
+    lines = SETTINGS.splitlines(keepends=True)
+    top = [line for line in lines if b"=" in line and not line.startswith(b"[")][:12]
+    examples = [b"volume = " + b"[" * 100000, b"bindings = " + b"{a=" * 100000]
+    for name in Settings.__dataclass_fields__:
+        rest = b"".join(line for line in top if not line.startswith(name.encode() + b" "))
+        examples += [rest + name.encode() + b" = " + value + b"\n" for value in HOSTILE_NUMBERS]
+    return tuple(examples)
+
+
 def _settings(tmp: Path) -> Campaign:
     import tomllib
 
     import tomli_w
 
-    from game.config import load_settings, settings_diff, settings_from_dict
+    from game.config import Settings, load_settings, save_settings, settings_diff, settings_from_dict, validated
+
+    def same(a: object, b: object) -> bool:  # TOML values compared as written (nan is nan)
+        return b is not None and tomli_w.dumps({"v": a}) == tomli_w.dumps({"v": b})
+
+    def usable(name: str, value: object) -> object:  # the value the setting takes from it, or None
+        try:
+            return validated(name, value)
+        except (ValueError, AttributeError):
+            return None
 
     def check(path: Path) -> str | None:
+        data = path.read_bytes()
         loaded, warnings = load_settings(path)  # never raises: defaults where the file is broken
         unnamed = [w for w in warnings if not w.startswith(f"{path}: ")]
         if unnamed:
@@ -216,10 +245,25 @@ def _settings(tmp: Path) -> Campaign:
         # whatever was kept is valid: what would be saved reads back unchanged, without a warning
         if settings_from_dict(tomllib.loads(tomli_w.dumps(settings_diff(loaded)))) != (loaded, []):
             return "kept settings do not read back unchanged"
+        aside = sorted(path.parent.glob(f"{path.name}.corrupt-*"))
+        if aside:  # a broken file: kept byte for byte, and nothing written in its place
+            kept = len(aside) == 1 and aside[0].read_bytes() == data and not path.exists()
+            for leftover in aside:
+                leftover.unlink()
+            return None if kept else "a broken file was not kept aside byte for byte"
+        if not path.exists():
+            return "the file was removed" if data else None
+        before = tomllib.loads(data.decode("utf-8"))
+        save_settings(loaded, path)  # nothing the player wrote is lost by saving
+        after = tomllib.loads(path.read_text(encoding="utf-8"))
+        lost = [k for k, v in before.items() if k not in after and usable(k, v) != getattr(Settings(), k, None)]
+        changed = [k for k, v in after.items() if k in before and not same(v, before[k])
+                   and not same(v, usable(k, before[k]))]
+        if lost or changed or load_settings(path)[0] != loaded:
+            return f"saving lost or changed entries: {(lost + changed)[:3]}"
         return None
 
-    return Campaign("settings", tmp / "settings.toml", SETTINGS, check,
-                    examples=(b"volume = " + b"[" * 100000, b"bindings = " + b"{a=" * 100000))
+    return Campaign("settings", tmp / "settings.toml", SETTINGS, check, examples=settings_examples())
 
 
 # Taps, a hold (2..3), a mine, a roll (4..3) and a lift over two measures of eighths.

@@ -62,10 +62,11 @@ class OptionsScreen:
             return
         path = app.services.dirs.settings_file
         try:
-            save_settings(app.settings, path)
+            notices = save_settings(app.settings, path)
         except OSError as exc:
             app.notify(f"{path}: cannot save the settings ({exc.strerror or exc}); they last until you quit")
             return
+        app.take_warnings(notices)
         self._entered = dataclasses.asdict(app.settings)
 
     @property

@@ -141,7 +141,7 @@ def test_bench_sections_match_the_bench() -> None:
     from game.bench.command import SECTIONS
     from game.bench.run import BenchConfig
 
-    assert SECTIONS == BenchConfig().sections
+    assert BenchConfig().sections == SECTIONS
 
 
 def test_a_broken_bench_json_is_one_line(tmp_path: Path) -> None:
