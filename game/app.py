@@ -62,7 +62,8 @@ class App:
     timer: Callable[[], float] = time.perf_counter  # wall time, for the frame-time overlay and messages
     overlay: bool = False  # F3: the frame-time overlay is drawn
     stats: FrameStats = field(default_factory=FrameStats)
-    notes: list[tuple[str, float]] = field(default_factory=list)  # (message, wall time) shown over the screen
+    # (message, wall time) shown over the screen; None: not drawn yet, its time starts at the next frame
+    notes: list[tuple[str, float | None]] = field(default_factory=list)
     screenshots: list[Path] = field(default_factory=list)  # every screenshot taken this run
     _shot_wanted: bool = field(default=False, init=False)
     _scores: ScoreBook | None = field(default=None, init=False)
@@ -105,6 +106,11 @@ class App:
         self.services.warn(message)
         self.notes.append((message, self.timer()))
         del self.notes[:-4]
+
+    def show_notes(self, messages: list[str]) -> None:
+        """Show lines already printed (the start-up warnings: a settings file kept aside, a missing folder) over
+        the first frames, each for the usual time from the frame it first appears on."""
+        self.notes.extend((message, None) for message in messages)
 
     @property
     def top(self) -> Screen | None:
@@ -171,6 +177,7 @@ class App:
             info = getattr(top, "stage_info", None)
             draw_overlay(self.frame, self.stats.refresh(wall, info["passes"] if info else None))
         if self.notes:
+            self.notes = [(text, wall if at is None else at) for text, at in self.notes]
             draw_messages(self.frame, self.notes, wall)
         if self._shot_wanted:
             self._shot_wanted = False

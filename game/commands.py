@@ -109,7 +109,9 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
         services.warn(services.music.message)
     apply_volume(services.music, services.settings.volume)
     app = App(window=window, clock=WallClock(), services=services)
-    app.push(TitleScreen(stage_choice(args, services)))
+    choice = stage_choice(args, services)
+    app.show_notes(services.messages)  # a settings file kept aside is said on screen before anything is saved
+    app.push(TitleScreen(choice))
     max_frames = args.max_frames
     if headless and max_frames is None:
         max_frames = 120
