@@ -21,6 +21,7 @@ from typing import Any
 
 import numpy as np
 
+from game.numeric import NumberError, _shown, finite_float
 from game.scenes.model import FORMATS
 
 # The effects a stage may select; game.render.effects maps each name to its class (a test keeps them equal).
@@ -215,16 +216,15 @@ class _Parser:
 
     def number(self, value: Any, where: str, lo: float = -math.inf, hi: float = math.inf,
                open_lo: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise self.fail(f"{where} must be a finite number, got {value!r}")
-        if value < lo or value > hi or (open_lo and value == lo):
-            bound = f"> {lo:g}" if open_lo and hi == math.inf else f"in [{lo:g}, {hi:g}]"
-            raise self.fail(f"{where} must be {bound}, got {value!r}")
-        return float(value)
+        """``value`` through game.numeric, the one validator (huge integers, 1e309, nan, bools refused)."""
+        try:
+            return finite_float(value, lo, hi, open_lo=open_lo)
+        except NumberError as exc:
+            raise self.fail(f"{where} {exc}") from None
 
     def vector(self, value: Any, where: str, n: int = 3, lo: float = -math.inf) -> tuple[float, ...]:
         if not isinstance(value, list) or len(value) != n:
-            raise self.fail(f"{where} must be a list of {n} numbers, got {value!r}")
+            raise self.fail(f"{where} must be a list of {n} numbers, got {_shown(value)}")
         return tuple(self.number(v, where, lo) for v in value)
 
     def color(self, value: Any, where: str) -> Vec3:
@@ -235,12 +235,12 @@ class _Parser:
 
     def flag(self, value: Any, where: str) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(f"{where} must be true or false, got {value!r}")
+            raise self.fail(f"{where} must be true or false, got {_shown(value)}")
         return value
 
     def text(self, value: Any, where: str) -> str:
         if not isinstance(value, str):
-            raise self.fail(f"{where} must be a string, got {value!r}")
+            raise self.fail(f"{where} must be a string, got {_shown(value)}")
         return value
 
     # ---- sections ------------------------------------------------------------------------------------------
@@ -312,7 +312,7 @@ class _Parser:
             scale = [scale] * 3
         scale = self.vector(scale, f"{where}.scale")
         if min(abs(s) for s in scale) < 1e-9:
-            raise self.fail(f"{where}.scale must not be zero, got {entry.get('scale')!r}")
+            raise self.fail(f"{where}.scale must not be zero, got {_shown(entry.get('scale'))}")
         return ModelRef(
             path=path,
             translate=self.vector(entry.get("translate", [0, 0, 0]), f"{where}.translate"),

@@ -150,3 +150,14 @@ def test_a_broken_bench_json_is_one_line(tmp_path: Path) -> None:
     outcome = run_main(["bench", "--out", str(tmp_path / "out"), "--from-json", str(bad)])
     assert outcome.problem is None and outcome.code == 2, outcome
     assert len(outcome.stderr.splitlines()) == 1 and str(bad) in outcome.stderr
+
+
+def test_stages_lists_a_stage_with_a_huge_number_as_broken(tmp_path: Path) -> None:
+    stages = tmp_path / "stages"
+    stages.mkdir()
+    (stages / "huge.toml").write_text(f'name = "huge"\n[[models]]\npath = "models/simple_floor.glb"\n'
+                                      f'[camera]\nfov = {"1" * 400}\n')
+    outcome = run_main(["stages", "--stages-dir", str(stages)])
+    assert outcome.problem is None and outcome.code == 0, outcome
+    broken = [line for line in outcome.stdout.splitlines() if line.startswith("BROKEN")]
+    assert len(broken) == 1 and "huge.toml" in broken[0] and "camera.fov" in broken[0] and len(broken[0]) < 300

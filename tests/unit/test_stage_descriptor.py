@@ -144,7 +144,7 @@ def test_camera_path_passes_through_its_keys(assets: Path) -> None:
      "last path key must repeat the first"),
     ("[light]\ninner_deg = 40\nouter_deg = 30", r"light.inner_deg \(40\) must not exceed outer_deg \(30\)"),
     ("[light]\nposition = [0, 1]", "light.position must be a list of 3 numbers"),
-    ("[light]\ncolor = [1, -1, 1]", r"light.color must be in \[0, inf\]"),
+    ("[light]\ncolor = [1, -1, 1]", r"light.color must be >= 0, got -1"),
     ("[light]\nposition = [1, 1, 1]\ntarget = [1, 1, 1]", "light.target must differ"),
     ("[camera]\nposition = [0, 1, 0]\ntarget = [0, 1, 0]", "camera.target must differ"),
     ("[light]\npozition = [0, 1, 0]", r"unknown key\(s\) pozition in \[light\]"),
@@ -280,3 +280,20 @@ def test_paths_that_break_the_file_system_are_refused(assets: Path, path: str, m
     (assets / "models" / "loop.glb").symlink_to(assets / "models" / "loop.glb")
     with pytest.raises(StageError, match=message):
         load_stage(write(assets, f'[[models]]\npath = "{path}"\n'))
+
+
+HUGE = "1" * 400
+
+
+@pytest.mark.parametrize("extra", [
+    f"[camera]\nfov = {HUGE}", f"[camera]\nnear = {HUGE}", f"[camera]\nposition = [0, {HUGE}, 1]",
+    f"[light]\ninner_deg = -{HUGE}", f"[light]\ncolor = {HUGE}", f"[sky]\nclouds = {{ coverage = {HUGE} }}",
+    f"[camera]\nfov = 1e309", f"[camera]\norbit_deg_per_s = {HUGE}", "[camera]\nfov = true",
+])
+def test_huge_numbers_are_one_clear_error(assets: Path, extra: str) -> None:
+    head, _, tables = extra.partition("[")
+    path = write(assets, f"{head}\n{MINIMAL}" + (f"[{tables}\n" if tables else ""))
+    with pytest.raises(StageError) as caught:
+        load_stage(path)
+    message = str(caught.value)
+    assert message.startswith(f"{path}: ") and len(message) < len(str(path)) + 200, message

@@ -7,6 +7,7 @@ The filter is a ``#define`` variant of one lit shader (``shaders/common/shadow_f
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, ClassVar
@@ -14,6 +15,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 import numpy as np
 from OpenGL import GL
 
+from game.numeric import NumberError, _shown, finite_float
 from game.render.effects.base import DrawItem, Effect, SceneView, draw_lit_items, light_uniforms
 from game.render.shadow_map import (
     DEFAULT_DYNAMIC_UPDATE,
@@ -80,10 +82,10 @@ class ShadowParams:
                    "output": OUTPUTS}
         for key, allowed in choices.items():
             if getattr(self, key) not in allowed:
-                raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {getattr(self, key)!r}")
+                raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {_shown(getattr(self, key))}")
         if not 1 <= self.poisson_taps <= MAX_POISSON_TAPS:
             raise ValueError(f"shadow effect: poisson_taps must be 1..{MAX_POISSON_TAPS}, "
-                             f"got {self.poisson_taps}")
+                             f"got {_shown(self.poisson_taps)}")
         for key in ("bias_slope", "bias_constant", "normal_offset", "poisson_radius", "light_size",
                     "pcss_max_radius"):
             value = getattr(self, key)
@@ -203,11 +205,15 @@ class ShadowEffect(Effect):
 def _coerce(key: str, value: Any, kind: type) -> Any:
     """``value`` as the parameter's type (TOML gives ints for floats); anything else is a clear error."""
     if kind is float and isinstance(value, int | float) and not isinstance(value, bool):
-        return float(value)
-    if kind is int and isinstance(value, int | float) and not isinstance(value, bool) \
-            and float(value).is_integer():
+        try:
+            return finite_float(value)  # a 400-digit integer overflows float(): refused here, with its key
+        except NumberError as exc:
+            raise ValueError(f"shadow effect: {key} {exc}") from None
+    if kind is int and isinstance(value, int) and not isinstance(value, bool):
+        return value
+    if kind is int and isinstance(value, float) and math.isfinite(value) and value.is_integer():
         return int(value)
     if kind is str and isinstance(value, str):
         return value
     article = "an" if kind is int else "a"
-    raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {value!r}")
+    raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {_shown(value)}")

@@ -66,7 +66,7 @@ def _color(value: Any) -> tuple[float, float, float, float]:
         return (*(int(text[i:i + 2], 16) / 255.0 for i in (0, 2, 4)), 1.0)
     try:
         rgba = [float(v) for v in value]
-    except (TypeError, ValueError) as exc:
+    except (TypeError, ValueError, OverflowError) as exc:  # OverflowError: an integer of 400 digits
         raise ValueError(f"toon effect: outline_color must be 3 or 4 numbers or '#rrggbb', got {value!r}") from exc
     if len(rgba) not in (3, 4) or not all(0.0 <= v <= 1.0 for v in rgba):
         raise ValueError(f"toon effect: outline_color must be 3 or 4 numbers in [0, 1], got {value!r}")
