@@ -12,6 +12,7 @@ import pytest
 from game.bench.fuzz_cli import all_parsers, run_main
 from game.cli import build_parser
 
+ROOT = Path(__file__).resolve().parents[2]
 DEMO = ("demo", "--autoplay", "--headless", "--size", "16x16")
 
 
@@ -153,8 +154,12 @@ def test_a_broken_bench_json_is_one_line(tmp_path: Path) -> None:
 
 
 def test_stages_lists_a_stage_with_a_huge_number_as_broken(tmp_path: Path) -> None:
+    import shutil
+
     stages = tmp_path / "stages"
     stages.mkdir()
+    (tmp_path / "models").mkdir()
+    shutil.copy(ROOT / "assets" / "models" / "simple_floor.glb", tmp_path / "models")
     (stages / "huge.toml").write_text(f'name = "huge"\n[[models]]\npath = "models/simple_floor.glb"\n'
                                       f'[camera]\nfov = {"1" * 400}\n')
     outcome = run_main(["stages", "--stages-dir", str(stages)])

@@ -288,7 +288,7 @@ HUGE = "1" * 400
 @pytest.mark.parametrize("extra", [
     f"[camera]\nfov = {HUGE}", f"[camera]\nnear = {HUGE}", f"[camera]\nposition = [0, {HUGE}, 1]",
     f"[light]\ninner_deg = -{HUGE}", f"[light]\ncolor = {HUGE}", f"[sky]\nclouds = {{ coverage = {HUGE} }}",
-    f"[camera]\nfov = 1e309", f"[camera]\norbit_deg_per_s = {HUGE}", "[camera]\nfov = true",
+    "[camera]\nfov = 1e309", f"[camera]\norbit_deg_per_s = {HUGE}", "[camera]\nfov = true",
 ])
 def test_huge_numbers_are_one_clear_error(assets: Path, extra: str) -> None:
     head, _, tables = extra.partition("[")
