@@ -27,6 +27,7 @@ from game.input.events import PanelEvent
 from game.input.replay import ReplayHeader, ReplayRecorder
 from game.services import UserDirs
 from game.strict_json import loads_finite
+from game.userfile import read_user_text
 
 __all__ = ["ScoreBook", "ScoreEntry", "chart_key", "notes_hash", "SCORES_FILE", "REPLAY_DIR", "TOP_N"]
 
@@ -115,7 +116,7 @@ class ScoreBook:
         """The saved scores; a missing file is an empty book, a corrupt one is set aside with a warning."""
         book = ScoreBook(dirs.data, top_n=top_n)
         try:
-            text = book.path.read_text(encoding="utf-8")
+            text = read_user_text(book.path)  # a FIFO or a device there is refused, never blocks
         except (FileNotFoundError, NotADirectoryError):
             return book
         except OSError as exc:  # unreadable but maybe fine: never overwrite it this session

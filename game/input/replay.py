@@ -30,6 +30,7 @@ from game.chart.notes import PANELS
 from game.chart.song import Chart, Song
 from game.input.events import InputSource, PanelEvent
 from game.strict_json import loads_finite
+from game.userfile import read_user_bytes
 
 FORMAT = "cam2dance-replay"
 VERSION = 1
@@ -164,7 +165,7 @@ class ReplaySource:
 def load_replay(path: str | os.PathLike[str]) -> Replay:
     """Read a replay file; raises :class:`ReplayError` ("<file>: line N: <problem>") if it is corrupt."""
     try:
-        data = Path(path).read_bytes()
+        data = read_user_bytes(Path(path))  # a FIFO or a device is refused, never blocks
     except OSError as e:
         raise ReplayError(f"{path}: cannot read replay: {e.strerror or e}") from None
     lines = data.split(b"\n")

@@ -23,6 +23,7 @@ import numpy as np
 
 from game.numeric import NumberError, _shown, finite_float
 from game.scenes.model import FORMATS
+from game.userfile import read_user_text
 
 # The effects a stage may select; game.render.effects maps each name to its class (a test keeps them equal).
 EFFECT_NAMES = ("phong", "toon", "shadow")
@@ -31,6 +32,7 @@ SKY_MIN_RESOLUTION = 0.125  # coarser than 1/8 of the frame the clouds smear
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _FILE_NAME = re.compile(r"^\S+\.[A-Za-z][A-Za-z0-9]{0,4}$")
 Vec3 = tuple[float, float, float]
+STAGE_READ_LIMIT = 4 << 20  # bytes: a stage file is a few kB
 
 
 class StageError(Exception):
@@ -181,11 +183,12 @@ def load_stage(path: Path | str, root: Path | str | None = None) -> StageDescrip
     path = Path(path)
     root = Path(root) if root is not None else path.resolve().parent.parent
     try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
+        data = tomllib.loads(read_user_text(path, STAGE_READ_LIMIT))
     except FileNotFoundError:
         raise StageError(f"{path}: stage file not found") from None
-    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except OSError as exc:  # a FIFO or a device is refused without blocking
+        raise StageError(f"{path}: cannot read the stage file ({exc.strerror or exc})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise StageError(f"{path}: not valid TOML: {exc}") from exc
     except RecursionError:
         raise StageError(f"{path}: not valid TOML: nested too deeply") from None

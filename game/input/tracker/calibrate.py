@@ -14,6 +14,7 @@ import cv2
 import numpy as np
 
 from game.atomic import write_text_atomic
+from game.userfile import read_user_text
 
 IMAGE_SUFFIXES = (".png", ".jpg", ".jpeg", ".bmp")
 
@@ -65,13 +66,13 @@ class StereoCalibration:
     def load(path: Path) -> StereoCalibration:
         """Read a calibration file; CalibrationError names the file and the problem."""
         try:
-            data = json.loads(Path(path).read_text(encoding="utf-8"))
+            data = json.loads(read_user_text(path, 1 << 20))
             arrays = {name: np.asarray(data[name], dtype=np.float64) for name in ("k1", "d1", "k2", "d2", "r", "t")}
             size = (int(data["size"][0]), int(data["size"][1]))
         except KeyError as exc:
             raise CalibrationError(f"{path}: not a stereo calibration file (no {exc} entry)") from None
-        except (OSError, ValueError, TypeError, IndexError) as exc:
-            raise CalibrationError(f"{path}: not a stereo calibration file ({exc})") from None
+        except (OSError, ValueError, TypeError, IndexError, OverflowError, RecursionError) as exc:
+            raise CalibrationError(f"{path}: not a stereo calibration file ({str(exc)[:200]})") from None
         shapes = {"k1": (3, 3), "k2": (3, 3), "r": (3, 3)}
         for name, shape in shapes.items():
             if arrays[name].shape != shape:
