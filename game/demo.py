@@ -157,9 +157,14 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
 
         music = services.music = MusicPlayer.open()
         if music.available and song.music_path is not None:
-            music.load(song.music_path)
+            try:
+                music.load(song.music_path)
+            except Exception as exc:  # noqa: BLE001 - any decoder error: the demo plays on silent, say why
+                from game.screens.stage_choice import first_line
+
+                services.warn(f"{song.music_path}: cannot play the music ({first_line(exc)}); playing silent")
         app = App(window=window, clock=WallClock(), services=services, frame_hook=hook)
-        clock = AudioSongClock(music)
+        clock = AudioSongClock(music.for_song(song.music_path))
     stages = stage_choice(args, services)
     setup = PlaySetup(song=song, charts=[chart], sources=[source], clock=clock, settings=services.settings,
                       recorder=recorder, stage=stages.name_for(song), stage_dirs=stages.dirs)

@@ -39,6 +39,7 @@ class MusicPlayer:
         self.frequency = frequency
         self.buffer_frames = buffer_frames
         self.message = message  # why there is no sound, when there is none
+        self.loaded: str | None = None  # the music file loaded last, None when the last load failed
         self._start_s = 0.0
 
     @classmethod
@@ -80,10 +81,20 @@ class MusicPlayer:
             return
         import pygame
 
+        self.loaded = None
         try:
             self._music.load(os.fspath(path))
         except (pygame.error, OSError) as e:
             raise MusicError(f"{path}: cannot load music: {e}") from None
+        self.loaded = os.fspath(path)
+
+    def for_song(self, path: str | os.PathLike[str] | None) -> MusicPlayer:
+        """This player when ``path`` is the music it has loaded, else a silent one (song time then runs on the
+        monotonic clock): a song whose music failed to load, or that has none, never waits for music that will
+        not start, nor plays the last song's."""
+        if self.available and path is not None and self.loaded == os.fspath(path):
+            return self
+        return MusicPlayer(None, self.frequency, self.buffer_frames, self.message or "no music for this song")
 
     def play(self, start_s: float = 0.0) -> None:
         """Play the loaded music from ``start_s`` seconds."""

@@ -65,7 +65,7 @@ class CalibrationScreen:
             except Exception as exc:  # noqa: BLE001 - any decoder error: the taps still count, say why
                 app.notify(f"{self.music_file}: cannot play the calibration song ({exc})")
             apply_volume(music, app.settings.volume)
-        return AudioSongClock(music, user_offset_ms=app.settings.audio_offset_ms)
+        return AudioSongClock(music.for_song(self.music_file), user_offset_ms=app.settings.audio_offset_ms)
 
     def on_exit(self) -> None:
         if self.clock is not None:

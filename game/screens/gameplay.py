@@ -138,7 +138,7 @@ class GameplayScreen:
         self.stage, problem = open_stage(app.window.ctx, name, self.setup.stage_dirs,
                                          effect_overrides(self.setup.settings))
         if problem is not None:
-            app.services.warn(problem)
+            app.notify(problem)
             return
         self.stage_info = {"name": self.stage.descriptor.name, "effect": self.stage.effect_name, "passes": []}
         if self.setup.dancer and len(self.setup.charts[0].notes):
@@ -150,7 +150,7 @@ class GameplayScreen:
                 self.dancer = DancerView(app.window.ctx, DancerMotion.from_chart(self.setup.charts[0]),
                                          placement_of(self.stage.descriptor.dancer))
             except Exception as exc:  # noqa: BLE001 - the song plays on without its dancer
-                app.services.warn(f"{self.setup.song.path}: no dancer for this chart: {first_line(exc)}")
+                app.notify(f"{self.setup.song.simfile_path}: no dancer for this chart: {first_line(exc)}")
 
     def on_exit(self) -> None:
         self.setup.clock.stop()
@@ -210,14 +210,14 @@ class GameplayScreen:
         if self.stage is None:
             return False
         frame.ctx.screen.use()
+        extra = self._dancer_items(t)
         try:
-            extra = self.dancer.items(t, self._panels_down()) if self.dancer is not None else ()
             passes = self.stage.render(t, (frame.width, frame.height), extra)
         except Exception as exc:  # noqa: BLE001 - a stage that breaks mid-song must not stop the song
             if self.app is not None:
                 desc = self.stage.descriptor
-                self.app.services.warn(f"{desc.path}: stage {desc.name!r} failed to draw: {first_line(exc)}; "
-                                       f"{FALLBACK_NOTE}")
+                self.app.notify(f"{desc.path}: stage {desc.name!r} failed to draw: {first_line(exc)}; "
+                                f"{FALLBACK_NOTE}")
             self._drop_stage()
             self.stage_info = None
             frame.ctx.reset_state()
@@ -225,6 +225,21 @@ class GameplayScreen:
         self.stage_info["passes"] = list(passes)
         self._watch_frame_rate()
         return True
+
+    def _dancer_items(self, t: float) -> tuple:
+        """The dancer's draw items at ``t``; a dancer that fails mid-song leaves the stage (one line), not the
+        song."""
+        if self.dancer is None:
+            return ()
+        try:
+            return tuple(self.dancer.items(t, self._panels_down()))
+        except Exception as exc:  # noqa: BLE001 - the song and its stage play on without the dancer
+            self.dancer.release()
+            self.dancer = None
+            if self.app is not None:
+                self.app.notify(f"{self.setup.song.simfile_path}: the dancer failed: {first_line(exc)}; "
+                                f"the stage plays on without it")
+            return ()
 
     def _panels_down(self) -> list[bool]:
         """The panels any player holds down now: they light on the stage's dance mat."""
@@ -246,8 +261,8 @@ class GameplayScreen:
         if median > SLOW_FRAME_S:
             name = self.stage.descriptor.name
             self._drop_stage()
-            self.app.services.warn(f"stage {name!r} draws at {1 / median:.0f} fps on this machine: "
-                                   f"switching to the {FALLBACK_STAGE!r} stage")
+            self.app.notify(f"stage {name!r} draws at {1 / median:.0f} fps on this machine: "
+                            f"switching to the {FALLBACK_STAGE!r} stage")
             self._open_stage(FALLBACK_STAGE)
 
     def progress(self) -> float:

@@ -27,7 +27,7 @@ def load_song_music(app: App, song: Song) -> MusicPlayer | None:
         except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
             app.notify(f"{song.music_path}: cannot play the music ({exc}); playing silent")
         apply_volume(music, app.settings.volume)
-    return music
+    return music.for_song(song.music_path) if music is not None else None
 
 
 def demo_command(path: Path, song: Song, chart: Chart) -> str:

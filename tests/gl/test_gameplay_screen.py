@@ -157,7 +157,7 @@ def test_unknown_stage_plays_on_the_plain_background(ctx, gl_window, tmp_path: P
     assert len(app.services.messages) == 1
     message = app.services.messages[0]
     assert "no_such_stage" in message and "plain background" in message and "\n" not in message
-    corner = frame[-10:, -10:].reshape(-1, 3)
+    corner = frame[-40:-30, -10:].reshape(-1, 3)  # above the message drawn along the bottom
     assert (np.abs(corner - np.array(ui.BACKGROUND[:3]) * 255) <= 1).all()
 
 
@@ -288,7 +288,7 @@ def test_stage_failing_mid_song_falls_back_to_the_plain_background(ctx, gl_windo
     assert len(app.services.messages) == 1
     message = app.services.messages[0]
     assert "simple.toml" in message and "GL_OUT_OF_MEMORY" in message and "\n" not in message
-    corner = gl_window.read_rgb()[-10:, -10:].reshape(-1, 3)
+    corner = gl_window.read_rgb()[-40:-30, -10:].reshape(-1, 3)  # above the message along the bottom
     assert (np.abs(corner - np.array(ui.BACKGROUND[:3]) * 255) <= 1).all()
     app.pop()
     app.release()
