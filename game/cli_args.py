@@ -22,6 +22,7 @@ from game.numeric import NumberError, _shown, bounded_int, parse_finite
 
 __all__ = ["Parser", "Number", "Integer", "Size", "path_arg", "input_file", "output_file", "output_dir", "say"]
 
+MAX_WORD = 80  # a longer word of an error line (an unknown 5000-character option) is cut
 MAX_INT_TEXT = 20  # digits an integer option may have (a 400-digit int is never a frame count)
 
 
@@ -34,7 +35,7 @@ class Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> NoReturn:
         """One line, ``<prog>: error: <message>``, and exit status 2."""
-        line = " ".join(str(message).split())
+        line = " ".join(word if len(word) <= MAX_WORD else f"{word[:MAX_WORD - 3]}..." for word in str(message).split())
         self.exit(2, f"{self.prog}: error: {line} (see {self.prog} --help)\n")
 
 

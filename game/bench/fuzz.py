@@ -1,4 +1,5 @@
-"""Fuzz campaigns: damaged replay, stage, settings, simfile and model files against the real loaders.
+"""Fuzz campaigns: damaged replay, stage, settings, simfile and model files against the real loaders, and
+hostile arguments to every command (``game.bench.fuzz_cli``).
 
 Each target writes a valid base file into a folder, then hypothesis feeds ``damaged`` copies of it (bytes
 deleted, replaced, repeated, swapped, cut off, deeply nested) to the loader. A case passes when it loads as a
@@ -442,6 +443,11 @@ def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] 
             result = run_campaign(prepare(target, folder / target), CASES[target] if cases is None else cases)
             log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
             records.append(asdict(result))
+        from game.bench.fuzz_cli import CLI_CASES, run_cli_campaign  # every command's arguments
+
+        result = run_cli_campaign(folder / "cli_args", CLI_CASES if cases is None else cases)
+        log(f"fuzz: cli_args {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
+        records.append(asdict(result))
     finally:
         set_hypothesis_home_dir(None)
     return {"targets": records}

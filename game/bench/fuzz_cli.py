@@ -168,11 +168,12 @@ def hostile_paths(tmp: Path) -> dict[str, list[str]]:
         os.mkfifo(fifo)
     long = str(tmp / ("n" * 300))  # a name longer than any file system allows
     missing = str(tmp / "missing" / "deeper")
-    common = ["", long, str(tmp / "\udcff" / "gone")]
+    undecodable = str(tmp / "\udcff" / "gone")  # a name in bytes that are not UTF-8, in a missing folder
     return {
-        "input_file": [*common, missing, str(tmp / "a-folder"), os.devnull, str(fifo)],
-        "output_file": [*common, os.devnull, str(tmp / "a-folder"), str(tmp / "a-file" / "x"), f"{missing}/x"],
-        "output_dir": [*common, os.devnull, str(tmp / "a-file"), str(tmp / "a-file" / "sub")],
+        "input_file": ["", long, undecodable, missing, str(tmp / "a-folder"), os.devnull, str(fifo)],
+        "output_file": ["", long, f"{undecodable}/x", os.devnull, str(tmp / "a-folder"), str(tmp / "a-file" / "x"),
+                        f"{missing}/x"],
+        "output_dir": ["", long, os.devnull, str(tmp / "a-file"), str(tmp / "a-file" / "sub")],
         "path": ["", long],
     }
 
@@ -182,6 +183,8 @@ def refused_values(action: argparse.Action, paths: dict[str, list[str]]) -> list
     from game.cli_args import Integer, Number, Size, input_file, output_dir, output_file, path_arg
 
     kind = action.type
+    if kind in (int, float):  # a bare conversion (the rule is game.numeric): still nan, inf and 400 digits refused
+        kind = Number()
     if isinstance(kind, Number):
         values = ["nan", "inf", "-inf", "1e309", "-1e309", "1" * 400, "-" + "9" * 400, "", "x", "\udcff", " "]
         if kind.lo != float("-inf"):
@@ -338,12 +341,22 @@ def run_cli_campaign(tmp: Path, cases: int = CLI_CASES, processes: int = PROCESS
         if len(picked) < processes and len(argv) % 3 == 0:
             picked.append(argv)
 
-    generated()
-    for argv in command_cases(tmp)[:COMMAND_CASES]:
-        outcome = run_main(argv)
-        _record(result, outcome, check_command_case(outcome))
+    home = tmp / "home"  # the commands read and write user folders: never the real player's
+    saved = {k: os.environ.get(k) for k in ("HOME", "XDG_CONFIG_HOME", "XDG_DATA_HOME")}
+    os.environ.update(HOME=str(home), XDG_CONFIG_HOME=str(home / "config"), XDG_DATA_HOME=str(home / "data"))
+    try:
+        generated()
+        for argv in command_cases(tmp)[:COMMAND_CASES]:
+            outcome = run_main(argv)
+            _record(result, outcome, check_command_case(outcome))
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
     for argv in picked:
-        outcome = run_process(argv, tmp / "home")
+        outcome = run_process(argv, home)
         _record(result, outcome, check_parser_case(outcome))
     result.seconds = time.perf_counter() - start
     return result
