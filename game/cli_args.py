@@ -165,6 +165,14 @@ def output_dir(text: str) -> Path:
     return found
 
 
+def folder_argument(prog: str, default: Path, argv: list[str] | None = None) -> Path:
+    """The one optional argument of a module's own command line (``python -m game.content.songs [FOLDER]``):
+    the folder to write into, checked like every output folder."""
+    parser = Parser(prog=prog)
+    parser.add_argument("folder", nargs="?", type=output_dir, default=default, help=f"default: {default}")
+    return parser.parse_args(sys.argv[1:] if argv is None else argv).folder
+
+
 def say(message: str) -> None:
     """One line for the user on stderr (used by commands for an argument found bad after parsing)."""
     print(" ".join(message.split()), file=sys.stderr)

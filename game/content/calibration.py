@@ -7,7 +7,6 @@ top: a sharp attack to tap to, gone before the next beat (a kick would still rin
 
 from __future__ import annotations
 
-import sys
 import zlib
 from pathlib import Path
 
@@ -45,8 +44,9 @@ def write_calibration(out_dir: Path = DEFAULT_OUT_DIR) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: build the calibration song into the given folder (default: the assets folder)."""
-    args = sys.argv[1:] if argv is None else argv
-    for path in write_calibration(Path(args[0]) if args else DEFAULT_OUT_DIR):
+    from game.cli_args import folder_argument
+
+    for path in write_calibration(folder_argument("python -m game.content.calibration", DEFAULT_OUT_DIR, argv)):
         print(f"wrote {path} ({path.stat().st_size / 1e3:.0f} kB)")
     return 0
 

@@ -9,7 +9,6 @@ serial derived from the song's seed and their checksums recomputed.
 from __future__ import annotations
 
 import io
-import sys
 from collections.abc import Callable
 from decimal import Decimal
 from fractions import Fraction
@@ -144,8 +143,9 @@ def build_songs(out_dir: Path, progress: Progress | None = None) -> list[Path]:
 
 def main(argv: list[str] | None = None) -> int:
     """Command line: build the bundled songs into the given folder (default: the assets folder)."""
-    args = sys.argv[1:] if argv is None else argv
-    out_dir = Path(args[0]) if args else DEFAULT_OUT_DIR
+    from game.cli_args import folder_argument
+
+    out_dir = folder_argument("python -m game.content.songs", DEFAULT_OUT_DIR, argv)
     for path in build_songs(out_dir, progress=print):
         print(f"wrote {path} ({path.with_suffix('.ogg').stat().st_size / 1e6:.2f} MB audio)")
     return 0

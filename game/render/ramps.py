@@ -12,7 +12,6 @@ Run ``python -m game.render.ramps [DIR]`` to regenerate the PNG assets (default 
 
 from __future__ import annotations
 
-import sys
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -156,5 +155,7 @@ def write_presets(directory: Path | str = ASSET_DIR) -> list[Path]:
 
 
 if __name__ == "__main__":
-    for written_path in write_presets(sys.argv[1] if len(sys.argv) > 1 else ASSET_DIR):
+    from game.cli_args import folder_argument
+
+    for written_path in write_presets(folder_argument("python -m game.render.ramps", Path(ASSET_DIR))):
         print(written_path)

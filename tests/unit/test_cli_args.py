@@ -166,3 +166,26 @@ def test_stages_lists_a_stage_with_a_huge_number_as_broken(tmp_path: Path) -> No
     assert outcome.problem is None and outcome.code == 0, outcome
     broken = [line for line in outcome.stdout.splitlines() if line.startswith("BROKEN")]
     assert len(broken) == 1 and "huge.toml" in broken[0] and "camera.fov" in broken[0] and len(broken[0]) < 300
+
+
+@pytest.mark.parametrize("module", ["game.content.songs", "game.content.calibration"])
+def test_module_command_lines_refuse_a_bad_folder_in_one_line(module: str, capsys) -> None:
+    import importlib
+
+    with pytest.raises(SystemExit) as caught:
+        importlib.import_module(module).main([os.devnull])
+    err = capsys.readouterr().err
+    assert caught.value.code == 2 and len(err.splitlines()) == 1 and "not a folder" in err
+
+
+def test_a_report_folder_gone_during_the_play_is_one_line(tmp_path: Path, capsys) -> None:
+    """Checked before the play, the folder may still vanish before the end: one line each, exit 1."""
+    from game.demo import _save_outputs
+    from game.input.replay import ReplayHeader, ReplayRecorder
+
+    gone = tmp_path / "gone"
+    args = argparse.Namespace(record=gone / "r.jsonl", report=gone / "r.json")
+    recorder = ReplayRecorder(ReplayHeader("Song", "Hard", 9, "0" * 40, "2024-05-01T12:00:00+00:00", {}))
+    assert _save_outputs(args, recorder, {"a": 1}) is True
+    lines = capsys.readouterr().err.splitlines()
+    assert len(lines) == 2 and "cannot write the replay" in lines[0] and "cannot write the report" in lines[1]
