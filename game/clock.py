@@ -9,6 +9,7 @@ between frames is stamped by :func:`input_time` alone. Plain Python: no GL, no p
 
 from __future__ import annotations
 
+import math
 import time
 from typing import Protocol
 
@@ -49,8 +50,8 @@ class ManualClock:
     """Time advanced by whole frames: ``start + frame / fps`` (no accumulated float deltas)."""
 
     def __init__(self, fps: float, start: float = 0.0) -> None:
-        if not fps > 0:
-            raise ValueError(f"fps must be positive, not {fps!r}")
+        if not (math.isfinite(fps) and fps > 0):  # inf would make every frame the same instant: no end
+            raise ValueError(f"fps must be a positive finite number, not {fps!r}")
         self.fps = float(fps)
         self.frame = 0
         self._origin = float(start)  # the time at frame ``_frame0``

@@ -7,6 +7,7 @@ import os
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from game.cli_args import say
 from game.names import printable
 from game.paths import BUNDLED_SONGS
 from game.services import Services, UserDirs
@@ -105,14 +106,16 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
         window = Window.create(size=size, title="Cam2Dance", headless=headless,
                                vsync=services.settings.vsync, fullscreen=services.settings.fullscreen)
     except GLUnavailableError as exc:
-        print(exc)
+        say(str(exc))
         return 1
     services.music = MusicPlayer.open()
     if not services.music.available:
         services.warn(services.music.message)
     apply_volume(services.music, services.settings.volume)
     app = App(window=window, clock=WallClock(), services=services)
-    app.push(TitleScreen(stage_choice(args, services)))
+    choice = stage_choice(args, services)
+    app.show_notes(services.messages)  # a settings file kept aside is said on screen before anything is saved
+    app.push(TitleScreen(choice))
     max_frames = args.max_frames
     if headless and max_frames is None:
         max_frames = 120

@@ -14,8 +14,10 @@ from pathlib import Path
 from typing import Any
 
 from game.chart.song import Chart, Song
+from game.cli_args import say
 from game.commands import load_services, stage_choice
 from game.names import printable
+from game.numeric import _shown
 
 
 def pick_chart(song: Song, difficulty: str | None) -> Chart | None:
@@ -63,30 +65,30 @@ def cmd_demo(args: argparse.Namespace) -> int:
     services = load_services(args)
     services.settings = Settings()  # scripted plays are reproducible: they never use personal settings
     if not services.songs:
-        print("demo: no playable songs found")
+        say("demo: no playable songs found")
         return 2
     replay = None
     if args.replay is not None:
         try:
             replay = load_replay(args.replay)
         except ReplayError as exc:
-            print(f"demo: {printable(exc)}")
+            say(f"demo: {printable(exc)}")
             return 2
     wanted = args.song or (replay.header.song if replay else None)  # a replay names its song and chart
     song = find_song(services.songs, wanted) if wanted else services.songs[0]
     if song is None:
-        print(f"demo: no song matches '{printable(wanted)}'")
+        say(f"demo: no song matches {_shown(printable(wanted), 80)}")
         return 2
     difficulty = args.difficulty or (replay.header.difficulty if replay else None)
     chart = pick_chart(song, difficulty)
     if chart is None:
         names = ", ".join(c.difficulty for c in song.charts)
-        print(f"demo: '{song.title}' has no {printable(difficulty)} chart (it has: {names})")
+        say(f"demo: {_shown(song.title, 80)} has no {_shown(printable(difficulty), 40)} chart (it has: {names})")
         return 2
     if replay is not None:
         differs = mismatch(replay.header, song, chart)
         if differs is not None and not getattr(args, "force", False):
-            print(f"demo: {printable(args.replay)}: recorded on {differs}; not played (--force plays it anyway)")
+            say(f"demo: {printable(args.replay)}: recorded on {differs}; not played (--force plays it anyway)")
             return 2
         if differs is not None:
             print(f"demo: {printable(args.replay)}: recorded on {differs}; playing it anyway (--force)")
@@ -98,18 +100,32 @@ def cmd_demo(args: argparse.Namespace) -> int:
     report = run_play(args, services, song, chart, source, recorder)
     if report is None:
         return 1
-    if recorder is not None:
-        recorder.save(args.record)
-    if args.report is not None:
-        from game.atomic import write_text_atomic
-
-        write_text_atomic(args.report, json.dumps(report, indent=2) + "\n")
+    failed = _save_outputs(args, recorder, report)
     j = report["judgments"]
     print(f"{song.title} [{chart.difficulty} {chart.meter}]: {report['score_percent']:.2f}% {report['grade']}, "
           f"W1 {j['W1']} W2 {j['W2']} W3 {j['W3']} Miss {j['Miss']}, "
           f"max |error| {report['timing_error_ms']['max_abs']:.3f} ms, "
           f"{report['frames']} frames in {report['wall_s']:.1f} s, {_stage_text(report['stage'])}")
-    return 0
+    return 1 if failed else 0
+
+
+def _save_outputs(args: argparse.Namespace, recorder: Any, report: dict[str, Any]) -> bool:
+    """Write the replay and the report; a file that cannot be written after all (its folder went away during
+    the play) is one line each, and True."""
+    from game.atomic import write_text_atomic
+
+    failed = False
+    writes = [(args.record, "replay", lambda: recorder.save(args.record))] if recorder is not None else []
+    if args.report is not None:
+        writes.append((args.report, "report",
+                       lambda: write_text_atomic(args.report, json.dumps(report, indent=2) + "\n")))
+    for path, what, write in writes:
+        try:
+            write()
+        except OSError as exc:
+            say(f"{path}: cannot write the {what} ({exc.strerror or exc})")
+            failed = True
+    return failed
 
 
 def _stage_text(stage: dict | None) -> str:
@@ -129,11 +145,16 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
     try:
         window = Window.create(size=args.size, title="Cam2Dance demo", headless=args.headless, vsync=False)
     except GLUnavailableError as exc:
-        print(exc)
+        say(str(exc))
         return None
     hook = None
     if args.frames_dir is not None:
-        args.frames_dir.mkdir(parents=True, exist_ok=True)
+        try:
+            args.frames_dir.mkdir(parents=True, exist_ok=True)
+        except OSError as exc:
+            say(f"{args.frames_dir}: cannot make the frames folder ({exc.strerror or exc})")
+            window.close()
+            return None
         every = max(1, args.frame_every)
 
         def hook(app: Any, index: int) -> None:
@@ -149,9 +170,14 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
 
         music = services.music = MusicPlayer.open()
         if music.available and song.music_path is not None:
-            music.load(song.music_path)
+            try:
+                music.load(song.music_path)
+            except Exception as exc:  # noqa: BLE001 - any decoder error: the demo plays on silent, say why
+                from game.screens.stage_choice import first_line
+
+                services.warn(f"{song.music_path}: cannot play the music ({first_line(exc)}); playing silent")
         app = App(window=window, clock=WallClock(), services=services, frame_hook=hook)
-        clock = services.song_clock(music, services.settings.audio_offset_ms)  # the defaults: no offset
+        clock = services.song_clock(music.for_song(song.music_path), services.settings.audio_offset_ms)
     stages = stage_choice(args, services)
     setup = build_play(song, chart, services.settings, clock, [source], recorder=recorder,
                        stage=stages.name_for(song), stage_dirs=stages.dirs)

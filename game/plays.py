@@ -202,7 +202,7 @@ def load_song_music(host: PlayHost, song: Song) -> MusicPlayer | None:
         except Exception as exc:  # noqa: BLE001 - any decoder error: play silent, say why
             host.notify(f"{printable(song.music_path)}: cannot play the music ({printable(exc)}); playing silent")
         apply_volume(music, host.settings.volume)
-    return music
+    return music.for_song(song.music_path) if music is not None else None
 
 
 def demo_command(path: Path, song: Song, chart: Chart) -> str:

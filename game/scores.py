@@ -27,6 +27,7 @@ from game.names import printable
 from game.numeric import NumberError, bounded_int, finite_float
 from game.services import UserDirs
 from game.strict_json import dumps_exact, loads_finite
+from game.userfile import read_user_text
 
 __all__ = ["ScoreBook", "ScoreEntry", "chart_key", "notes_hash", "SCORES_FILE", "REPLAY_DIR", "TOP_N"]
 
@@ -132,7 +133,7 @@ class ScoreBook:
         clean_stale_temps(dirs.data)
         clean_stale_temps(dirs.data / REPLAY_DIR)
         try:
-            text = book.path.read_text(encoding="utf-8")
+            text = read_user_text(book.path)  # a FIFO or a device there is refused, never blocks
         except (FileNotFoundError, NotADirectoryError):
             return book
         except OSError as exc:  # unreadable but maybe fine: never overwrite it this session

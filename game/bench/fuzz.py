@@ -1,5 +1,6 @@
 """Fuzz campaigns: damaged replay, scores, stage, settings, simfile and model files against the real loaders;
-drawn text and oversized images (``game.bench.fuzz_media``).
+drawn text and oversized images (``game.bench.fuzz_media``); hostile arguments to every command
+(``game.bench.fuzz_cli``).
 
 Each target writes a valid base file into a folder, then hypothesis feeds ``damaged`` copies of it (bytes
 deleted, replaced, repeated, swapped, cut off, deeply nested) to the loader. A case passes when it loads as a
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
 
 # Cases per target in the test suite (and the full bench), explicit examples aside.
 CASES = {"replay": 3000, "scores": 1500, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
-         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000, "image": 200, "text": 150}
+         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000, "image": 200, "text": 150, "cli_args": 400}
 DEFAULT_CASES = 1000  # a target of SETUPS not (yet) given its count in CASES
 
 def _saved(target: str) -> Callable[[Path], Campaign]:
@@ -126,14 +127,43 @@ right = "l"
 """
 
 
+# Numbers every setting must refuse with a warning: huge integers (no float holds them), 1e309 (inf), nan, inf,
+# a bool, a string, a table; -0.0 is a number (0.0).
+HOSTILE_NUMBERS = (b"1" * 400, b"-" + b"9" * 400, b"1e309", b"-1e309", b"nan", b"inf", b"-inf", b"-0.0", b"true",
+                   b'"1"', b"{}", b"[1]", b"0x7fffffffffffffffffff", b"1_000_000_000_000_000_000_000")
+
+
+def settings_examples() -> tuple[bytes, ...]:
+    """Every setting given every hostile number, beside a valid file's other lines; and deep nesting."""
+    from game.config import Settings
+
+    lines = SETTINGS.splitlines(keepends=True)
+    top = [line for line in lines if b"=" in line and not line.startswith(b"[")][:12]
+    examples = [b"volume = " + b"[" * 100000, b"bindings = " + b"{a=" * 100000]
+    for name in Settings.__dataclass_fields__:
+        rest = b"".join(line for line in top if not line.startswith(name.encode() + b" "))
+        examples += [rest + name.encode() + b" = " + value + b"\n" for value in HOSTILE_NUMBERS]
+    return tuple(examples)
+
+
 def _settings(tmp: Path) -> Campaign:
     import tomllib
 
     import tomli_w
 
-    from game.config import load_settings, settings_diff, settings_from_dict
+    from game.config import Settings, load_settings, save_settings, settings_diff, settings_from_dict, validated
+
+    def same(a: object, b: object) -> bool:  # TOML values compared as written (nan is nan)
+        return b is not None and tomli_w.dumps({"v": a}) == tomli_w.dumps({"v": b})
+
+    def usable(name: str, value: object) -> object:  # the value the setting takes from it, or None
+        try:
+            return validated(name, value)
+        except (ValueError, AttributeError):
+            return None
 
     def check(path: Path) -> str | None:
+        data = path.read_bytes()
         loaded, warnings = load_settings(path)  # never raises: defaults where the file is broken
         unnamed = [w for w in warnings if not w.startswith(f"{path}: ")]
         if unnamed:
@@ -141,10 +171,25 @@ def _settings(tmp: Path) -> Campaign:
         # whatever was kept is valid: what would be saved reads back unchanged, without a warning
         if settings_from_dict(tomllib.loads(tomli_w.dumps(settings_diff(loaded)))) != (loaded, []):
             return "kept settings do not read back unchanged"
+        aside = sorted(path.parent.glob(f"{path.name}.corrupt-*"))
+        if aside:  # a broken file: kept byte for byte, and nothing written in its place
+            kept = len(aside) == 1 and aside[0].read_bytes() == data and not path.exists()
+            for leftover in aside:
+                leftover.unlink()
+            return None if kept else "a broken file was not kept aside byte for byte"
+        if not path.exists():
+            return "the file was removed" if data else None
+        before = tomllib.loads(data.decode("utf-8"))
+        save_settings(loaded, path)  # nothing the player wrote is lost by saving
+        after = tomllib.loads(path.read_text(encoding="utf-8"))
+        lost = [k for k, v in before.items() if k not in after and usable(k, v) != getattr(Settings(), k, None)]
+        changed = [k for k, v in after.items() if k in before and not same(v, before[k])
+                   and not same(v, usable(k, before[k]))]
+        if lost or changed or load_settings(path)[0] != loaded:
+            return f"saving lost or changed entries: {(lost + changed)[:3]}"
         return None
 
-    return Campaign("settings", tmp / "settings.toml", SETTINGS, check,
-                    examples=(b"volume = " + b"[" * 100000, b"bindings = " + b"{a=" * 100000))
+    return Campaign("settings", tmp / "settings.toml", SETTINGS, check, examples=settings_examples())
 
 
 # Taps, a hold (2..3), a mine, a roll (4..3) and a lift over two measures of eighths.
@@ -326,6 +371,10 @@ def targets() -> list[str]:
 
 def _run_target(target: str, folder: Path, cases: int, ctx: RenderContext | None) -> FuzzResult:
     """One target's campaign; a target without a set-up, or whose set-up or base file fails, is one failure."""
+    if target == "cli_args":  # every command's arguments: its own campaign (hostile argv, real processes)
+        from game.bench.fuzz_cli import run_cli_campaign
+
+        return run_cli_campaign(folder / target, cases)
     if target not in SETUPS and target not in GL_SETUPS:
         return FuzzResult(target, failures=1, first_failure="no set-up: add it to game.bench.fuzz.SETUPS",
                           failure_kinds={"no set-up": 1})

@@ -32,6 +32,7 @@ from game.input.events import InputSource, PanelEvent
 from game.names import printable
 from game.numeric import NumberError, bounded_int, finite_float
 from game.strict_json import dumps_exact, loads_finite
+from game.userfile import read_user_bytes
 
 FORMAT = "cam2dance-replay"
 VERSION = 1
@@ -186,7 +187,7 @@ class ReplaySource:
 def load_replay(path: str | os.PathLike[str]) -> Replay:
     """Read a replay file; raises :class:`ReplayError` ("<file>: line N: <problem>") if it is corrupt."""
     try:
-        data = Path(path).read_bytes()
+        data = read_user_bytes(Path(path))  # a FIFO or a device is refused, never blocks
     except OSError as e:
         raise ReplayError(f"{path}: cannot read replay: {e.strerror or e}") from None
     lines = data.split(b"\n")

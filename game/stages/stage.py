@@ -23,15 +23,18 @@ from typing import Any
 import numpy as np
 
 from game.messages import quoted
+from game.numeric import NumberError, _shown, finite_float
 from game.paths import PathRefused, inside
 from game.stages.effect_params import EFFECT_NAMES, parse_effect_params
 from game.stages.model import FORMATS
+from game.userfile import read_user_text
 
 SKY_KINDS = ("gradient", "none")
 SKY_MIN_RESOLUTION = 0.125  # coarser than 1/8 of the frame the clouds smear
 _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _FILE_NAME = re.compile(r"^\S+\.[A-Za-z][A-Za-z0-9]{0,4}$")
 Vec3 = tuple[float, float, float]
+STAGE_READ_LIMIT = 4 << 20  # bytes: a stage file is a few kB
 
 
 class StageError(Exception):
@@ -176,11 +179,12 @@ def load_stage(path: Path | str, root: Path | str | None = None) -> StageDescrip
     path = Path(path)
     root = Path(root) if root is not None else path.resolve().parent.parent
     try:
-        with path.open("rb") as f:
-            data = tomllib.load(f)
+        data = tomllib.loads(read_user_text(path, STAGE_READ_LIMIT))
     except FileNotFoundError:
         raise StageError(f"{path}: stage file not found") from None
-    except (OSError, tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
+    except OSError as exc:  # a FIFO or a device is refused without blocking
+        raise StageError(f"{path}: cannot read the stage file ({exc.strerror or exc})") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as exc:
         raise StageError(f"{path}: not valid TOML: {exc}") from exc
     except RecursionError:
         raise StageError(f"{path}: not valid TOML: nested too deeply") from None
@@ -211,16 +215,15 @@ class _Parser:
 
     def number(self, value: Any, where: str, lo: float = -math.inf, hi: float = math.inf,
                open_lo: bool = False) -> float:
-        if isinstance(value, bool) or not isinstance(value, int | float) or not math.isfinite(value):
-            raise self.fail(f"{where} must be a finite number, got {value!r}")
-        if value < lo or value > hi or (open_lo and value == lo):
-            bound = f"> {lo:g}" if open_lo and hi == math.inf else f"in [{lo:g}, {hi:g}]"
-            raise self.fail(f"{where} must be {bound}, got {value!r}")
-        return float(value)
+        """``value`` through game.numeric, the one validator (huge integers, 1e309, nan, bools refused)."""
+        try:
+            return finite_float(value, lo, hi, open_lo=open_lo)
+        except NumberError as exc:
+            raise self.fail(f"{where} {exc}") from None
 
     def vector(self, value: Any, where: str, n: int = 3, lo: float = -math.inf) -> tuple[float, ...]:
         if not isinstance(value, list) or len(value) != n:
-            raise self.fail(f"{where} must be a list of {n} numbers, got {value!r}")
+            raise self.fail(f"{where} must be a list of {n} numbers, got {_shown(value)}")
         return tuple(self.number(v, where, lo) for v in value)
 
     def color(self, value: Any, where: str) -> Vec3:
@@ -231,12 +234,12 @@ class _Parser:
 
     def flag(self, value: Any, where: str) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(f"{where} must be true or false, got {value!r}")
+            raise self.fail(f"{where} must be true or false, got {_shown(value)}")
         return value
 
     def text(self, value: Any, where: str) -> str:
         if not isinstance(value, str):
-            raise self.fail(f"{where} must be a string, got {value!r}")
+            raise self.fail(f"{where} must be a string, got {_shown(value)}")
         return value
 
     # ---- sections ------------------------------------------------------------------------------------------
@@ -312,7 +315,7 @@ class _Parser:
             scale = [scale] * 3
         scale = self.vector(scale, f"{where}.scale")
         if min(abs(s) for s in scale) < 1e-9:
-            raise self.fail(f"{where}.scale must not be zero, got {entry.get('scale')!r}")
+            raise self.fail(f"{where}.scale must not be zero, got {_shown(entry.get('scale'))}")
         return ModelRef(
             path=path,
             translate=self.vector(entry.get("translate", [0, 0, 0]), f"{where}.translate"),
