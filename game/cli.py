@@ -1,4 +1,5 @@
-"""Command line: play (default), solo, songs, demo and the tool commands. ``run_game.py`` only calls :func:`main`."""
+"""Command line: play (default), solo, songs, demo and the tool commands, one module each in ``game.commands``.
+``run_game.py`` only calls :func:`main`."""
 
 from __future__ import annotations
 
@@ -7,102 +8,38 @@ import contextlib
 import importlib
 import io
 import os
+import pkgutil
 import sys
+from types import ModuleType
 
-from game.cli_args import Integer, Number, Parser, Size, input_file, output_dir, output_file, path_arg
+from game.cli_args import Parser
 
-MAX_FPS = 1000.0  # frames per second of a headless demo's clock
-MAX_FRAMES = 10**9
-MAX_SONG_S = 86400.0  # a song time option (a day: longer than any song)
-OFFSCREEN_COMMANDS = frozenset({"render", "calibrate", "tracker-check", "bench", "tour"})  # never open a window
-# command -> (module, function): the module is imported only when its command runs (pygame, GL, librosa are heavy)
-HANDLERS = {
-    "play": ("game.commands", "cmd_play"), "solo": ("game.commands", "cmd_solo"),
-    "songs": ("game.commands", "cmd_songs"), "demo": ("game.demo", "cmd_demo"),
-    "stages": ("game.render_commands", "cmd_stages"), "render": ("game.render_commands", "cmd_render"),
-    "build-assets": ("game.build_assets", "cmd_build_assets"), "calibrate": ("game.tracker_commands", "cmd_calibrate"),
-    "tracker-check": ("game.tracker_commands", "cmd_tracker_check"),
-    "autochart": ("game.autochart_command", "cmd_autochart"), "bench": ("game.bench.command", "cmd_bench"),
-    "tour": ("game.tour", "cmd_tour"),
-}
+__all__ = ["HANDLERS", "OFFSCREEN_COMMANDS", "build_parser", "command_modules", "main"]
 
 
-def _songs_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--songs-dir", action="append", type=path_arg, default=[],
-                   help="a StepMania Songs/ folder (repeatable); the bundled songs are always included")
+def command_modules() -> list[ModuleType]:
+    """Every module of ``game.commands``, in help order. Each names its sub-commands and handlers (``COMMANDS``),
+    those that never open a window (``OFFSCREEN``), and adds its parsers (``register``): adding a command is
+    adding one module there. The modules import only argument types at their top; their work when it runs."""
+    import game.commands as package
+
+    found = [importlib.import_module(f"{package.__name__}.{m.name}") for m in pkgutil.iter_modules(package.__path__)]
+    return sorted(found, key=lambda module: (getattr(module, "ORDER", 100), module.__name__))
+
+
+_MODULES = command_modules()
+# command -> (module, function): the handler of every sub-command
+HANDLERS = {name: (module.__name__, handler) for module in _MODULES for name, handler in module.COMMANDS.items()}
+OFFSCREEN_COMMANDS = frozenset().union(*(getattr(module, "OFFSCREEN", ()) for module in _MODULES))
 
 
 def build_parser() -> argparse.ArgumentParser:
+    """The whole command line: one sub-parser per command, added by its module."""
     parser = Parser(prog="cam2dance", description="Cam2Dance, an open-source dance game.")
     sub = parser.add_subparsers(dest="command")
-    for name, text in (("play", "play in a window (default)"), ("solo", "play with the keyboard, no cameras")):
-        p = sub.add_parser(name, help=text)
-        _songs_args(p)
-        p.add_argument("--size", type=Size(), default=None, help="window size WxH")
-        p.add_argument("--headless", action="store_true", help="render offscreen (no window)")
-        p.add_argument("--max-frames", type=Integer(0, MAX_FRAMES), default=None,
-                       help="quit after N frames (for checks)")
-        _stage_choice_args(p)
-    p = sub.add_parser("songs", help="list songs and charts, and broken songs with their reason")
-    _songs_args(p)
-    p = sub.add_parser("demo", help="play one chart by script (autoplay or a replay)")
-    _songs_args(p)
-    p.add_argument("--song", default=None, help="title or folder name (default: the first song)")
-    p.add_argument("--difficulty", default=None, help="Beginner, Easy, Medium, Hard, Challenge, Edit")
-    src = p.add_mutually_exclusive_group(required=True)
-    src.add_argument("--autoplay", action="store_true", help="perfect inputs made from the chart")
-    src.add_argument("--replay", type=input_file, help="a replay file (.jsonl) to play back")
-    p.add_argument("--force", action="store_true", help="play a replay recorded on another song, chart or simfile")
-    p.add_argument("--record", type=output_file, default=None, help="record the inputs to this replay file")
-    p.add_argument("--headless", action="store_true", help="offscreen, manual clock, as fast as possible")
-    p.add_argument("--fps", type=Number(1.0, MAX_FPS), default=60.0,
-                   help=f"frames per second of the manual clock (1 to {MAX_FPS:g})")
-    p.add_argument("--size", type=Size(), default=(1280, 720), help="frame size WxH")
-    p.add_argument("--frames-dir", type=output_dir, default=None, help="write PNG frames here")
-    p.add_argument("--frame-every", type=Integer(1, MAX_FRAMES), default=1, help="write every K-th frame")
-    p.add_argument("--report", type=output_file, default=None, help="write the JSON report here")
-    _stage_choice_args(p)
-    p = sub.add_parser("stages", help="list stages, their effect and model statistics")
-    _stages_args(p)
-    p = sub.add_parser("render", help="render one frame of a stage offscreen to a PNG")
-    _stages_args(p)
-    p.add_argument("--stage", required=True, help="stage name (see the stages command)")
-    p.add_argument("--effect", default=None, help="override the stage's effect: phong, toon, shadow")
-    p.add_argument("--shadow-size", type=Integer(256, 4096), default=None, help="shadow map size: 256 to 4096")
-    p.add_argument("--filter", default=None, help="shadow filter: none, bilinear, gauss3, poisson, pcss")
-    p.add_argument("--size", type=Size(), default=(1280, 720), help="image size WxH")
-    p.add_argument("--time", type=Number(0.0, MAX_SONG_S), default=0.0,
-                   help="song time in seconds (moves the camera)")
-    p.add_argument("--out", type=output_file, required=True, help="the PNG to write")
-    from game.build_assets import add_build_assets_parser
-
-    add_build_assets_parser(sub)
-    from game.tracker_commands import add_tracker_parsers
-
-    add_tracker_parsers(sub)
-    from game.autochart_command import add_autochart_parser
-
-    add_autochart_parser(sub)
-    from game.bench.command import add_bench_parser
-
-    add_bench_parser(sub)
-    from game.tour import add_tour_parser
-
-    add_tour_parser(sub)
+    for module in _MODULES:
+        module.register(sub)
     return parser
-
-
-def _stages_args(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--stages-dir", action="append", type=path_arg, default=[],
-                   help="a folder of stage .toml files (repeatable); the bundled stages are always included")
-
-
-def _stage_choice_args(p: argparse.ArgumentParser) -> None:
-    _stages_args(p)
-    which = p.add_mutually_exclusive_group()
-    which.add_argument("--stage", default=None,
-                       help="the stage behind the track (default: the song's own, else the default_stage setting)")
-    which.add_argument("--no-stage", action="store_true", help="no 3D stage: the plain background (fastest)")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -176,3 +176,24 @@ def folder_argument(prog: str, default: Path, argv: list[str] | None = None) -> 
 def say(message: str) -> None:
     """One line for the user on stderr (used by commands for an argument found bad after parsing)."""
     print(" ".join(message.split()), file=sys.stderr)
+
+
+def songs_args(p: argparse.ArgumentParser) -> None:
+    """``--songs-dir`` (repeatable)."""
+    p.add_argument("--songs-dir", action="append", type=path_arg, default=[],
+                   help="a StepMania Songs/ folder (repeatable); the bundled songs are always included")
+
+
+def stages_args(p: argparse.ArgumentParser) -> None:
+    """``--stages-dir`` (repeatable)."""
+    p.add_argument("--stages-dir", action="append", type=path_arg, default=[],
+                   help="a folder of stage .toml files (repeatable); the bundled stages are always included")
+
+
+def stage_choice_args(p: argparse.ArgumentParser) -> None:
+    """``--stages-dir`` and one of ``--stage NAME`` / ``--no-stage``."""
+    stages_args(p)
+    which = p.add_mutually_exclusive_group()
+    which.add_argument("--stage", default=None,
+                       help="the stage behind the track (default: the song's own, else the default_stage setting)")
+    which.add_argument("--no-stage", action="store_true", help="no 3D stage: the plain background (fastest)")

@@ -1,11 +1,8 @@
 """The benchmark: run time against error for shadows and shading, frames per stage, timing, loading, reliability.
 
-``python run_game.py bench [--quick] [--gpu-timers] --out DIR`` (``game.bench.command``) writes bench.json,
+``python run_game.py bench [--quick] [--gpu-timers] --out DIR`` (``game.commands.bench``) writes bench.json,
 bench.md and PNG plots. Modules: ``references`` and ``shadow_truth`` (numpy and ray-cast truths, shared with
 the GL tests), ``scenes``, ``timers``, ``shadow_sweep``, ``dynamic``, ``shading``, ``sky``, ``frames``, ``timing``,
 ``loading``, ``soak`` and ``fuzz`` (reliability), ``run``, ``report``, ``plots``.
 """
 
-from game.bench.command import add_bench_parser, cmd_bench
-
-__all__ = ["add_bench_parser", "cmd_bench"]

@@ -121,11 +121,10 @@ def run_process(argv: list[str] | tuple[str, ...], home: Path, limit_s: float = 
 
 def all_parsers() -> Iterator[argparse.ArgumentParser]:
     """Every parser the game builds: the CLI and its sub-commands, and the stand-alone module entry points."""
-    from game.bench.__main__ import build_parser as bench_parser
     from game.cli import build_parser
     from game.render.dancer_frames import build_parser as frames_parser
 
-    todo = [build_parser(), bench_parser(), frames_parser()]
+    todo = [build_parser(), frames_parser()]
     while todo:
         parser = todo.pop()
         yield parser

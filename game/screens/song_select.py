@@ -10,7 +10,7 @@ from typing import TYPE_CHECKING
 
 import pygame
 
-from game.autochart_command import DEFAULT_OUT
+from game.commands.autochart import DEFAULT_OUT
 from game.names import printable
 from game.screens import ui
 from game.screens.base import Frame

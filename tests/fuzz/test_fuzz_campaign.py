@@ -83,7 +83,7 @@ def test_every_target_is_reported_with_its_cases_and_failures(tmp_path: Path, mo
 
 
 def test_the_bench_command_lists_every_target_and_fails_on_failures(tmp_path: Path, capsys) -> None:
-    from game.bench.command import _fuzz_failures
+    from game.commands.bench import _fuzz_failures
 
     fuzz = {"targets": [{"target": "replay", "cases": 201, "failures": 0},
                         {"target": "simfile_ssc", "cases": 90, "failures": 3}]}

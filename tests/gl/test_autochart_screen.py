@@ -15,9 +15,9 @@ from PIL import Image
 
 from game.app import App
 from game.audio.beat_testset import make_case
-from game.autochart_command import DEFAULT_OUT
 from game.chart.library import scan_songs
 from game.clock import ManualClock
+from game.commands.autochart import DEFAULT_OUT
 from game.config import Settings
 from game.screens.autochart_prompt import AutochartJob, AutochartPromptScreen
 from game.screens.song_select import SongSelectScreen

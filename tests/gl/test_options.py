@@ -12,7 +12,7 @@ from PIL import Image
 from game.app import App
 from game.chart.library import scan_songs
 from game.clock import FrameSongClock, ManualClock
-from game.commands import load_services
+from game.commands.play import load_services
 from game.config import Settings, key_bindings
 from game.input.autoplay import AutoplaySource
 from game.input.keyboard import KeyboardSource

@@ -11,7 +11,7 @@ import pygame
 
 from game.app import App
 from game.clock import ManualClock
-from game.commands import load_services
+from game.commands.play import load_services
 from game.screens.options import OptionsScreen
 from game.screens.stage_choice import StageChoice
 from game.screens.title import TitleScreen

@@ -267,14 +267,14 @@ def test_render_command_writes_a_png(tmp_path: Path) -> None:
     out = tmp_path / "frames" / "simple.png"
     args = (f"stage='simple', effect=None, shadow_size=None, filter=None, size=(160, 90), time=2.0, "
             f"out={str(out)!r}, stages_dir=[]")
-    result = _run(f"import argparse, sys\nfrom game.render_commands import cmd_render\n"
+    result = _run(f"import argparse, sys\nfrom game.commands.stages import cmd_render\n"
                   f"sys.exit(cmd_render(argparse.Namespace({args})))")
     assert result.returncode == 0, result.stdout + result.stderr
     assert "passes sky, lit" in result.stdout
     with Image.open(out) as image:
         assert image.size == (160, 90) and image.mode == "RGB"
         assert np.asarray(image).std() > 10  # a real picture, not a flat fill
-    bad = _run("import argparse, sys\nfrom game.render_commands import cmd_render\n"
+    bad = _run("import argparse, sys\nfrom game.commands.stages import cmd_render\n"
                "sys.exit(cmd_render(argparse.Namespace(stage='nope', effect=None, shadow_size=None, filter=None,"
                f" size=None, time=0.0, out={str(out)!r}, stages_dir=[])))")
     assert bad.returncode == 2 and "no stage named 'nope'" in bad.stdout
@@ -283,7 +283,7 @@ def test_render_command_writes_a_png(tmp_path: Path) -> None:
 def test_stages_command_lists_counts(capsys) -> None:
     import argparse
 
-    from game.render_commands import cmd_stages
+    from game.commands.stages import cmd_stages
 
     assert cmd_stages(argparse.Namespace(stages_dir=[])) == 0
     out = capsys.readouterr().out

@@ -13,7 +13,8 @@ from game.screens import ui
 from game.screens.stage_choice import StageChoice
 from game.screens.title import TitleScreen
 from game.services import Services, UserDirs
-from game.tour import TourClock, TourRecord, run_leg
+from game.tour.record import TourClock, TourRecord
+from game.tour.runner import run_leg
 from tests.conftest import GL_TEST_SIZE
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from game.atomic import STALE_TEMP_S, atomic_open, clean_stale_temps
-from game.commands import load_services
+from game.commands.play import load_services
 from game.scores import REPLAY_DIR, SCORES_FILE, ScoreBook
 from game.services import UserDirs
 

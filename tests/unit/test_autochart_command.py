@@ -11,8 +11,8 @@ import pytest
 import soundfile as sf
 
 from game.audio.beat_testset import make_case
-from game.autochart_command import add_autochart_parser, cmd_autochart
 from game.chart.library import scan_songs
+from game.commands.autochart import add_autochart_parser, cmd_autochart
 
 
 def _parse(*argv: str) -> argparse.Namespace:

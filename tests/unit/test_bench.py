@@ -8,13 +8,12 @@ from pathlib import Path
 
 import pytest
 
-from game.bench import add_bench_parser
-from game.bench.command import FILTERS, config_from_args
 from game.bench.plots import bias_plot, pareto_plot, passes_plot
 from game.bench.report import markdown, summarise, write_reports
 from game.bench.run import QUICK, BenchConfig
 from game.bench.shadow_sweep import DEFAULT_SETTING, default_setting, pareto_front, recommend
 from game.bench.timing import audio_clock, judgment_error
+from game.commands.bench import FILTERS, add_bench_parser, config_from_args
 
 
 def _record(filter_name: str, size: int, ms: float, error: float) -> dict:
@@ -118,7 +117,7 @@ def test_a_bundled_stage_is_judged_by_its_own_shadow_setting() -> None:
 
 
 def test_runs_split_in_parts_merge_into_one_report(tmp_path: Path) -> None:
-    from game.bench.command import add_bench_parser, merge_results
+    from game.commands.bench import add_bench_parser, merge_results
 
     meta = {"date": "now", "renderer": {"renderer": "tiny GL", "vendor": "v", "version": "4.5"}, "python": "3",
             "machine": "x", "notes": []}

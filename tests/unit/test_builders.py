@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 import trimesh
 
-from game.build_assets import ProgressBar, add_build_assets_parser, cmd_build_assets, differing
+from game.commands.build_assets import ProgressBar, add_build_assets_parser, cmd_build_assets, differing
 from game.stages.builders import campus, showcase, stonehenge, stonehenge_plan, teapot_data, textures
 from game.stages.builders.glb import GlbWriter, Material
 from game.stages.builders.rock import RockStyle, make_rock

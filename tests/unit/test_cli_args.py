@@ -30,8 +30,7 @@ def _one_line_refusal(argv: list[str], *needles: str) -> str:
 def test_no_parser_matches_abbreviations() -> None:
     parsers = list(all_parsers())
     names = {p.prog for p in parsers}
-    assert {"cam2dance", "cam2dance demo", "cam2dance bench", "python -m game.bench",
-            "python -m game.render.dancer_frames"} <= names
+    assert {"cam2dance", "cam2dance demo", "cam2dance bench", "python -m game.render.dancer_frames"} <= names
     assert all(not p.allow_abbrev for p in parsers), [p.prog for p in parsers if p.allow_abbrev]
 
 
@@ -139,8 +138,8 @@ def test_valid_arguments_still_parse(tmp_path: Path) -> None:
 
 
 def test_bench_sections_match_the_bench() -> None:
-    from game.bench.command import SECTIONS
     from game.bench.run import BenchConfig
+    from game.commands.bench import SECTIONS
 
     assert BenchConfig().sections == SECTIONS
 
@@ -180,7 +179,7 @@ def test_module_command_lines_refuse_a_bad_folder_in_one_line(module: str, capsy
 
 def test_a_report_folder_gone_during_the_play_is_one_line(tmp_path: Path, capsys) -> None:
     """Checked before the play, the folder may still vanish before the end: one line each, exit 1."""
-    from game.demo import _save_outputs
+    from game.commands.demo import _save_outputs
     from game.input.replay import ReplayHeader, ReplayRecorder
 
     gone = tmp_path / "gone"

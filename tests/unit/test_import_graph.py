@@ -103,3 +103,47 @@ def test_no_import_cycle_runs_through_the_play_flow() -> None:
     """Building, running and showing a play (clock, plays, play rules, the play screens) is cycle-free."""
     on_cycles = [c for c in cycles(import_graph()) if any(m.startswith(PLAY_FLOW) for m in c)]
     assert not on_cycles, on_cycles
+
+
+# Rooms that hold rules and data: no OpenGL, no pygame window (audio may use the mixer, input key constants).
+GL_FREE = ("game.chart", "game.play", "game.audio", "game.input", "game.dancer", "game.clock", "game.plays",
+           "game.stages", "game.numeric", "game.paths")
+# ... and none of them reaches up into the renderer, the screens or the app.
+ABOVE = ("game.render", "game.screens", "game.app", "game.tracker_check", "game.bench", "game.cli")
+
+
+def external_imports(path: Path) -> set[str]:
+    """Every absolute import outside ``game`` a module makes, plus ``pygame.display`` uses (``pygame.x`` names)."""
+    out: set[str] = set()
+    for node in ast.walk(ast.parse(path.read_text(), str(path))):
+        if isinstance(node, ast.Import):
+            out.update(alias.name for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and not node.level and node.module:
+            out.add(node.module)
+            out.update(f"{node.module}.{alias.name}" for alias in node.names)
+        elif isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id == "pygame":
+            out.add(f"pygame.{node.attr}")
+    return {name for name in out if not name.startswith("game")}
+
+
+def test_the_game_package_has_no_import_cycle() -> None:
+    assert cycles(import_graph()) == []
+
+
+def test_rules_and_data_import_no_gl_and_no_window() -> None:
+    bad = {}
+    for name, path in modules().items():
+        if name.startswith(GL_FREE):
+            found = {m for m in external_imports(path)
+                     if m.split(".")[0] in ("OpenGL", "moderngl") or m.startswith(("pygame.display", "pygame.font",
+                                                                                    "pygame.event", "pygame.image"))}
+            if found:
+                bad[name] = sorted(found)
+    assert not bad, bad
+
+
+def test_rules_and_data_never_import_the_rooms_above() -> None:
+    graph = import_graph()
+    up = {name: sorted(t for t in targets if t.startswith(ABOVE))
+          for name, targets in graph.items() if name.startswith(GL_FREE)}
+    assert not {k: v for k, v in up.items() if v}, up

@@ -134,7 +134,7 @@ def test_every_play_is_made_by_build_play() -> None:
                     elif node.func.id == "build_play":
                         builders.add(f"{path}:{func.name}")
     assert setups == ["game/plays.py:build_play"]
-    assert builders == {"game/plays.py:live_play", "game/plays.py:replay_play", "game/demo.py:run_play",
+    assert builders == {"game/plays.py:live_play", "game/plays.py:replay_play", "game/commands/demo.py:run_play",
                         "game/bench/soak.py:run_soak"}
 
 

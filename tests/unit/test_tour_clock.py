@@ -8,7 +8,7 @@ from game.audio.music import AudioSongClock, MusicPlayer
 from game.cli import build_parser
 from game.config import Settings
 from game.services import Services, UserDirs
-from game.tour import TourClock, TourSongClock, safe_text
+from game.tour.record import TourClock, TourSongClock, safe_text
 
 
 def test_the_tour_clock_counts_whole_frames_and_changes_step() -> None:
@@ -73,11 +73,13 @@ def test_safe_text_escapes_lone_surrogates() -> None:
 
 
 def test_an_out_folder_that_cannot_be_written_is_one_line_before_anything_runs(tmp_path, capsys) -> None:
-    from game.tour import cmd_tour
+    """Refused by the argument's type (the one output-folder rule of every command): exit 2, one line."""
+    import pytest
 
     blocker = tmp_path / "file"
     blocker.write_text("not a folder")
-    args = build_parser().parse_args(["tour", "--out", str(blocker / "out")])
-    assert cmd_tour(args) == 2
-    out = capsys.readouterr().out.strip().splitlines()
-    assert len(out) == 1 and out[0].startswith(f"tour: --out {blocker / 'out'}: cannot write there")
+    with pytest.raises(SystemExit) as exit_:
+        build_parser().parse_args(["tour", "--out", str(blocker / "out")])
+    assert exit_.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--out" in err[0] and "is not a folder" in err[0]

@@ -3,7 +3,7 @@
 A script runs inside the app's frame hook, after a frame is drawn: the events it posts are read by the app
 at the start of the next frame, and each ``yield`` lets one frame pass. Scripts only press keys and type
 text; they read the screens (the rows, the songs, the chart being played) to know what to press, and raise
-:class:`game.tour.TourError` when the screen they expect does not come.
+:class:`game.tour.runner.TourError` when the screen they expect does not come.
 """
 
 from __future__ import annotations
@@ -15,11 +15,11 @@ from typing import TYPE_CHECKING, Any
 
 import pygame
 
-from game.tour import TourError
+from game.tour.record import TourError
 
 if TYPE_CHECKING:
     from game.app import App
-    from game.tour import TourClock, TourRecord
+    from game.tour.record import TourClock, TourRecord
 
 Steps = Iterator[None]
 WAIT_FRAMES = 90  # a screen expected after a key press comes within this many frames

@@ -128,3 +128,23 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
         window.close()
     print("screens visited: " + " > ".join(app.log))
     return 0
+
+
+COMMANDS = {"play": "cmd_play", "solo": "cmd_solo", "songs": "cmd_songs"}
+ORDER = 0  # first in the help
+MAX_FRAMES = 10**9
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """The ``play``, ``solo`` and ``songs`` sub-commands."""
+    from game.cli_args import Integer, Size, songs_args, stage_choice_args
+
+    for name, text in (("play", "play in a window (default)"), ("solo", "play with the keyboard, no cameras")):
+        p = sub.add_parser(name, help=text)
+        songs_args(p)
+        p.add_argument("--size", type=Size(), default=None, help="window size WxH")
+        p.add_argument("--headless", action="store_true", help="render offscreen (no window)")
+        p.add_argument("--max-frames", type=Integer(0, MAX_FRAMES), default=None,
+                       help="quit after N frames (for checks)")
+        stage_choice_args(p)
+    songs_args(sub.add_parser("songs", help="list songs and charts, and broken songs with their reason"))

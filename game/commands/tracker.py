@@ -88,7 +88,7 @@ def cmd_calibrate(args: argparse.Namespace) -> int:
 def cmd_tracker_check(args: argparse.Namespace) -> int:
     """Run the synthetic check and write the report."""
     from game.chart.library import find_song, scan_songs
-    from game.demo import pick_chart
+    from game.commands.demo import pick_chart
     from game.input.tracker.rig_calibration import CalibrationError, StereoCalibration
     from game.paths import BUNDLED_SONGS
     from game.tracker_check.check import run_check
@@ -131,3 +131,9 @@ def _window():
     except GLUnavailableError as exc:
         say(str(exc))
         return None
+
+
+COMMANDS = {"calibrate": "cmd_calibrate", "tracker-check": "cmd_tracker_check"}
+OFFSCREEN = frozenset(COMMANDS)
+ORDER = 40
+register = add_tracker_parsers

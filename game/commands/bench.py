@@ -130,3 +130,9 @@ def _fuzz_failures(fuzz: Any) -> int:
     failures = sum(r["failures"] for r in rows)
     print(f"fuzz  {'all':<{width}}  {sum(r['cases'] for r in rows):>7} cases  {failures:>5} failures")
     return failures
+
+
+COMMANDS = {"bench": "cmd_bench"}
+OFFSCREEN = frozenset(COMMANDS)
+ORDER = 70
+register = add_bench_parser

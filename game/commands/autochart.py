@@ -72,3 +72,8 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
             continue
         out.write(f"\n  wrote {ssc}\n")
     return 1 if failed else 0
+
+
+COMMANDS = {"autochart": "cmd_autochart"}
+ORDER = 50
+register = add_autochart_parser

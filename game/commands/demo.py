@@ -15,7 +15,7 @@ from typing import Any
 
 from game.chart.song import Chart, Song
 from game.cli_args import say
-from game.commands import load_services, stage_choice
+from game.commands.play import load_services, stage_choice
 from game.names import printable
 from game.numeric import _shown
 
@@ -208,3 +208,32 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
         "frames": app.frames,
         "wall_s": round(time.perf_counter() - started, 3),
     }
+
+
+COMMANDS = {"demo": "cmd_demo"}
+ORDER = 10
+MAX_FPS = 1000.0  # frames per second of a headless demo's clock
+MAX_FRAMES = 10**9
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """The ``demo`` sub-command."""
+    from game.cli_args import Integer, Number, Size, input_file, output_dir, output_file, songs_args, stage_choice_args
+
+    p = sub.add_parser("demo", help="play one chart by script (autoplay or a replay)")
+    songs_args(p)
+    p.add_argument("--song", default=None, help="title or folder name (default: the first song)")
+    p.add_argument("--difficulty", default=None, help="Beginner, Easy, Medium, Hard, Challenge, Edit")
+    src = p.add_mutually_exclusive_group(required=True)
+    src.add_argument("--autoplay", action="store_true", help="perfect inputs made from the chart")
+    src.add_argument("--replay", type=input_file, help="a replay file (.jsonl) to play back")
+    p.add_argument("--force", action="store_true", help="play a replay recorded on another song, chart or simfile")
+    p.add_argument("--record", type=output_file, default=None, help="record the inputs to this replay file")
+    p.add_argument("--headless", action="store_true", help="offscreen, manual clock, as fast as possible")
+    p.add_argument("--fps", type=Number(1.0, MAX_FPS), default=60.0,
+                   help=f"frames per second of the manual clock (1 to {MAX_FPS:g})")
+    p.add_argument("--size", type=Size(), default=(1280, 720), help="frame size WxH")
+    p.add_argument("--frames-dir", type=output_dir, default=None, help="write PNG frames here")
+    p.add_argument("--frame-every", type=Integer(1, MAX_FRAMES), default=1, help="write every K-th frame")
+    p.add_argument("--report", type=output_file, default=None, help="write the JSON report here")
+    stage_choice_args(p)

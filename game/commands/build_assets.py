@@ -112,3 +112,8 @@ def add_build_assets_parser(subparsers: argparse._SubParsersAction) -> argparse.
     p.add_argument("--check", action="store_true",
                    help="build into a temporary folder and list the files that differ from the root's")
     return p
+
+
+COMMANDS = {"build-assets": "cmd_build_assets"}
+ORDER = 60
+register = add_build_assets_parser

@@ -123,3 +123,26 @@ def _render_frame(ctx: RenderContext, stage: StageDescriptor, effect: str | None
             renderer.release()
         for obj in reversed(made):
             obj.release()
+
+
+COMMANDS = {"stages": "cmd_stages", "render": "cmd_render"}
+OFFSCREEN = frozenset({"render"})  # never opens a window
+ORDER = 20
+MAX_SONG_S = 86400.0  # a song time option (a day: longer than any song)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """The ``stages`` and ``render`` sub-commands."""
+    from game.cli_args import Integer, Number, Size, output_file, stages_args
+
+    stages_args(sub.add_parser("stages", help="list stages, their effect and model statistics"))
+    p = sub.add_parser("render", help="render one frame of a stage offscreen to a PNG")
+    stages_args(p)
+    p.add_argument("--stage", required=True, help="stage name (see the stages command)")
+    p.add_argument("--effect", default=None, help="override the stage's effect: phong, toon, shadow")
+    p.add_argument("--shadow-size", type=Integer(256, 4096), default=None, help="shadow map size: 256 to 4096")
+    p.add_argument("--filter", default=None, help="shadow filter: none, bilinear, gauss3, poisson, pcss")
+    p.add_argument("--size", type=Size(), default=(1280, 720), help="image size WxH")
+    p.add_argument("--time", type=Number(0.0, MAX_SONG_S), default=0.0,
+                   help="song time in seconds (moves the camera)")
+    p.add_argument("--out", type=output_file, required=True, help="the PNG to write")
