@@ -19,6 +19,7 @@ from collections.abc import Callable, Iterator
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from game.paths import PROJECT_ROOT
 from game.tour.record import (
     LEG_FRAME_LIMIT,
     TRACEBACK_LINES,
@@ -39,7 +40,7 @@ def _error(exc: BaseException, app: App | None) -> dict[str, Any]:
     """A leg's failure for the report: crash or lost way, the screen on top, the traceback's last lines."""
     message = " ".join(safe_text(str(exc)).split())[:2000]  # one line (a GLError's repr spans many)
     frames = traceback.extract_tb(exc.__traceback__)
-    root = str(Path(__file__).resolve().parent.parent)  # the project's own frames, not the libraries' under it
+    root = str(PROJECT_ROOT)  # the project's own frames, not the libraries' under it
     own = [f for f in frames if f.filename.startswith(root) and "site-packages" not in f.filename]
     frames = (own or frames)[-TRACEBACK_LINES:]
     lines = [f"{frame.filename}:{frame.lineno} in {frame.name}: {frame.line}" for frame in frames]

@@ -27,5 +27,5 @@ def test_stages_and_render_refuse_the_texture_in_one_line(game, tmp_path: Path) 
     assert len(broken) == 1 and "wide.png" in broken[0] and "100000x1" in broken[0], listing.stdout
     out = tmp_path / "never.png"
     result = game("render", "--stages-dir", str(stages), "--stage", "wide", "--out", str(out), expect=2)
-    assert len(result.stdout.strip().splitlines()) == 1 and "wide.png" in result.stdout, result.stdout
+    assert len(result.stderr.strip().splitlines()) == 1 and "wide.png" in result.stderr, result.stderr  # errors: stderr
     assert "Traceback" not in result.stderr and not out.exists()

@@ -51,7 +51,6 @@ def test_the_tour_walks_every_screen_of_the_bundled_songs(game, tmp_path: Path) 
     assert (out / "user" / "data" / "scores.json").is_file() and any((out / "user" / "data" / "replays").iterdir())
 
 
-@pytest.mark.xfail(strict=False, reason="needs the issue-14 fixes from the other branches")
 @pytest.mark.parametrize("long_date", [False, True], ids=["long-grade", "long-date"])
 def test_the_tour_survives_a_hostile_library(game, tmp_path: Path, long_date: bool) -> None:
     songs = make_hostile_library(tmp_path / "library")

@@ -277,7 +277,7 @@ def test_render_command_writes_a_png(tmp_path: Path) -> None:
     bad = _run("import argparse, sys\nfrom game.commands.stages import cmd_render\n"
                "sys.exit(cmd_render(argparse.Namespace(stage='nope', effect=None, shadow_size=None, filter=None,"
                f" size=None, time=0.0, out={str(out)!r}, stages_dir=[])))")
-    assert bad.returncode == 2 and "no stage named 'nope'" in bad.stdout
+    assert bad.returncode == 2 and "no stage named 'nope'" in bad.stderr  # command errors go to stderr
 
 
 def test_stages_command_lists_counts(capsys) -> None:

@@ -11,7 +11,7 @@ HUGE = int("1" * 400)
 
 
 @pytest.mark.parametrize(("params", "message"), [
-    ({"bias_slope": HUGE}, "bias_slope must be a finite number, got an integer of 400 digits"),
+    ({"bias_slope": HUGE}, "bias_slope must be a finite number >= 0, got an integer of 400 digits"),
     ({"light_size": -HUGE}, "light_size must be a finite number"),
     ({"map_size": HUGE}, "map_size must be one of"),
     ({"poisson_taps": -HUGE}, "poisson_taps must be 1..64"),

@@ -51,9 +51,9 @@ def test_demo_refuses_another_chart_unless_forced(tmp_path: Path) -> None:
     common = ("demo", "--song", song.name, "--replay", str(path), *FAST)
     refused = run_game(*common, "--difficulty", other.difficulty, tmp_home=home, timeout=120)
     assert refused.returncode == 2, refused.stdout + refused.stderr
-    lines = refused.stdout.strip().splitlines()
+    lines = refused.stderr.strip().splitlines()  # a refusal is an error line: stderr, as every command's
     assert len(lines) == 1 and lines[0].startswith(f"demo: {path}: recorded on chart '{recorded.difficulty}'"), lines
-    assert "not played" in lines[0] and "--force" in lines[0] and not refused.stderr.strip()
+    assert "not played" in lines[0] and "--force" in lines[0]
     forced = run_game(*common, "--difficulty", other.difficulty, "--force", tmp_home=home, timeout=300)
     assert forced.returncode == 0, forced.stdout + forced.stderr
     assert "playing it anyway" in forced.stdout
