@@ -1,16 +1,18 @@
 """GL-free play rules: timing windows, the judge, score/combo/life/grades and the play session."""
 
+from game.play.grades import GradeScale, full_combo
 from game.play.judge import HoldState, Judge, JudgmentEvent
+from game.play.life import LifeBar, LifeRules
+from game.play.rows import row_judgment
 from game.play.scoring import (
     Combo,
-    LifeBar,
-    LifeRules,
     ScoreKeeper,
     ScoreWeights,
+    ScoringRules,
     TimingStats,
-    grade,
     possible_points,
     timing_stats,
+    truncated_percent,
 )
 from game.play.session import REPORT_NAMES, LiveState, PlaySession
 from game.play.snapshot import PlayerSnapshot, PlaySnapshot
@@ -21,6 +23,7 @@ __all__ = [
     "REPORT_NAMES",
     "TAP_HITS",
     "Combo",
+    "GradeScale",
     "HoldState",
     "Judge",
     "Judgment",
@@ -33,10 +36,13 @@ __all__ = [
     "PlayerSnapshot",
     "ScoreKeeper",
     "ScoreWeights",
+    "ScoringRules",
     "TimingStats",
     "TimingWindows",
-    "grade",
+    "full_combo",
     "judge_scale",
     "possible_points",
+    "row_judgment",
     "timing_stats",
+    "truncated_percent",
 ]

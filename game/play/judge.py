@@ -8,27 +8,29 @@ time, then applies the event; ``advance(now)`` settles every deadline strictly
 before ``now``. So the judgments and their order depend only on the events, never
 on how often ``advance`` is called or with which ``now``.
 
-Rules (StepMania's, with the choices it leaves open written down):
+Rules (StepMania's and ITGmania's ``Player::Step``; ``docs/RULES.md`` cites each):
 
-* A press takes the *nearest* unjudged tap/hold/roll head on its panel within W5
-  (ties go to the earlier note), as StepMania does; a press that lands between a
-  skipped note and the next one therefore scores the note it was meant for.
-  Already-judged notes are never taken again, so a double press can only reach a
-  later note that is itself within W5 (it then earns what its error says, as in SM).
-* Window edges are inclusive (see ``windows.EDGE_TOLERANCE``). A note is missed at
-  ``time + W5``; a press exactly at that instant still hits it.
+* A press (or release) goes to one note only: the *nearest* unjudged note of any judged kind on its panel
+  (tap, hold or roll head, lift, mine; ties go to the later note), and is then judged by that note's
+  kind alone: a tap or head by the W1..W5 windows on a press, a lift on a release, a mine on a press
+  within the mine window (with ``mines_on_press``). When that note cannot take the event (a press on a
+  lift, a press too far from it), nothing is judged: a nearer mine or lift shields a tap behind it.
+* A note is missed once it is further past than the preset's widest window (``TimingWindows.largest``:
+  StepMania 0.5 s, ITG 0.3515 s); until then it stays a candidate and keeps taking presses.
+  Window edges are inclusive (see ``windows.EDGE_TOLERANCE``).
 * Lifts are judged like taps, on release. Fakes are never judged.
-* Holds: after the head is hit the hold is alive; it is dropped (HOLD_NG, at
-  ``release + hold window``) when let go longer than the hold window, and OK at its
-  end otherwise. Re-pressing within the window (inclusive) saves it. Rolls ignore
-  being held: each press re-arms them, and a gap longer than the roll window drops
-  them at ``last tap + roll window``. A missed head drops its hold at the same instant.
-* Mines go off (MINE_HIT) when their panel is down as they pass (pressed before and
-  not released at or before the mine's time) or when a press lands within the mine
-  window around them. An avoided mine gets no judgment.
-* Notes hit with ``vanish_worst`` or better disappear (default W3, StepMania's and
-  ITG's ``MinTNSToHideNotes``: W4/W5 arrows keep scrolling). Holds and rolls vanish
-  when finished OK, mines when they go off; missed and dropped notes stay visible.
+* Holds: after the head is hit the hold is alive; it is dropped (HOLD_NG, at ``release + hold window``)
+  when let go longer than the hold window, and OK at its end otherwise. Re-pressing within the window
+  (inclusive) saves it. Rolls ignore being held: each press re-arms them, and a gap longer than the roll
+  window drops them at ``last tap + roll window``. A missed head leaves its hold HOLD_MISSED, judged at
+  the tail (or at the head's miss, if that is later).
+* Mines go off (MINE_HIT) when their panel is down as they pass (pressed before and not released at or
+  before the mine's time) or, with ``mines_on_press``, when a press they are nearest to lands within the
+  mine window. An avoided mine gets no judgment.
+* A row (a jump) vanishes when its last note is judged, if the row's judgment (``game.play.rows``) is
+  ``vanish_worst`` or better (default W3, StepMania's and ITG's ``MinTNSToHideNotes``; FA+ W4): W4/W5
+  arrows keep scrolling. Holds and rolls vanish when finished OK, mines when they go off; missed and
+  dropped notes stay visible.
 
 A conforming source never sends an event earlier than one already processed or than
 the last ``advance``; if one does, it is treated as happening at the judge's current
@@ -46,10 +48,12 @@ import numpy as np
 
 from game.chart.notes import PANELS, NoteKind, NoteTrack
 from game.input.events import PanelEvent
+from game.play.rows import row_judgment
 from game.play.windows import EDGE_TOLERANCE, Judgment, TimingWindows
 
 _HEADS = (NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL)
 _JUDGED = (*_HEADS, NoteKind.LIFT)
+_CANDIDATES = (*_JUDGED, NoteKind.MINE)  # what a press or release can land on
 
 
 class JudgmentEvent(NamedTuple):
@@ -82,9 +86,12 @@ class _Body:
     end: float  # when it completes: the tail, or the head hit if that came later
     released_at: float | None  # holds: when let go (None while held)
     last_tap: float  # rolls: time of the latest press
+    missed: bool = False  # the head was missed: the body only waits for its tail
 
     def deadline(self, windows: TimingWindows) -> tuple[float, Judgment]:
         """When this body is decided if nothing else happens, and how."""
+        if self.missed:
+            return self.end, Judgment.HOLD_MISSED
         if self.roll:
             drop = self.last_tap + windows.roll + EDGE_TOLERANCE
         elif self.released_at is not None:
@@ -99,17 +106,17 @@ class Judge:
 
     Results per note (index = note index): ``judgment`` (int8 ``Judgment`` values, 0 =
     not judged), ``offset`` (seconds, NaN where no hit), ``hold_result`` (HOLD_OK /
-    HOLD_NG or 0) and ``vanished`` (bool: stop drawing the arrow). ``events`` lists
-    every ``JudgmentEvent`` in the order it happened.
+    HOLD_NG / HOLD_MISSED or 0) and ``vanished`` (bool: stop drawing the arrow). ``events``
+    lists every ``JudgmentEvent`` in the order it happened.
     """
 
-    def __init__(
-        self, notes: NoteTrack, windows: TimingWindows, vanish_worst: Judgment = Judgment.W3
-    ) -> None:
+    def __init__(self, notes: NoteTrack, windows: TimingWindows, vanish_worst: Judgment = Judgment.W3,
+                 mines_on_press: bool = True) -> None:
         _validate(notes)
         self.notes = notes
         self.windows = windows
         self.vanish_worst = vanish_worst
+        self.mines_on_press = mines_on_press
         n = len(notes)
         self.judgment = np.zeros(n, dtype=np.int8)
         self.offset = np.full(n, np.nan)
@@ -117,19 +124,19 @@ class Judge:
         self.vanished = np.zeros(n, dtype=bool)
         self.events: list[JudgmentEvent] = []
 
-        time = notes.time
-        reach = windows.w5 + EDGE_TOLERANCE
-        # A press/release at t reaches note i iff time-reach <= t <= time+reach (see _Lane);
-        # note i is missed once time passes hi[i] -- the same float, so the two never disagree.
-        self._hi = time + reach
-        mine_reach = windows.mine + EDGE_TOLERANCE
-        self._mine_hi = time + mine_reach
+        # A press/release at t can land on note i iff time-reach <= t <= time+reach (see _Lane); note i
+        # is missed once time passes hi[i] -- the same float, so the two never disagree.
+        reach = windows.largest + EDGE_TOLERANCE
+        self._hi = notes.time + reach
+        self._mine_hi = notes.time + windows.mine + EDGE_TOLERANCE
 
         self._heads = np.flatnonzero(notes.mask(*_JUDGED))
         self._mines = np.flatnonzero(notes.mask(NoteKind.MINE))
-        self._press_lanes = _lanes(notes, notes.mask(*_HEADS), reach)
-        self._lift_lanes = _lanes(notes, notes.mask(NoteKind.LIFT), reach)
-        self._mine_lanes = _lanes(notes, notes.mask(NoteKind.MINE), mine_reach)
+        self._lanes = _lanes(notes, notes.mask(*_CANDIDATES), reach)
+        self._rows: dict[int, list[int]] = {}
+        for i in self._heads.tolist():
+            self._rows.setdefault(int(notes.row[i]), []).append(i)
+        self._row_left = {row: len(members) for row, members in self._rows.items()}
         self._head_ptr = 0  # first head that may still be unjudged
         self._mine_ptr = 0  # first mine not yet passed
         self._bodies: list[_Body] = []
@@ -157,6 +164,8 @@ class Judge:
         """Live holds and rolls with their life at ``now`` (1 while held, draining when let go)."""
         out = []
         for b in self._bodies:
+            if b.missed:
+                continue
             if b.roll:
                 life = 1.0 - (now - b.last_tap) / self.windows.roll
             elif b.released_at is None:
@@ -204,49 +213,67 @@ class Judge:
     def _press(self, panel: int, t: float) -> None:
         self._down[panel] = True
         for b in self._bodies:
-            if b.panel == panel:
+            if b.panel == panel and not b.missed:
                 if b.roll:
                     b.last_tap = t  # every press re-arms a roll
                 else:
                     b.released_at = None  # re-grabbing a hold within the window saves it
-        for i in self._mine_lanes[panel].hits(t):
-            if self.judgment[i] == 0:
-                self._mine_hit(i, t)
-        i = self._nearest(self._press_lanes[panel], t)
+        i = self._nearest(panel, t)
         if i is None:
             return
-        self._hit(i, t)
         kind = self.notes.kind[i]
-        if kind in (NoteKind.HOLD, NoteKind.ROLL):
+        err = t - float(self.notes.time[i])
+        if kind == NoteKind.MINE:
+            if self.mines_on_press and abs(err) <= self.windows.mine + EDGE_TOLERANCE:
+                self._mine_hit(i, t)
+        elif kind != NoteKind.LIFT and self._hit(i, t) and kind in (NoteKind.HOLD, NoteKind.ROLL):
             end = max(float(self.notes.end_time[i]), t)
             self._bodies.append(_Body(i, panel, kind == NoteKind.ROLL, end, None, t))
 
     def _release(self, panel: int, t: float) -> None:
         self._down[panel] = False
         for b in self._bodies:
-            if b.panel == panel and not b.roll and b.released_at is None:
+            if b.panel == panel and not b.roll and not b.missed and b.released_at is None:
                 b.released_at = t
-        i = self._nearest(self._lift_lanes[panel], t)
-        if i is not None:
+        i = self._nearest(panel, t)
+        if i is not None and self.notes.kind[i] == NoteKind.LIFT:
             self._hit(i, t)
 
-    def _nearest(self, lane: _Lane, t: float) -> int | None:
-        """The unjudged note of ``lane`` nearest to ``t`` whose window contains ``t`` (ties: earlier)."""
+    def _nearest(self, panel: int, t: float) -> int | None:
+        """The unjudged note of ``panel`` nearest to ``t`` within reach (ties: the later note)."""
         best, best_err = None, math.inf
-        for i in lane.hits(t):
+        for i in self._lanes[panel].hits(t):
             err = abs(t - self.notes.time[i])
-            if self.judgment[i] == 0 and err < best_err:
+            if self.judgment[i] == 0 and err <= best_err:
                 best, best_err = i, err
         return best
 
-    def _hit(self, i: int, t: float) -> None:
+    def _hit(self, i: int, t: float) -> bool:
+        """Judge note ``i`` hit at ``t`` by the tap windows; False when ``t`` is outside them."""
         err = t - float(self.notes.time[i])
-        judgment = self.windows.classify(abs(err)) or Judgment.W5  # in window by construction
+        judgment = self.windows.classify(abs(err))
+        if judgment is None:
+            return False
         self.judgment[i] = judgment
         self.offset[i] = err
-        if judgment <= self.vanish_worst and self.notes.kind[i] in (NoteKind.TAP, NoteKind.LIFT):
-            self.vanished[i] = True
         self._emit(t, i, judgment, err)
+        self._row_judged(i)
+        return True
+
+    def _row_judged(self, i: int) -> None:
+        """Note ``i`` was judged: when its row is complete, the row vanishes if judged well enough."""
+        row = int(self.notes.row[i])
+        self._row_left[row] -= 1
+        if self._row_left[row]:
+            return
+        members = self._rows[row]
+        panel = self.notes.panel
+        judgment, _ = row_judgment((int(panel[k]), Judgment(int(self.judgment[k])),
+                                    None if math.isnan(self.offset[k]) else float(self.offset[k])) for k in members)
+        if judgment <= self.vanish_worst:
+            for k in members:
+                if self.notes.kind[k] in (NoteKind.TAP, NoteKind.LIFT):
+                    self.vanished[k] = True
 
     def _mine_hit(self, i: int, t: float) -> None:
         self.judgment[i] = Judgment.MINE_HIT
@@ -286,9 +313,12 @@ class Judge:
     def _miss(self, i: int, d: float) -> None:
         self.judgment[i] = Judgment.MISS
         self._emit(d, i, Judgment.MISS)
-        if self.notes.kind[i] in (NoteKind.HOLD, NoteKind.ROLL):
-            self.hold_result[i] = Judgment.HOLD_NG
-            self._emit(d, i, Judgment.HOLD_NG)
+        self._row_judged(i)
+        kind = self.notes.kind[i]
+        if kind in (NoteKind.HOLD, NoteKind.ROLL):
+            end = max(float(self.notes.end_time[i]), d)
+            self._bodies.append(_Body(i, int(self.notes.panel[i]), kind == NoteKind.ROLL, end, None, d,
+                                      missed=True))
 
     def _finish_body(self, body: _Body, result: Judgment, d: float) -> None:
         self.hold_result[body.index] = result

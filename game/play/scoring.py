@@ -1,56 +1,64 @@
-"""Score, combo, life and grade: StepMania's rules, fed by a judge's ``JudgmentEvent``s.
+"""Score, combo, life and grade: StepMania's rules, fed by a judge's ``JudgmentEvent``s (``docs/RULES.md``).
 
-Percent score (StepMania "percentage scoring"): every judgment adds its weight to
-the player's points; the possible points are what a perfect run earns -- the W1
-weight for every judged note (taps, hold/roll heads and lifts; each note of a jump
-counts on its own, as in SM) plus the Held weight for every hold and roll. The
-percent is ``max(0, points) / possible``; it climbs from 0 during play and is final
-at the end.
+A row (the judged notes sharing a beat: a jump) is scored once, when its last note is judged, by its one
+judgment (``game.play.rows``): dance points, life and StepMania's judgment counts once per row, the combo
+grown by the row's notes (``ComboIsPerRow=false``) when the row judgment continues it, broken otherwise.
+Hold results count once per hold, mine hits once per mine; neither touches the combo.
 
-Combo and life are applied per *row* (all judged notes sharing a beat), as SM does:
-when a row's last note is judged, the row's worst judgment decides. W1-W3 extend
-the combo by the row's note count (OpenITG's ``ComboIsPerRow=false``); W4, W5 and
-Miss break it. Hold results and mines change life and points but never the combo.
-SM feeds the life bar the row's last-judged tap; we use the worst, which is the same
-whenever the row holds a miss.
+Two weight tables, as in StepMania: the percent score is the dance points (PercentScoreWeight) over the
+dance points possible (W1 for every row, Held for every hold and roll), truncated to 0.01 % and never
+below 0 (``PlayerStageStats::MakePercentScore``); no dance points are earned once failed. The grade uses
+GradeWeight over the same counts (``game.play.grades``).
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Iterable, Mapping
-from dataclasses import dataclass
+from collections.abc import Iterable
+from dataclasses import dataclass, field
 from typing import NamedTuple
 
 import numpy as np
 
 from game.chart.notes import NoteKind, NoteTrack
+from game.play.grades import GradeScale
 from game.play.judge import JudgmentEvent
+from game.play.life import LifeBar, LifeRules
+from game.play.rows import row_judgment
 from game.play.windows import Judgment
 
 _TAP_KINDS = (NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT)
-# Grade thresholds below AAA, in percent.
-_GRADE_TIERS = (("AA", 93.0), ("A", 80.0), ("B", 65.0), ("C", 45.0))
 
 
 @dataclass(frozen=True)
 class ScoreWeights:
-    """Points per judgment for the percent score (the defaults are the house's StepMania rules)."""
+    """Points per judgment (the defaults are StepMania 5's PercentScoreWeight)."""
 
     w1: int = 3
     w2: int = 2
     w3: int = 1
     w4: int = 0
-    w5: int = -4
-    miss: int = -8
-    hold_ok: int = 6
-    hold_ng: int = 0
-    mine_hit: int = -8
+    w5: int = 0
+    miss: int = 0
+    hold_ok: int = 3  # Held
+    hold_ng: int = 0  # LetGo
+    mine_hit: int = -2  # HitMine
+    hold_missed: int = 0  # MissedHold
+
+    @classmethod
+    def stepmania_grade(cls) -> ScoreWeights:
+        """StepMania 5's GradeWeight: 2/2/1/0/-4, Miss -8, Held 6, LetGo 0, HitMine -8."""
+        return cls(2, 2, 1, 0, -4, -8, 6, 0, -8)
 
     @classmethod
     def itg(cls) -> ScoreWeights:
-        """ITG's weights: 5/4/2/0/-6/-12, Held 5, LetGo 0, HitMine -6."""
+        """ITG's dance points (Simply Love, percent and grade alike): 5/4/2/0/-6, Miss -12, Held 5, HitMine -6."""
         return cls(5, 4, 2, 0, -6, -12, 5, 0, -6)
+
+    @classmethod
+    def fa_plus(cls) -> ScoreWeights:
+        """Simply Love's FA+ dance points: 5/5/4/2/0, Miss -12, Held 5, HitMine -6 (ITG's, Fantastic split)."""
+        return cls(5, 5, 4, 2, 0, -12, 5, 0, -6)
 
     def points(self, judgment: Judgment) -> int:
         """The weight of one judgment."""
@@ -58,29 +66,37 @@ class ScoreWeights:
 
 
 @dataclass(frozen=True)
-class LifeRules:
-    """Life bar changes per judgment (StepMania's defaults) and the starting life."""
+class ScoringRules:
+    """How a play is scored, combo'd, given life and graded (the defaults are StepMania 5's)."""
 
-    w1: float = 0.008
-    w2: float = 0.008
-    w3: float = 0.004
-    w4: float = 0.0
-    w5: float = -0.04
-    miss: float = -0.08
-    hold_ok: float = 0.008
-    hold_ng: float = -0.08
-    mine_hit: float = -0.16
-    start: float = 0.5
+    score_weights: ScoreWeights = field(default_factory=ScoreWeights)
+    grade_weights: ScoreWeights = field(default_factory=ScoreWeights.stepmania_grade)
+    life: LifeRules = field(default_factory=LifeRules)
+    grades: GradeScale = field(default_factory=GradeScale.stepmania)
+    combo_worst: Judgment = Judgment.W3  # the worst row judgment that still continues the combo
 
-    def delta(self, judgment: Judgment) -> float:
-        """The life change for one judgment."""
-        return getattr(self, judgment.name.lower())
+
+def chart_rows(notes: NoteTrack) -> dict[int, list[int]]:
+    """The judged notes (taps, hold and roll heads, lifts) of each row, by row index."""
+    rows: dict[int, list[int]] = {}
+    for i in np.flatnonzero(notes.mask(*_TAP_KINDS)).tolist():
+        rows.setdefault(int(notes.row[i]), []).append(i)
+    return rows
 
 
 def possible_points(notes: NoteTrack, weights: ScoreWeights) -> int:
-    """What a perfect run scores: W1 for every judged note, Held for every hold and roll."""
+    """What a perfect run scores: W1 for every row, Held for every hold and roll."""
     holds = int(notes.mask(NoteKind.HOLD, NoteKind.ROLL).sum())
-    return notes.judged_count() * weights.w1 + holds * weights.hold_ok
+    return len(chart_rows(notes)) * weights.w1 + holds * weights.hold_ok
+
+
+def truncated_percent(points: int, possible: int) -> float:
+    """StepMania's percent: ``points / possible`` floored to 0.01 %, never below 0 (0 with nothing possible)."""
+    if possible <= 0:
+        return 0.0
+    if points >= possible:
+        return 100.0
+    return (10000 * max(0, points) // possible) / 100
 
 
 class Combo:
@@ -98,49 +114,6 @@ class Combo:
     def reset(self) -> None:
         """Break the combo."""
         self.count = 0
-
-
-class LifeBar:
-    """Life in [0, 1]. With ``fail_enabled``, reaching 0 fails the player and freezes the bar."""
-
-    def __init__(self, rules: LifeRules, fail_enabled: bool = True) -> None:
-        self.rules = rules
-        self.fail_enabled = fail_enabled
-        self.value = rules.start
-        self.failed = False
-
-    def apply(self, judgment: Judgment) -> None:
-        """Change life by the judgment's delta, clamped to [0, 1]."""
-        if self.failed:
-            return
-        self.value = min(1.0, max(0.0, self.value + self.rules.delta(judgment)))
-        if self.value <= 0.0 and self.fail_enabled:
-            self.failed = True
-
-
-def grade(counts: Mapping[Judgment, int], percent: float, *, total_taps: int, failed: bool = False) -> str:
-    """The letter grade.
-
-    "F" when failed. AAAA: every one of the ``total_taps`` judged notes W1; AAA: every
-    one W2 or better; both also need every hold/roll OK and no mine hit. Otherwise by
-    percent: AA >= 93, A >= 80, B >= 65, C >= 45, else D.
-    """
-    if failed:
-        return "F"
-    judged = sum(counts.get(j, 0) for j in Judgment if j.is_tap)
-    flawless = (
-        total_taps > 0
-        and judged == total_taps
-        and all(counts.get(j, 0) == 0 for j in (Judgment.W3, Judgment.W4, Judgment.W5, Judgment.MISS))
-        and counts.get(Judgment.HOLD_NG, 0) == 0
-        and counts.get(Judgment.MINE_HIT, 0) == 0
-    )
-    if flawless:
-        return "AAAA" if counts.get(Judgment.W2, 0) == 0 else "AAA"
-    for name, threshold in _GRADE_TIERS:
-        if percent >= threshold:
-            return name
-    return "D"
 
 
 class TimingStats(NamedTuple):
@@ -163,39 +136,43 @@ def timing_stats(offsets: Iterable[float]) -> TimingStats:
 
 
 class ScoreKeeper:
-    """One player's score state, updated from judgment events in the order they happened."""
+    """One player's score state, updated from judgment events in the order they happened.
 
-    def __init__(
-        self,
-        notes: NoteTrack,
-        weights: ScoreWeights | None = None,
-        life: LifeRules | None = None,
-        fail_enabled: bool = True,
-        grade_rule: Callable[..., str] | None = None,
-    ) -> None:
-        self.weights = weights or ScoreWeights()
-        self.grade_rule = grade_rule or grade
+    ``counts`` are per note (every tap judgment, hold result and mine hit); ``rows`` are StepMania's own
+    counts (one per row for W1..Miss, one per hold result and mine hit), which the score and grade use.
+    """
+
+    def __init__(self, notes: NoteTrack, rules: ScoringRules | None = None, fail_enabled: bool = True) -> None:
+        self.rules = rules or ScoringRules()
+        self.weights = self.rules.score_weights
         self.possible = possible_points(notes, self.weights)
+        self.possible_grade = possible_points(notes, self.rules.grade_weights)
         self.total_taps = notes.judged_count()
         self.counts: dict[Judgment, int] = dict.fromkeys(Judgment, 0)
+        self.rows: dict[Judgment, int] = dict.fromkeys(Judgment, 0)
         self.points = 0
         self.combo = Combo()
-        self.life = LifeBar(life or LifeRules(), fail_enabled)
+        self.life = LifeBar(self.rules.life, fail_enabled)
         self.offsets: list[float] = []
         self.last: JudgmentEvent | None = None
-        self._row = notes.row
-        judged = notes.mask(*_TAP_KINDS)
-        rows, sizes = np.unique(notes.row[judged], return_counts=True)
-        self._row_size = dict(zip(rows.tolist(), sizes.tolist(), strict=True))
-        self._row_left = dict(self._row_size)  # notes of each row not judged yet
-        self._row_worst: dict[int, Judgment] = {}
+        self._notes = notes
+        self._row_of = notes.row
+        self._rows = chart_rows(notes)
+        self._left = {row: len(members) for row, members in self._rows.items()}  # notes not judged yet
+        self._judged: dict[int, tuple[Judgment, float | None]] = {}  # note -> (judgment, offset), open rows
 
     @property
     def percent(self) -> float:
-        """Percent score, 0..100."""
-        if self.possible <= 0:
+        """Percent score, 0..100, as StepMania shows it (truncated to 0.01 %)."""
+        return truncated_percent(self.points, self.possible)
+
+    @property
+    def grade_percent(self) -> float:
+        """Grade points earned over grade points possible, in percent (may be negative)."""
+        if self.possible_grade <= 0:
             return 0.0
-        return 100.0 * max(0, self.points) / self.possible
+        earned = sum(n * self.rules.grade_weights.points(j) for j, n in self.rows.items())
+        return 100.0 * earned / self.possible_grade
 
     @property
     def failed(self) -> bool:
@@ -204,32 +181,50 @@ class ScoreKeeper:
 
     def grade(self) -> str:
         """The grade for what has been judged so far."""
-        return self.grade_rule(self.counts, self.percent, total_taps=self.total_taps, failed=self.failed)
+        return self.rules.grades.grade(self.rows, self.grade_percent, failed=self.failed)
 
     def timing(self) -> TimingStats:
         """Timing statistics of every tap hit so far."""
         return timing_stats(self.offsets)
 
     def apply(self, event: JudgmentEvent) -> None:
-        """Count one judgment; close its row when it is the row's last note."""
+        """Count one judgment; score its row when it is the row's last note."""
         j = event.judgment
         self.counts[j] += 1
-        self.points += self.weights.points(j)
-        self.last = event
         if not j.is_tap:
-            self.life.apply(j)  # hold results and mines: life only, never the combo
+            self._apply_other(event)
             return
         if event.offset is not None and not math.isnan(event.offset):
             self.offsets.append(event.offset)
-        row = int(self._row[event.note_index])
-        worst = max(self._row_worst.get(row, j), j)
-        self._row_left[row] -= 1
-        if self._row_left[row] > 0:
-            self._row_worst[row] = worst
-            return
-        self._row_worst.pop(row, None)
-        if worst <= Judgment.W3:
-            self.combo.extend(self._row_size[row])
+        row = int(self._row_of[event.note_index])
+        self._judged[event.note_index] = (j, event.offset)
+        self._left[row] -= 1
+        if self._left[row] == 0:
+            self._score_row(row, event)
+
+    def _apply_other(self, event: JudgmentEvent) -> None:
+        """A hold result or a mine hit: counted, scored and given life on its own, never the combo."""
+        j = event.judgment
+        self.rows[j] += 1
+        self._earn(j)
+        self.life.apply(j)
+        if j != Judgment.HOLD_MISSED:  # StepMania shows no judgment for a missed hold
+            self.last = event
+
+    def _score_row(self, row: int, event: JudgmentEvent) -> None:
+        members = self._rows[row]
+        panel = self._notes.panel
+        judged = [(int(panel[i]), *self._judged.pop(i)) for i in members]
+        j, offset = row_judgment(judged)
+        self.rows[j] += 1
+        self._earn(j)
+        if j <= self.rules.combo_worst:
+            self.combo.extend(len(members))
         else:
             self.combo.reset()
-        self.life.apply(worst)
+        self.life.apply(j)
+        self.last = JudgmentEvent(event.t, event.note_index, j, offset)
+
+    def _earn(self, judgment: Judgment) -> None:
+        if not self.failed:
+            self.points += self.weights.points(judgment)

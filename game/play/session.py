@@ -6,18 +6,20 @@ only this package touches a judge or a score keeper.
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterable, Sequence
+from collections.abc import Iterable, Sequence
 from typing import Any, NamedTuple
 
 from game.chart.notes import NoteTrack
 from game.input.events import PanelEvent
 from game.play.judge import Judge, JudgmentEvent
 from game.play.presets import JudgePreset
-from game.play.scoring import LifeRules, ScoreKeeper, ScoreWeights
+from game.play.scoring import ScoreKeeper, ScoringRules
 from game.play.snapshot import PlayerSnapshot, PlaySnapshot, read_only, read_only_track
 from game.play.windows import Judgment, TimingWindows
 
-# Names of the judgment counts in a report, in report order.
+# The judgment counts of a report, in report order, named as StepMania names them (TapNoteScore and
+# HoldNoteScore): W1..W5 and Miss per note in "judgments" and per row in "row_judgments"; holds and mines
+# are per hold and per mine in both.
 REPORT_NAMES = (
     (Judgment.W1, "W1"),
     (Judgment.W2, "W2"),
@@ -25,9 +27,10 @@ REPORT_NAMES = (
     (Judgment.W4, "W4"),
     (Judgment.W5, "W5"),
     (Judgment.MISS, "Miss"),
-    (Judgment.HOLD_OK, "HoldOK"),
-    (Judgment.HOLD_NG, "HoldNG"),
-    (Judgment.MINE_HIT, "MinesHit"),
+    (Judgment.HOLD_OK, "Held"),
+    (Judgment.HOLD_NG, "LetGo"),
+    (Judgment.HOLD_MISSED, "MissedHold"),
+    (Judgment.MINE_HIT, "HitMine"),
 )
 
 
@@ -56,10 +59,10 @@ class PlaySession:
         windows: TimingWindows,
         players: int = 1,
         fail_enabled: bool = True,
-        weights: ScoreWeights | None = None,
-        life: LifeRules | None = None,
+        scoring: ScoringRules | None = None,
         vanish_worst: Judgment = Judgment.W3,
-        grade_rule: Callable[..., str] | None = None,
+        mines_on_press: bool = True,
+        preset: str | None = None,
     ) -> None:
         if players not in (1, 2):
             raise ValueError(f"a play session has 1 or 2 players, got {players}")
@@ -67,8 +70,9 @@ class PlaySession:
         if len(tracks) != players:
             raise ValueError(f"{players} player(s) need {players} note track(s), got {len(tracks)}")
         self.players = players
-        self.judges = tuple(Judge(track, windows, vanish_worst) for track in tracks)
-        self.keepers = tuple(ScoreKeeper(track, weights, life, fail_enabled, grade_rule) for track in tracks)
+        self.preset = preset  # the judging preset's name, for the reports (None: rules given by hand)
+        self.judges = tuple(Judge(track, windows, vanish_worst, mines_on_press) for track in tracks)
+        self.keepers = tuple(ScoreKeeper(track, scoring, fail_enabled) for track in tracks)
         # Read-only views of each judge's per-note state, made once and shared by every snapshot.
         self._views = tuple((read_only_track(j.notes), read_only(j.judgment), read_only(j.vanished),
                              read_only(j.hold_result)) for j in self.judges)
@@ -77,8 +81,8 @@ class PlaySession:
     def for_preset(cls, notes: NoteTrack | Sequence[NoteTrack], preset: JudgePreset, judge_scale: float = 1.0,
                    players: int = 1, fail_enabled: bool = True) -> PlaySession:
         """A session judged, scored, graded and with life as the judging ``preset`` says."""
-        return cls(notes, preset.windows(judge_scale), players, fail_enabled, preset.score_weights, preset.life,
-                   grade_rule=preset.grade_rule)
+        return cls(notes, preset.windows(judge_scale), players, fail_enabled, preset.scoring, preset.vanish_worst,
+                   preset.mines_on_press, preset.name)
 
     @property
     def last_deadline(self) -> float | None:
@@ -139,8 +143,12 @@ class PlaySession:
         k = self.keepers[player]
         timing = k.timing()
         return {
+            "preset": self.preset,
             "judgments": {name: k.counts[j] for j, name in REPORT_NAMES},
+            "row_judgments": {name: k.rows[j] for j, name in REPORT_NAMES},
+            "dance_points": {"actual": k.points, "possible": k.possible},
             "score_percent": k.percent,
+            "grade_percent": round(k.grade_percent, 6),
             "grade": k.grade(),
             "max_combo": k.combo.best,
             "failed": k.failed,

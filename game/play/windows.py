@@ -1,4 +1,4 @@
-"""Judgments and timing windows (StepMania and ITG presets, scaled by judge difficulty).
+"""Judgments and timing windows (StepMania, ITG and FA+ presets, scaled by judge difficulty).
 
 Window edges are inclusive: an error exactly equal to a window's half-width earns
 that window. ``EDGE_TOLERANCE`` absorbs float64 rounding in ``t - note_time`` so a
@@ -26,9 +26,10 @@ class Judgment(IntEnum):
     W4 = 4
     W5 = 5
     MISS = 6
-    HOLD_OK = 7
-    HOLD_NG = 8
-    MINE_HIT = 9
+    HOLD_OK = 7  # StepMania's Held
+    HOLD_NG = 8  # StepMania's LetGo
+    MINE_HIT = 9  # StepMania's HitMine
+    HOLD_MISSED = 10  # StepMania's MissedHold: the head was missed; no life, no points, judged at the tail
 
     @property
     def is_tap(self) -> bool:
@@ -97,6 +98,16 @@ class TimingWindows:
     def itg(cls, scale: float = 1.0) -> TimingWindows:
         """ITG (Simply Love): 21.5/43/102/135/180 ms, mine 70, hold 320, roll 350, each +1.5 ms."""
         return cls.from_base((0.0215, 0.043, 0.102, 0.135, 0.180), 0.070, 0.320, 0.350, scale, 0.0015)
+
+    @classmethod
+    def fa_plus(cls, scale: float = 1.0) -> TimingWindows:
+        """Simply Love's FA+: ITG's Fantastic split at 13.5 ms, no Way Off: 13.5/21.5/43/102/135 ms, +1.5 ms."""
+        return cls.from_base((0.0135, 0.0215, 0.043, 0.102, 0.135), 0.070, 0.320, 0.350, scale, 0.0015)
+
+    @property
+    def largest(self) -> float:
+        """The widest window of any kind: StepMania declares a note missed only once it is this far past."""
+        return max(self.w5, self.mine, self.hold, self.roll)
 
     @property
     def taps(self) -> tuple[float, float, float, float, float]:

@@ -92,18 +92,20 @@ def test_press_at_every_window_edge(windows: TimingWindows, sign: float) -> None
         assert judge.offset[0] == pytest.approx(sign * w)
 
 
-def test_press_just_outside_w5_misses_at_deadline() -> None:
+def test_press_just_outside_w5_judges_nothing_and_the_miss_comes_past_the_largest_window() -> None:
+    """StepMania declares the miss once the note is past its widest window (the roll's 0.5 s), not at W5."""
+    assert SM.largest == pytest.approx(0.5)
     judge = run(track((2.0, 0, TAP)), [press(0, 2.0 + SM.w5 + 1e-6)])
-    assert judge.events == [JudgmentEvent(pytest.approx(2.0 + SM.w5), 0, J.MISS, None)]
+    assert judge.events == [JudgmentEvent(pytest.approx(2.5), 0, J.MISS, None)]
     judge = run(track((2.0, 0, TAP)), [press(0, 2.0 - SM.w5 - 1e-6)])
     assert kinds(judge) == [(0, J.MISS)]
 
 
 def test_miss_is_timed_at_deadline_not_at_now() -> None:
     judge = Judge(track((1.0, 0, TAP)), SM)
-    assert judge.advance(1.0 + SM.w5) == []  # at the edge a press could still hit
+    assert judge.advance(1.0 + SM.largest) == []  # at the edge the note is still there
     (ev,) = judge.advance(50.0)
-    assert ev.judgment == J.MISS and ev.t == pytest.approx(1.18)
+    assert ev.judgment == J.MISS and ev.t == pytest.approx(1.5)
     assert judge.judgment[0] == J.MISS and math.isnan(judge.offset[0])
 
 
@@ -128,9 +130,10 @@ def test_press_takes_nearest_unjudged_note() -> None:
     assert kinds(judge)[0] == (0, J.W2)
 
 
-def test_equidistant_press_takes_earlier_note() -> None:
+def test_equidistant_press_takes_the_later_note() -> None:
+    """Player::GetClosestNote: a tie goes to the next note, not the previous one."""
     judge = run(track((1.0, 2, TAP), (1.25, 2, TAP)), [press(2, 1.125)])
-    assert kinds(judge)[0] == (0, J.W4)
+    assert kinds(judge)[0] == (1, J.W4)
 
 
 def test_double_press_does_not_steal_far_note() -> None:
@@ -220,10 +223,14 @@ def test_hold_released_just_before_end_is_ok() -> None:
     assert kinds(judge)[1] == (0, J.HOLD_NG)
 
 
-def test_missed_hold_head_drops_the_hold() -> None:
+def test_missed_hold_head_is_a_missed_hold_judged_at_the_tail() -> None:
     judge = run(track((1.0, 0, HOLD, 2.0)), [press(0, 1.5)])
-    assert kinds(judge) == [(0, J.MISS), (0, J.HOLD_NG)]
-    assert judge.events[0].t == judge.events[1].t == pytest.approx(1.18)
+    assert kinds(judge) == [(0, J.MISS), (0, J.HOLD_MISSED)]
+    assert judge.events[0].t == pytest.approx(1.5) and judge.events[1].t == 2.0
+    assert judge.hold_result[0] == J.HOLD_MISSED
+    short = run(track((1.0, 0, HOLD, 1.2)), [])  # the tail passes before the miss: judged with the miss
+    assert kinds(short) == [(0, J.MISS), (0, J.HOLD_MISSED)]
+    assert short.events[1].t == short.events[0].t == pytest.approx(1.5)
 
 
 def test_active_holds_expose_life() -> None:

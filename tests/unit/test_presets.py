@@ -18,7 +18,7 @@ def test_every_preset_gives_windows_scaled_by_the_judge_scale() -> None:
 
 
 def test_an_unknown_preset_is_an_error_not_stepmania() -> None:
-    with pytest.raises(ValueError, match="unknown judging preset 'dance'; known: stepmania, itg"):
+    with pytest.raises(ValueError, match=r"unknown judging preset 'dance'; known: stepmania, itg, fa\+"):
         judge_preset("dance")
     with pytest.raises(ValueError):
         validated("judge_preset", "dance")
@@ -31,21 +31,18 @@ def test_the_options_row_lists_the_registry() -> None:
 
 
 def test_a_preset_grade_rule_grades_the_play() -> None:
-    seen = []
-
-    def rule(counts, percent, *, total_taps, failed=False):
-        seen.append((total_taps, percent, failed))
-        return "X"
-
-    keeper = ScoreKeeper(track((1.0, 0, TAP), (2.0, 1, TAP)), grade_rule=rule)
-    assert keeper.grade() == "X" and seen == [(2, 0.0, False)]
-    assert ScoreKeeper(track((1.0, 0, TAP))).grade() == judge_preset("stepmania").grade({}, 0.0, total_taps=1)
+    keeper = ScoreKeeper(track((1.0, 0, TAP), (2.0, 1, TAP)), judge_preset("itg").scoring)
+    assert keeper.grade() == "D" and keeper.grade_percent == 0.0
+    assert ScoreKeeper(track((1.0, 0, TAP))).grade() == judge_preset("stepmania").grade({}, 0.0)
 
 
 def test_a_session_for_a_preset_judges_scores_and_grades_by_it() -> None:
     preset = judge_preset("itg")
     session = PlaySession.for_preset(track((1.0, 0, TAP)), preset, judge_scale=0.5, players=2)
+    assert session.report(0)["preset"] == "itg"
     for judge, keeper in zip(session.judges, session.keepers, strict=True):
         assert judge.windows == preset.windows(0.5)
+        assert keeper.rules is preset.scoring
         assert keeper.weights is preset.score_weights and keeper.life.rules is preset.life
-        assert keeper.grade_rule is preset.grade_rule
+        assert keeper.rules.grades is preset.grade_rule
+        assert judge.vanish_worst == preset.vanish_worst and judge.mines_on_press == preset.mines_on_press

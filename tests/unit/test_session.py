@@ -65,9 +65,14 @@ def test_perfect_run_is_100_percent_aaaa() -> None:
     assert session.finished(8.0)
     report = session.report(0)
     assert report == {
-        "judgments": {"W1": 8, "W2": 0, "W3": 0, "W4": 0, "W5": 0, "Miss": 0, "HoldOK": 2, "HoldNG": 0,
-                      "MinesHit": 0},
+        "preset": None,
+        "judgments": {"W1": 8, "W2": 0, "W3": 0, "W4": 0, "W5": 0, "Miss": 0, "Held": 2, "LetGo": 0,
+                      "MissedHold": 0, "HitMine": 0},
+        "row_judgments": {"W1": 6, "W2": 0, "W3": 0, "W4": 0, "W5": 0, "Miss": 0, "Held": 2, "LetGo": 0,
+                          "MissedHold": 0, "HitMine": 0},
+        "dance_points": {"actual": 6 * 3 + 2 * 3, "possible": 6 * 3 + 2 * 3},
         "score_percent": 100.0,
+        "grade_percent": 100.0,
         "grade": "AAAA",
         "max_combo": 8,
         "failed": False,
@@ -83,7 +88,8 @@ def test_report_statistics_of_an_imperfect_run() -> None:
     r = session.report(0)
     assert r["judgments"]["W1"] == 1 and r["judgments"]["W2"] == 1 and r["judgments"]["W3"] == 1
     assert r["judgments"]["Miss"] == 1
-    assert r["score_percent"] == pytest.approx(100 * max(0, 3 + 2 + 1 - 8) / 12)
+    assert r["score_percent"] == 100 * (3 + 2 + 1 + 0) / 12  # PercentScoreWeight: a Miss costs nothing
+    assert r["grade_percent"] == 100 * (2 + 2 + 1 - 8) / 8  # GradeWeight: it costs 8
     assert r["grade"] == "D" and r["max_combo"] == 3
     assert r["timing_error_ms"]["mean"] == pytest.approx((10.0 - 30.0 + 50.0) / 3)
     assert r["timing_error_ms"]["std"] == pytest.approx(np.std([10.0, -30.0, 50.0]))
@@ -95,7 +101,7 @@ def test_two_players_are_routed_and_scored_apart() -> None:
     play(session, perfect_inputs(CHART, player=1))
     assert session.report(1)["grade"] == "AAAA"
     idle = session.report(0)
-    assert idle["judgments"]["Miss"] == 8 and idle["judgments"]["HoldNG"] == 2
+    assert idle["judgments"]["Miss"] == 8 and idle["judgments"]["MissedHold"] == 2
     assert idle["score_percent"] == 0.0
 
 
@@ -122,17 +128,19 @@ def test_live_state_for_the_hud() -> None:
     live = session.live(0)
     assert live.combo == 2 and live.life == pytest.approx(0.508)
     assert live.last_judgment == Judgment.W1 and live.last_judgment_t == 1.02
-    assert live.score_percent == pytest.approx(100 * 6 / 36)
+    assert live.score_percent == 100 * 3 / 24  # the jump is one row: 3 of 6 rows x 3 + 2 holds x 3
 
 
 def test_failing_ends_the_session_unless_disabled() -> None:
     notes = track(*[(0.5 + 0.1 * k, k % 4, TAP) for k in range(20)])
     failing = PlaySession(notes, SM)
-    play(failing, [], until=1.5)
-    assert failing.live(0).failed and failing.finished(1.5)
+    play(failing, [], until=1.6)  # the seventh miss (at 1.1 + 0.5 s) empties the bar: 0.5 - 7 x 0.08 < 0
+    assert not failing.live(0).failed
+    play(failing, [], until=2.0)
+    assert failing.live(0).failed and failing.finished(2.0)
     assert failing.report(0)["grade"] == "F"
     lenient = PlaySession(notes, SM, fail_enabled=False)
-    play(lenient, [], until=1.5)
+    play(lenient, [], until=2.0)
     assert not lenient.report(0)["failed"] and lenient.report(0)["grade"] == "D"
     assert lenient.live(0).life == 0.0
 

@@ -14,7 +14,7 @@ from game.play.windows import Judgment
 from tests.unit.tracks import HOLD, MINE, TAP, track
 
 ROOT = Path(__file__).resolve().parents[2]
-CHART = track((1.0, 0, TAP), (1.5, 1, TAP), (2.0, 2, HOLD, 3.0), (2.5, 0, MINE), (4.0, 3, TAP))
+CHART = track((1.0, 0, TAP), (1.3, 1, TAP), (2.0, 2, HOLD, 3.0), (2.5, 0, MINE), (4.0, 3, TAP))
 # What a view would have to read off a judge or a score keeper: only game/play/ may.
 JUDGE_INTERNALS = {"judges", "keepers", "panels_down", "vanished", "hold_result", "active_holds"}
 
@@ -43,8 +43,8 @@ def test_snapshot_shows_each_players_notes_holds_panels_and_hud() -> None:
                                                                     live.failed)
     assert one.last_judgment == live.last_judgment == Judgment.W1 and one.last_judgment_t == 2.0
     assert one.last_offset == pytest.approx(0.0)
-    assert two.last_judgment == Judgment.HOLD_NG and two.last_offset is None and two.combo == 0, \
-        "player 2 stood still: the hold's head was missed, and a miss has no offset"
+    assert two.last_judgment == Judgment.MISS and two.last_offset is None and two.combo == 0, \
+        "player 2 stood still: the tap at 1.3 s was missed 0.5 s later, and a miss has no offset"
     assert one.hidden[0] and not one.hidden[1]
 
 
