@@ -9,12 +9,15 @@ changes it by the preset's table, with two rules on top:
   each judgment that would not lose life takes one off that count first, and gains nothing while it is
   still above zero.
 
-With failing on, the bar failing (reaching 0) freezes it; with failing off it goes on from 0.
+With failing on, the bar failing (reaching 0) freezes it; with failing off it goes on from 0. Life is
+added up in 32-bit floats, as StepMania does, so a bar lands on 0 (or 1) exactly when StepMania's does.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
+
+import numpy as np
 
 from game.play.windows import Judgment
 
@@ -57,7 +60,7 @@ class LifeBar:
     def apply(self, judgment: Judgment) -> None:
         """Change life for a row's judgment, a hold result or a mine hit."""
         delta = self.rules.delta(judgment)
-        hot = self.rules.hot_penalty > 0 and self.value >= self.rules.hot
+        hot = self.rules.hot_penalty > 0 and np.float32(self.value) >= np.float32(self.rules.hot)
         if hot and judgment == Judgment.HOLD_NG:
             delta = -self.rules.hot_penalty
         elif hot and judgment != Judgment.HOLD_OK and delta < 0:
@@ -76,6 +79,7 @@ class LifeBar:
                                   min(rules.max_regen_after_miss, self.regen_wait + rules.regen_after_miss))
         if self.failed:
             return
-        self.value = min(1.0, max(0.0, self.value + delta))
+        total = np.float32(self.value) + np.float32(delta)  # float32 + float32: a float32, as in StepMania
+        self.value = float(min(np.float32(1.0), max(np.float32(0.0), total)))
         if self.value <= 0.0 and self.fail_enabled:
             self.failed = True

@@ -4,6 +4,12 @@ As StepMania's autosync does, the proposal is trusted only when the taps agree: 
 (after outliers beyond ``OUTLIER_SIGMA`` robust standard deviations from the median are dropped) whose spread is below
 ``MAX_STD_MS``. Offsets follow the clock's convention: positive = notes later, so a player who taps late
 (hears the music late) needs a larger offset. Plain data, no GL.
+
+StepMania's GlobalOffsetSeconds means the same shift with the opposite sign (``TimingData`` adds it to the
+music time before finding the beat, so a negative one makes notes later): ``stepmania_global_offset_s``
+converts. StepMania defaults to -0.008 s; the default here is 0, because the song clock already takes the
+output buffer's latency off (``game.audio.music.AudioSongClock``), which StepMania's -8 ms stands in for
+(docs/RULES.md, rule 8).
 """
 
 from __future__ import annotations
@@ -18,6 +24,16 @@ MAX_STD_MS = 15.0
 OUTLIER_SIGMA = 3.0
 IQR_TO_SIGMA = 1 / 1.349  # a normal distribution's interquartile range, times this, is its sigma
 MIN_SCALE_MS = 1.0  # the outlier test never gets narrower than this (identical taps have no spread)
+
+
+def stepmania_global_offset_s(audio_offset_ms: float) -> float:
+    """StepMania's GlobalOffsetSeconds for an audio offset in ms (positive = notes later): the same shift."""
+    return 0.0 - audio_offset_ms / 1000.0  # 0.0 - x: no negative zero for an offset of 0
+
+
+def audio_offset_ms(stepmania_global_offset: float) -> float:
+    """The audio offset in ms that shifts the notes as StepMania's GlobalOffsetSeconds does."""
+    return 0.0 - stepmania_global_offset * 1000.0
 
 
 @dataclass(frozen=True)

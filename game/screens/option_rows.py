@@ -9,6 +9,7 @@ from game.chart.notes import PANEL_NAMES
 from game.config import RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, Settings, key_bindings
 from game.input.keyboard import key_name
 from game.play.presets import JUDGE_PRESETS
+from game.play.sync_offset import stepmania_global_offset_s
 
 Names = Callable[[], Sequence[str]]
 SHADOW_LABELS = (("stage", "as the stage says"),
@@ -25,9 +26,12 @@ class NumberRow:
     low: float
     high: float
     fmt: str
+    also: Callable[[float], str] | None = None  # what else the value means, shown after it
 
     def value(self, settings: Settings) -> str:
-        return self.fmt.format(getattr(settings, self.attr))
+        value = getattr(settings, self.attr)
+        shown = self.fmt.format(value)
+        return shown if self.also is None else f"{shown}  ({self.also(value)})"
 
     def adjust(self, settings: Settings, direction: int, big: bool) -> None:
         value = getattr(settings, self.attr) + direction * self.step * (10 if big else 1)
@@ -127,16 +131,23 @@ def action_name(action: tuple[int, int]) -> str:
     return f"P{action[0] + 1} {PANEL_NAMES[action[1]].capitalize()}"
 
 
+def _as_stepmania(offset_ms: float) -> str:
+    """The audio offset (+ = notes later) as StepMania's GlobalOffsetSeconds, which has the opposite sign
+    (docs/RULES.md, rule 8)."""
+    return f"StepMania GlobalOffset {stepmania_global_offset_s(offset_ms):+.3f} s"
+
+
 def option_rows(stage_names: Names) -> list[Row]:
     """Every row, in screen order; ``stage_names`` lists the stages for the default stage."""
     return [
-        NumberRow("Audio offset", "audio_offset_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
+        NumberRow("Audio offset", "audio_offset_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms", _as_stepmania),
         ActionRow("Sync calibration", "calibrate"),
         NumberRow("Visual delay", "visual_delay_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
         NumberRow("Scroll speed", "scroll_speed", 0.25, 0.25, 8.0, "x{:.2f}"),
         ChoiceRow("Judge", "judge_preset", lambda: tuple(JUDGE_PRESETS),
                   tuple((p.name, p.label) for p in JUDGE_PRESETS.values())),
         NumberRow("Judge scale", "judge_scale", 0.05, 0.25, 2.0, "{:.2f}"),
+        ToggleRow("Fail at empty life", "fail_enabled"),
         ChoiceRow("Default stage", "default_stage", stage_names),
         ChoiceRow("Shadow quality", "shadow_quality", lambda: SHADOW_QUALITIES, SHADOW_LABELS),
         ToggleRow("Outlines", "outlines"),

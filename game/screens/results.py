@@ -17,8 +17,9 @@ if TYPE_CHECKING:
     from game.chart.song import Chart, Song
     from game.scores import ScoreEntry
 
+# Report keys are StepMania's judgment names (game.play.session.REPORT_NAMES); counts are per note.
 ROWS = (("W1", "Marvelous"), ("W2", "Perfect"), ("W3", "Great"), ("W4", "Good"), ("W5", "Boo"),
-        ("Miss", "Miss"), ("HoldOK", "OK"), ("HoldNG", "NG"), ("MinesHit", "Mines hit"))
+        ("Miss", "Miss"), ("Held", "OK"), ("LetGo", "NG"), ("HitMine", "Mines hit"))
 
 
 class ResultsScreen:

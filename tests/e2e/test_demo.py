@@ -32,7 +32,7 @@ def assert_perfect(report: dict) -> None:
     j = report["judgments"]
     assert j["W1"] == report["chart"]["notes"], report
     assert j["W2"] == j["W3"] == j["W4"] == j["W5"] == j["Miss"] == 0, report
-    assert j["HoldNG"] == 0 and j["MinesHit"] == 0, report
+    assert j["LetGo"] == 0 and j["HitMine"] == 0, report
     assert report["timing_error_ms"]["max_abs"] <= 1.0
     assert report["grade"] == "AAAA" and not report["failed"]
 

@@ -84,7 +84,7 @@ def test_every_chart_plays_to_all_w1_on_autoplay(song: Song) -> None:
             session.advance(float(now))
         report = session.report(0)
         assert report["judgments"]["W1"] == chart.notes.judged_count(), chart.difficulty
-        assert report["judgments"]["HoldNG"] == 0 and report["grade"] == "AAAA"
+        assert report["judgments"]["LetGo"] == 0 and report["grade"] == "AAAA"
 
 
 def test_notes_land_on_the_music(song: Song, tmp_path: Path) -> None:

@@ -55,7 +55,7 @@ def test_life_clamps_and_fails() -> None:
     assert bar.value == pytest.approx(0.90)
     for _ in range(11):
         bar.apply(J.MISS)
-    assert bar.value == pytest.approx(0.02) and not bar.failed
+    assert bar.value == pytest.approx(0.02, abs=1e-6) and not bar.failed  # float32, as StepMania adds life
     bar.apply(J.MISS)
     assert bar.value == 0.0 and bar.failed
     bar.apply(J.W1)  # failed: the bar stays empty
