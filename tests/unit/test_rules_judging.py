@@ -86,3 +86,14 @@ def test_fa_plus_has_no_way_off() -> None:
     judge = run(track((1.0, 0, TAP)), step(0, 1.15), fa)  # ITG's Way Off (<= 181.5 ms) is nothing in FA+
     assert kinds(judge) == [(0, J.MISS)]
     assert kinds(run(track((1.0, 0, TAP)), step(0, 1.15), judge_preset("itg").windows(1.0))) == [(0, J.W5)]
+
+
+def test_a_jumps_arrows_vanish_together_by_the_rows_judgment() -> None:
+    notes = track((1.0, 0, TAP), (1.0, 3, TAP))
+    judge = Judge(notes, SM)
+    judge.process(PanelEvent(0, 0, True, 1.0))
+    assert not judge.vanished.any(), "half a jump: the row is not complete, nothing hides yet"
+    judge.process(PanelEvent(0, 3, True, 1.01))
+    assert judge.vanished.all()
+    late = run(notes, [PanelEvent(0, 0, True, 1.0), PanelEvent(0, 3, True, 1.1)])  # the last hit is a W4
+    assert not late.vanished.any(), "a W4 row keeps both arrows scrolling, the W1 too"

@@ -79,3 +79,26 @@ def test_fa_plus_is_in_the_registry_and_the_options() -> None:
     assert list(JUDGE_PRESETS) == ["stepmania", "itg", "fa+"]
     row = next(r for r in option_rows(lambda: ("simple",)) if getattr(r, "attr", None) == "judge_preset")
     assert "fa+" in row.choices() and dict(row.shown)["fa+"] == "FA+"
+
+
+@pytest.mark.parametrize("name", ["stepmania", "itg", "fa+"])
+def test_the_replay_judges_alike_at_any_frame_rate(name: str) -> None:
+    def report(fps: float | None) -> dict:
+        session = PlaySession.for_preset(CHART, judge_preset(name))
+        events = replay()
+        if fps is None:
+            session.feed(events)
+        else:
+            k = 0
+            for frame in range(int(11 * fps)):
+                now = frame / fps
+                batch = []
+                while k < len(events) and events[k].t <= now:
+                    batch.append(events[k])
+                    k += 1
+                session.feed(batch)
+                session.advance(now)
+        session.advance(100.0)
+        return session.report(0)
+
+    assert report(30.0) == report(240.0) == report(None)
