@@ -30,7 +30,10 @@ def bundled_charts() -> list[tuple[str, str]]:
 
 def assert_perfect(report: dict) -> None:
     j = report["judgments"]
+    assert report["preset"] == "stepmania", report
     assert j["W1"] == report["chart"]["notes"], report
+    assert report["row_judgments"]["W1"] <= j["W1"] and report["row_judgments"]["Miss"] == 0, report
+    assert report["dance_points"]["actual"] == report["dance_points"]["possible"], report
     assert j["W2"] == j["W3"] == j["W4"] == j["W5"] == j["Miss"] == 0, report
     assert j["LetGo"] == 0 and j["HitMine"] == 0, report
     assert report["timing_error_ms"]["max_abs"] <= 1.0
