@@ -9,32 +9,28 @@ comes through ``game.chart.fields`` (so ``game.numeric``), and every file throug
 from __future__ import annotations
 
 import functools
-import re
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import soundfile
-from simfile.notes import NoteData, NoteType
-from simfile.notes.group import NoteWithTail, OrphanedNotes, group_notes
-from simfile.ssc import SSCSimfile
+from simfile.ssc import SSCChart, SSCSimfile
 from simfile.types import Chart as SimfileChart
 from simfile.types import Simfile
 
+from game.chart import notedata
 from game.chart.fields import (
-    MAX_BEAT,
     MAX_BPM,
     MAX_SECONDS,
-    FieldError,
-    beat_values,
     soft_number,
-    tag_number,
 )
+from game.chart.notedata import ROWS_PER_BEAT, read_note_data
 from game.chart.notes import PANELS, NoteKind, NoteTrack
 from game.chart.reading import SimfileProblem, read_simfile
 from game.chart.song import Chart, Song
 from game.chart.timing import TimingMap
+from game.chart.timing_tags import TimingTagError, fake_ranges, timing_map
 from game.messages import cut, quoted
 from game.names import native_path
 from game.paths import PathRefused, inside
@@ -51,10 +47,16 @@ _DIFFICULTY_ALIASES = {
     "expert": "Challenge", "oni": "Challenge",
 }  # fmt: skip
 _HITTABLE = (NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT)
-_KINDS = {NoteType.TAP: NoteKind.TAP, NoteType.MINE: NoteKind.MINE, NoteType.LIFT: NoteKind.LIFT,
-          NoteType.FAKE: NoteKind.FAKE, NoteType.HOLD_HEAD: NoteKind.HOLD, NoteType.ROLL_HEAD: NoteKind.ROLL}
-_ROW_CHARS = frozenset("0" + "".join(t.value for t in NoteType))
-_KEYSOUND = re.compile(r"\[\d+\]")
+_KINDS = {"1": NoteKind.TAP, "M": NoteKind.MINE, "L": NoteKind.LIFT, "F": NoteKind.FAKE, "2": NoteKind.HOLD,
+          "4": NoteKind.ROLL}
+# What StepMania changes as it reads note data (game.chart.notedata), each said in one warning line.
+_ADJUSTED = (
+    (notedata.WIDE_ROWS, "row(s) wider than {cols} columns: their first {cols} characters are read"),
+    (notedata.UNKNOWN, "unknown note character(s) read as empty"),
+    (notedata.SNAPPED, "note(s) off the 1/48-beat grid (measures of odd row counts) moved to the nearest 1/48 beat"),
+    (notedata.LONE_HEADS, "hold head(s) without a tail removed"),
+    (notedata.REPLACED, "note(s) rounded onto the row of a later note of their column, which replaces them"),
+)
 # Chart keys that make an .ssc (v0.7+) chart use its own timing (as simfile's timing_source does).
 _CHART_TIMING_KEYS = ("BPMS", "STOPS", "DELAYS", "TIMESIGNATURES", "TICKCOUNTS", "COMBOS", "WARPS",
                       "SPEEDS", "SCROLLS", "FAKES", "LABELS")
@@ -63,7 +65,7 @@ DEFAULT_SAMPLE_LENGTH = 12.0
 # Grouping notes (simfile's Fraction-based iterators) costs ~15 us a note here: a 4 MB file holds 780,000 notes
 # and took 13 s. Real simfiles have a few thousand notes a chart, long marathons a few tens of thousands.
 MAX_NOTES = 200_000
-_NOTE_CHARS = "".join(t.value for t in NoteType)
+_NOTE_CHARS = "".join(sorted(notedata.NOTE_CHARS))  # counted against MAX_NOTES before the notes are read
 
 
 class SongLoadError(Exception):
@@ -113,7 +115,7 @@ def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> 
 
     @functools.cache
     def song_timing() -> TimingMap:  # built once, and only if some chart uses the song's timing
-        return _timing_map(sim, "")
+        return _timing(sim, "", warnings)
 
     steps = [c for c in sim.charts if (c.stepstype or "").strip().lower() == "dance-single"]
     if not steps:
@@ -164,13 +166,15 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
     if not notes_text.strip():
         warnings.append(f"{label} has no note data; skipped")
         return None
-    problem = _row_problem(notes_text)
-    if problem:
-        raise _Problem(f"{label}: {problem}")
+    read = read_note_data(notes_text, PANELS)
+    if read.short_row is not None:
+        row, measure = read.short_row
+        raise _Problem(f"{label}: truncated note data: row {quoted(row)} in measure {measure} has {len(row):,} "
+                       f"columns, expected {PANELS}")
 
     owner = _timing_owner(sim, chart)
     if owner is chart and (chart.get("BPMS") or "").strip():
-        timing = _timing_map(chart, f"{label}: ")
+        timing = _timing(chart, f"{label}: ", warnings)
     else:
         if owner is chart:
             warnings.append(f"{label} has its own timing but no #BPMS; using the song's timing")
@@ -179,11 +183,13 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
     unsupported = [f"{tag} ignored" for tag in ("SPEEDS", "SCROLLS") if _changes(owner.get(tag))]
     if (owner.get("ATTACKS") or chart.get("ATTACKS") or "").strip():
         unsupported.append("ATTACKS ignored")
-    fakes = _fake_ranges(owner.get("FAKES"), "" if owner is sim else f"{label}: ")
     try:
-        track, dropped = _note_track(notes_text, timing, fakes)
-    except (ValueError, IndexError) as exc:  # rows were checked; this is a last guard
-        raise _Problem(f"{label}: cannot read note data ({cut(str(exc), 120)})") from None
+        fakes = fake_ranges(owner.get("FAKES"), "" if owner is sim else f"{label}: ")
+    except TimingTagError as exc:
+        raise _Problem(str(exc)) from None
+    track, dropped = _note_track(read, timing, fakes)
+    warnings += [f"{label}: {read.adjusted[key]:,} {what.format(cols=PANELS)} (as StepMania does)"
+                 for key, what in _ADJUSTED if read.adjusted[key]]
     if len(track) == 0:
         warnings.append(f"{label} has no notes; skipped")
         return None
@@ -196,24 +202,6 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
                  notes=track, timing=timing, unsupported=tuple(unsupported))
 
 
-def _row_problem(notes: str) -> str | None:
-    """Why the note data is malformed (a cut-off row, a stray character), or None."""
-    for m, measure in enumerate(re.split("[,&]", notes)):
-        for line in measure.splitlines():
-            row = line.strip()
-            if not row:
-                continue
-            if "[" in row:
-                row = _KEYSOUND.sub("", row)
-            if len(row) != PANELS:
-                return (f"truncated note data: row {quoted(row)} in measure {m + 1} has {len(row):,} "
-                        f"columns, expected {PANELS}")
-            bad = set(row) - _ROW_CHARS
-            if bad:
-                return f"unknown note {min(bad)!r} in measure {m + 1}"
-    return None
-
-
 def _timing_owner(sim: Simfile, chart: SimfileChart) -> Simfile | SimfileChart:
     """The chart for .ssc v0.7+ charts with any timing tag (split timing), else the simfile."""
     if not isinstance(sim, SSCSimfile):
@@ -224,26 +212,12 @@ def _timing_owner(sim: Simfile, chart: SimfileChart) -> Simfile | SimfileChart:
     return sim
 
 
-def _timing_map(owner: Simfile | SimfileChart, where: str) -> TimingMap:
-    """The TimingMap of a chart (``where`` names it) or the song, each number checked where it is read.
-
-    As ``simfile.timing.TimingData`` reads them (the same tags, beats rounded to the tick), but through
-    ``game.chart.fields``: no Fraction of the text, and one line naming the tag for a bad number."""
+def _timing(owner: Simfile | SimfileChart, where: str, warnings: list[str]) -> TimingMap:
+    """The timing of a chart or the song (game.chart.timing_tags); .ssc and .sm read negative numbers apart."""
     try:
-        bpms = beat_values(owner.bpms, "BPMS", (-MAX_BPM, MAX_BPM), "BPM")
-        stops = beat_values(owner.stops, "STOPS", (-MAX_SECONDS, MAX_SECONDS), "length in seconds")
-        delays = beat_values(owner.delays, "DELAYS", (-MAX_SECONDS, MAX_SECONDS), "length in seconds")
-        warps = beat_values(owner.get("WARPS"), "WARPS", (-MAX_BEAT, MAX_BEAT), "length in beats",
-                            tick_values=True)
-        offset = tag_number(owner.offset, "OFFSET", -MAX_SECONDS, MAX_SECONDS)
-    except FieldError as exc:
-        raise _Problem(f"{where}{exc}") from None
-    if not bpms:
-        raise _Problem(f"{where}no #BPMS")
-    try:
-        return TimingMap(offset, bpms, stops, delays, warps)
-    except ValueError as exc:
-        raise _Problem(f"{where}bad timing: {exc}") from None
+        return timing_map(owner, where, isinstance(owner, SSCSimfile | SSCChart), warnings)
+    except TimingTagError as exc:
+        raise _Problem(str(exc)) from None
 
 
 def _check_note_times(track: NoteTrack, label: str) -> None:
@@ -255,41 +229,21 @@ def _check_note_times(track: NoteTrack, label: str) -> None:
                        f"day ({MAX_SECONDS:,.0f} s) into the song, which makes no musical sense")
 
 
-def _note_track(notes_text: str, timing: TimingMap, fakes: list[tuple[float, float]]
+def _note_track(read: notedata.ReadNotes, timing: TimingMap, fakes: list[tuple[float, float]]
                 ) -> tuple[NoteTrack, Counter[str]]:
-    """Notes -> NoteTrack with one vectorised beat->seconds conversion; counts what was dropped."""
-    beat: list[float] = []
-    end: list[float] = []
-    panel: list[int] = []
-    kind: list[int] = []
+    """Read notes -> NoteTrack with one vectorised beat->seconds conversion; counts what was dropped."""
     dropped: Counter[str] = Counter()
-    grouped = group_notes(NoteData(notes_text), join_heads_to_tails=True,
-                          orphaned_head=OrphanedNotes.KEEP_ORPHAN, orphaned_tail=OrphanedNotes.KEEP_ORPHAN)
-    for note in (n for group in grouped for n in group):
-        if note.player != 0:
-            dropped["second-player note"] += 1
-            continue
-        note_kind = _KINDS.get(note.note_type)
-        tail = note.beat
-        if isinstance(note, NoteWithTail):
-            tail = note.tail_beat
-        elif note.note_type in (NoteType.HOLD_HEAD, NoteType.ROLL_HEAD):
-            dropped["hold head without tail (played as tap)"] += 1
-            note_kind = NoteKind.TAP
-        elif note.note_type is NoteType.TAIL:
-            dropped["hold tail without head"] += 1
-            continue
-        if note_kind is None:  # keysounds, attacks
-            dropped[note.note_type.name.lower()] += 1
-            continue
-        beat.append(float(note.beat))
-        end.append(float(tail))
-        panel.append(note.column)
-        kind.append(int(note_kind))
-    n = len(beat)
-    beats = np.array(beat + end, dtype=np.float64)
+    if read.adjusted[notedata.LONE_TAILS]:
+        dropped["hold tail without head"] = read.adjusted[notedata.LONE_TAILS]
+    keysounds = sum(ch == "K" for ch in read.char)
+    if keysounds:
+        dropped["keysound"] = keysounds
+    keep_kind = np.array([_KINDS.get(ch, 0) for ch in read.char], dtype=np.int8)
+    known = keep_kind != 0
+    n = int(known.sum())
+    beats = np.concatenate([read.row[known], read.tail_row[known]]) / ROWS_PER_BEAT
     times = np.asarray(timing.seconds_at(beats))
-    kinds = np.array(kind, dtype=np.int8)
+    kinds = keep_kind[known]
     live = np.asarray(timing.hittable(beats[:n]))
     for start, length in fakes:
         live &= ~((beats[:n] >= start) & (beats[:n] < start + length))
@@ -301,21 +255,12 @@ def _note_track(notes_text: str, timing: TimingMap, fakes: list[tuple[float, flo
     keep = ~dead_mines
     time, end_time = times[:n][keep], times[n:][keep]
     beat_a, end_beat = beats[:n][keep], beats[n:][keep]
-    panel_a, kinds = np.array(panel, dtype=np.int8)[keep], kinds[keep]
+    panel_a, kinds = read.column[known][keep], kinds[keep]
     order = np.lexsort((panel_a, beat_a, time))
     rows = np.unique(beat_a[order], return_inverse=True)[1].astype(np.int32)
     track = NoteTrack(time[order], beat_a[order], end_time[order], end_beat[order], panel_a[order],
                       kinds[order], rows)
     return track, dropped
-
-
-def _fake_ranges(text: str | None, where: str) -> list[tuple[float, float]]:
-    """#FAKES as (start beat, length) pairs; lengths <= 0 are ignored (as StepMania does)."""
-    try:
-        pairs = beat_values(text, "FAKES", (-MAX_BEAT, MAX_BEAT), "length in beats")
-    except FieldError as exc:
-        raise _Problem(f"{where}{exc}") from None
-    return [(beat, length) for beat, length in pairs if length > 0]
 
 
 def _changes(text: str | None) -> bool:

@@ -18,15 +18,15 @@ Beyond the engine, where it is undefined or differs from StepMania:
   let time run backwards; we follow StepMania and hold the time at its running maximum
   instead: from the beat where time would first go back until the beat where it has caught
   up again, the chart is warped (those beats are unhittable and all sit at the warp's time).
-  A debt that is never repaid (a stop of -1e300 s) warps the rest of the chart, as StepMania's
-  "warp that never ends" does. Outside those regions the times equal the engine's exactly.
+  A debt that is never repaid (a stop of -1e300 s, a negative BPM that lasts to the end of the
+  chart) warps the rest of the chart, as StepMania's "warp that never ends" does: ``beat_at`` then
+  jumps past every note. Outside those regions the times equal the engine's exactly.
 * Negative delays are ignored, as StepMania's loaders do (they keep only positive ones; a zero
   delay still marks its beat, as in the engine).
 * A first BPM after beat 0 extends back to beat 0; stops and delays before beat 0 and warps of
   length <= 0 are ignored; a warp that starts before beat 0 is clipped to it.
 * Rejected with ValueError (no NaN/inf can come out): no BPM, a non-finite value, a BPM <= 0
-  at beat 0, a BPM of exactly 0 anywhere, a negative BPM that lasts to the end of the chart,
-  values so extreme that song time overflows a float.
+  at beat 0, a BPM of exactly 0 anywhere, values so extreme that song time overflows a float.
 """
 
 from __future__ import annotations
@@ -45,6 +45,7 @@ __all__ = ["TimingMap"]
 _WARP, _WARP_END, _BPM, _DELAY, _DELAY_END, _STOP, _STOP_END = range(7)
 _PAUSES = (_STOP, _DELAY)
 _PAUSE_ENDS = (_STOP_END, _DELAY_END)
+ENDLESS_WARP_BEAT = 99_999_999.0  # where StepMania ends a warp that never ends (NotesLoaderSM.cpp)
 
 Pairs = Sequence[tuple[float, float]]
 
@@ -116,8 +117,6 @@ class TimingMap:
         for b, v in later:
             if v == 0:
                 raise ValueError(f"BPM 0 at beat {b:.3f} would stop the song forever")
-        if later and later[-1][1] < 0:
-            raise ValueError(f"negative BPM from beat {later[-1][0]:.3f} lasts to the end of the chart")
         self.first_bpm = first_bpm
         self._bpm_beats = np.array([0.0] + [b for b, _ in later])
         self._bpm_values = np.array([first_bpm] + [v for _, v in later])
@@ -237,8 +236,13 @@ class TimingMap:
         rate = np.zeros(len(kb))
         dt = np.diff(kt)
         np.divide(np.diff(kb), dt, out=rate[:-1], where=dt > 0)
-        rate[-1] = 1.0 / slopes[-1]  # the last segment always moves forward (checked in __init__)
+        rate[-1] = 1.0 / slopes[-1] if slopes[-1] > 0 else 0.0
+        if open_at is not None:
+            # StepMania's warp that never ends (NotesLoaderSM: warpend = 99999999): from the time it starts the
+            # shown beat jumps past every note, as over any warp.
+            kb, kt, rate = np.append(kb, ENDLESS_WARP_BEAT), np.append(kt, kt[-1]), np.append(rate, 0.0)
         self._knot_beat, self._knot_time, self._knot_rate = kb, kt, rate
+        self.endless_warp_from = None if open_at is None else float(open_at)  # beat of a warp that never ends
 
     # -- queries ------------------------------------------------------------------------------
 

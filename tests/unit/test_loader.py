@@ -61,7 +61,7 @@ def _assert_matches_oracle(track: NoteTrack, sim: simfile.types.Simfile, chart: 
     assert len(track) == len(oracle) - len(dead_mines)  # mines that can never explode are dropped
     for i in range(len(track)):
         t, end, hittable, _ = oracle[(float(track.beat[i]), int(track.panel[i]))]
-        assert abs(track.time[i] - t) < 1e-6 and abs(track.end_time[i] - end) < 1e-6
+        assert abs(track.time[i] - t) < 1e-13 and abs(track.end_time[i] - end) < 1e-13
         assert (track.kind[i] == NoteKind.FAKE) == (not hittable)
 
 
@@ -137,14 +137,13 @@ def test_note_kinds_and_unsupported(tmp_path: Path) -> None:
     chart = load_song(folder).charts[0]
     track = chart.notes
     kinds = [NoteKind(k).name for k in track.kind]
-    assert kinds == ["TAP", "TAP", "HOLD", "ROLL", "MINE", "LIFT", "FAKE", "TAP"]
-    assert track.row.tolist() == [0, 0, 1, 2, 3, 4, 5, 6]  # the jump at beat 0 shares a row
+    assert kinds == ["TAP", "TAP", "HOLD", "ROLL", "MINE", "LIFT", "FAKE"]  # the lone head at beat 8 is removed
+    assert track.row.tolist() == [0, 0, 1, 2, 3, 4, 5]  # the jump at beat 0 shares a row
     hold, roll = 2, 3
     assert (track.end_beat[hold], track.end_time[hold]) == (3.0, 1.5)
     assert (track.end_beat[roll], track.end_time[roll]) == (2.5, 1.25)
-    assert chart.unsupported == ("hold head without tail (played as tap) x1", "hold tail without head x1",
-                                 "keysound x1")
-    assert track.judged_count() == 6
+    assert chart.unsupported == ("hold tail without head x1", "keysound x1")
+    assert track.judged_count() == 5
     _check_track(track)
 
 
@@ -258,7 +257,6 @@ BROKEN = {
     "only doubles": (sm_text([ChartSpec(note_rows(stream(4)), stepstype="dance-double")]).encode(),
                      "no dance-single charts"),
     "empty chart": (sm_text([ChartSpec(note_rows([]))]).encode(), "no dance-single chart has any notes"),
-    "stray char": (sm_text([ChartSpec("1000\n0x00\n0000\n0000")]).encode(), "unknown note 'x'"),
 }
 
 
@@ -293,8 +291,8 @@ def test_several_simfiles_of_one_kind(tmp_path: Path) -> None:
 
 
 def test_per_chart_bad_timing_names_the_chart(tmp_path: Path) -> None:
-    charts = [ChartSpec(note_rows(stream(4)), "Hard", timing={"BPMS": "0=-5"})]
-    with pytest.raises(SongLoadError, match=r"s\.ssc: Hard chart: bad timing: BPM -5 at beat 0"):
+    charts = [ChartSpec(note_rows(stream(4)), "Hard", timing={"BPMS": "0=120,1=1e-310,2=120"})]
+    with pytest.raises(SongLoadError, match=r"s\.ssc: Hard chart: bad timing: .*overflows"):
         load_song(write_song(tmp_path, "s", ssc_text(charts), suffix=".ssc"))
 
 

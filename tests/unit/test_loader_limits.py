@@ -206,11 +206,18 @@ def test_a_long_line_with_few_separators_still_loads(tmp_path: Path) -> None:
     assert len(song.charts[0].timing.bpms) == 5000
 
 
-@pytest.mark.parametrize(("row", "reason"), [("0" * 3_000_000, "truncated note data"),
-                                             ("1" * 3_000_000, "notes"), ("1" * 10_000_000, "MB")])
+def test_a_huge_empty_row_is_read_as_its_first_four_columns(tmp_path: Path) -> None:
+    """Issue 16: a 3 MB row of zeros is a row wider than the stepstype: StepMania reads its first 4 characters,
+    so the song loads, with one short warning that does not echo the row."""
+    song = load_song(write_song(tmp_path, "s", sm_text([ChartSpec(f"1000\n{'0' * 3_000_000}\n0000\n0000")])))
+    assert len(song.charts[0].notes) == 1
+    assert song.warnings == ("Hard chart: 1 row(s) wider than 4 columns: their first 4 characters are read "
+                             "(as StepMania does)",)
+
+
+@pytest.mark.parametrize(("row", "reason"), [("1" * 3_000_000, "notes"), ("1" * 10_000_000, "MB")])
 def test_a_huge_note_row_is_not_echoed(tmp_path: Path, row: str, reason: str) -> None:
-    """A 3 MB row inside the budgets is quoted cut; full of notes it is past the note budget; at 10 MB it is
-    refused by the size budget, unread."""
+    """A 3 MB row full of notes is past the note budget; at 10 MB it is refused by the size budget, unread."""
     folder = write_song(tmp_path, "s", sm_text([ChartSpec(f"1000\n{row}\n0000\n0000")]))
     message = _error(folder)
     assert reason in message, message[:300]

@@ -141,7 +141,6 @@ def test_scalar_in_scalar_out() -> None:
         ({"bpms": [(0.0, math.nan)]}, "not a finite number"),
         ({"bpms": [(0.0, math.inf)]}, "not a finite number"),
         ({"bpms": [(0.0, 120.0), (8.0, 0.0)]}, "BPM 0 at beat 8.000"),
-        ({"bpms": [(0.0, 120.0), (8.0, -60.0)]}, "lasts to the end"),
         ({"bpms": [(0.0, 120.0)], "stops": [(1.0, math.nan)]}, "stop nan"),
         ({"bpms": [(0.0, 120.0)], "offset": math.inf}, "offset"),
         ({"bpms": [(0.0, 120.0), (1.0, 1e-310), (2.0, 120.0)]}, "overflows"),
@@ -224,6 +223,19 @@ def test_a_negative_stop_never_repaid_warps_the_rest_of_the_chart(stop: float) -
     assert np.isfinite(seconds).all() and (np.diff(seconds) >= 0).all()
     assert tm.hittable(beats).tolist() == [b < 2.0 for b in beats]
     assert np.isfinite(tm.beat_at(np.linspace(-1.0, 10.0, 50))).all()
+
+
+def test_a_negative_bpm_lasting_to_the_end_warps_to_the_end() -> None:
+    """Issue 16: StepMania's .sm loader ends such a warp at beat 99999999 (NotesLoaderSM ProcessBPMsAndStops);
+    it used to be refused. Every beat from the negative BPM on is unhittable at the warp's time, and the shown
+    beat jumps past them all when the warp starts."""
+    tm = TimingMap(0.0, [(0.0, 120.0), (8.0, -60.0)])
+    beats = np.arange(0.0, 32.0, 0.5)
+    assert tm.hittable(beats).tolist() == [b < 8.0 for b in beats]
+    np.testing.assert_array_equal(tm.seconds_at(beats), np.minimum(beats, 8.0) * 0.5)
+    assert tm.endless_warp_from == 8.0
+    assert tm.beat_at(3.999) == pytest.approx(7.998) and tm.beat_at(4.0) == tm.beat_at(100.0) == 99_999_999.0
+    assert TimingMap(0.0, [(0.0, 120.0), (8.0, -60.0), (9.0, 120.0)]).endless_warp_from is None
 
 
 def test_negative_delays_are_ignored_as_in_stepmania() -> None:
