@@ -17,7 +17,9 @@ from typing import Any
 import tomli_w
 
 from game.atomic import write_text_atomic
+from game.chart.scroll import X_RANGE, SpeedMod
 from game.input.keyboard import BindingError, KeyBindings
+from game.numeric import NumberError, finite_float
 from game.play.presets import JUDGE_PRESETS
 
 # Shadow quality presets: (map size, filter) given to stages with the shadow effect; "stage" keeps the stage's own.
@@ -25,6 +27,8 @@ from game.play.presets import JUDGE_PRESETS
 SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium": (1024, "bilinear"),
                                               "high": (4096, "gauss3")}
 SHADOW_QUALITIES = ("stage", *SHADOW_PRESETS)
+SPEED_SETTINGS = ("speed_p1", "speed_p2")  # one speed mod a player, by player number
+_LEGACY_SPEED = "scroll_speed"  # the one XMod both players shared before speed mods (read, never written)
 RESOLUTIONS = ((800, 600), (1024, 768), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
 
 
@@ -34,7 +38,8 @@ class Settings:
 
     audio_offset_ms: float = 0.0  # added to the song time: positive = notes are judged later
     visual_delay_ms: float = 0.0  # shifts only what is drawn, not the judging
-    scroll_speed: float = 2.0  # arrow speed multiplier (x-mod)
+    speed_p1: str = "2x"  # player 1's speed mod as StepMania writes it: 2x (XMod), C450 (CMod), M600 (MMod)
+    speed_p2: str = "2x"
     judge_preset: str = "stepmania"
     judge_scale: float = 1.0  # timing-window scale (judge difficulty)
     fail_enabled: bool = True
@@ -50,7 +55,6 @@ class Settings:
 
 
 _CHECKS = {
-    "scroll_speed": lambda v: 0.1 <= v <= 20,
     "judge_scale": lambda v: 0.1 <= v <= 5,
     "volume": lambda v: 0.0 <= v <= 1.0,
     "width": lambda v: 160 <= v <= 16384,
@@ -95,6 +99,11 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
         except BindingError as exc:
             raise ValueError(str(exc)) from None
         value = dict(value)
+    if name in SPEED_SETTINGS:
+        try:
+            value = str(SpeedMod.parse(value))
+        except ValueError as exc:
+            raise ValueError(f"'{name}': {exc}") from None
     check = _CHECKS.get(name)
     if check is not None and not check(value):
         raise ValueError(f"'{name}' = {value!r} is out of range")
@@ -107,6 +116,7 @@ def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
     values: dict[str, Any] = {}
     warnings: list[str] = []
     known = {f.name for f in dataclasses.fields(Settings)}
+    data = _with_legacy_speed(data, warnings)
     for name, value in data.items():
         if name not in known:
             warnings.append(f"unknown setting '{name}' ignored")
@@ -116,6 +126,27 @@ def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
         except ValueError as exc:
             warnings.append(f"{exc}; using the default")
     return dataclasses.replace(defaults, **values), warnings
+
+
+def _with_legacy_speed(data: dict[str, Any], warnings: list[str]) -> dict[str, Any]:
+    """A settings file from before speed mods: its ``scroll_speed`` multiplier becomes both players' XMod."""
+    if _LEGACY_SPEED not in data:
+        return data
+    data = dict(data)
+    old = data.pop(_LEGACY_SPEED)
+    try:
+        mod = str(SpeedMod("x", finite_float(old, *X_RANGE)))
+    except NumberError as exc:
+        warnings.append(f"'{_LEGACY_SPEED}' {exc}; using the default")
+        return data
+    for name in SPEED_SETTINGS:
+        data.setdefault(name, mod)
+    return data
+
+
+def speed_mods(settings: Settings) -> tuple[SpeedMod, ...]:
+    """Each player's speed mod (validated when the settings were read)."""
+    return tuple(SpeedMod.parse(getattr(settings, name)) for name in SPEED_SETTINGS)
 
 
 def load_settings(path: Path) -> tuple[Settings, list[str]]:

@@ -78,7 +78,7 @@ class Extras:
 
         batch = Batch2D(self.ctx)
         self.frame = Frame(ctx=self.ctx, batch=batch, text=TextRenderer(self.ctx, batch=batch), width=0, height=0)
-        self.track = TrackView([chart], speed=2.0)
+        self.track = TrackView([chart])
         self.session = PlaySession(chart.notes, TimingWindows.stepmania())
 
     def items(self, t: float) -> list:

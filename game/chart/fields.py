@@ -16,7 +16,8 @@ import re
 from game.messages import quoted
 from game.numeric import NumberError, parse_finite
 
-__all__ = ["FieldError", "MAX_BEAT", "MAX_BPM", "MAX_SECONDS", "beat_values", "soft_number", "tag_number"]
+__all__ = ["FieldError", "MAX_BEAT", "MAX_BPM", "MAX_SECONDS", "beat_rows", "beat_values", "soft_number",
+           "tag_number"]
 
 MAX_SECONDS = 86_400.0  # offsets, stops, delays, note times: a day
 MAX_BEAT = 1e9  # beats and warp/fake lengths
@@ -78,6 +79,29 @@ def beat_values(text: str | None, tag: str, value_range: tuple[float, float], un
             raise FieldError(f"#{tag} {quoted(entry.strip())}: the {unit} {exc}") from None
         pairs.append((_tick(beat), _tick(value) if tick_values else value))
     return pairs
+
+
+def beat_rows(text: str | None, least: int, most: int, bound: float = MAX_BEAT
+              ) -> tuple[list[tuple[float, ...]], list[str]]:
+    """A ``beat=a=b...`` list: of each entry with at least ``least`` fields, its first ``most`` as numbers in
+    [-bound, bound], the beat rounded to the tick; and the entries left out (too few fields, or not numbers), cut,
+    for the caller's one warning. For display-only tags (#SCROLLS, #SPEEDS), which StepMania skips entry by entry
+    and whose extra fields it never reads."""
+    rows: list[tuple[float, ...]] = []
+    skipped: list[str] = []
+    for entry in (text or "").split(","):
+        numbers = entry.strip().split("=")
+        if not entry.strip():
+            continue
+        try:
+            if len(numbers) < least:
+                raise NumberError("too few fields")
+            values = [_number(n, -bound, bound) for n in numbers[:most]]
+        except NumberError:
+            skipped.append(quoted(entry.strip()))
+            continue
+        rows.append((_tick(values[0]), *values[1:]))
+    return rows, skipped
 
 
 def _tick(beat: float) -> float:

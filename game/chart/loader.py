@@ -28,9 +28,10 @@ from game.chart.fields import (
 from game.chart.notedata import ROWS_PER_BEAT, read_note_data
 from game.chart.notes import PANELS, NoteKind, NoteTrack
 from game.chart.reading import SimfileProblem, read_simfile
+from game.chart.scroll import ChartScroll
 from game.chart.song import Chart, Song
 from game.chart.timing import TimingMap
-from game.chart.timing_tags import TimingTagError, fake_ranges, timing_map
+from game.chart.timing_tags import TimingTagError, chart_scroll, fake_ranges, timing_map
 from game.messages import cut, quoted
 from game.names import native_path
 from game.paths import PathRefused, inside
@@ -180,7 +181,10 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
             warnings.append(f"{label} has its own timing but no #BPMS; using the song's timing")
             owner = sim
         timing = song_timing()
-    unsupported = [f"{tag} ignored" for tag in ("SPEEDS", "SCROLLS") if _changes(owner.get(tag))]
+    ssc = isinstance(sim, SSCSimfile)
+    scroll = _scroll(owner, timing, "" if owner is sim else f"{label}: ", warnings) if ssc else ChartScroll()
+    unsupported = [f"{tag} ignored (StepMania reads it from .ssc files only)" for tag in ("SPEEDS", "SCROLLS")
+                   if not ssc and _changes(owner.get(tag))]
     if (owner.get("ATTACKS") or chart.get("ATTACKS") or "").strip():
         unsupported.append("ATTACKS ignored")
     try:
@@ -199,7 +203,7 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
         return None
     unsupported += [f"{what} x{count}" for what, count in sorted(dropped.items())]
     return Chart(difficulty=difficulty, meter=_meter(chart.meter), description=description,
-                 notes=track, timing=timing, unsupported=tuple(unsupported))
+                 notes=track, timing=timing, unsupported=tuple(unsupported), scroll=scroll)
 
 
 def _timing_owner(sim: Simfile, chart: SimfileChart) -> Simfile | SimfileChart:
@@ -218,6 +222,14 @@ def _timing(owner: Simfile | SimfileChart, where: str, warnings: list[str]) -> T
         return timing_map(owner, where, isinstance(owner, SSCSimfile | SSCChart), warnings)
     except TimingTagError as exc:
         raise _Problem(str(exc)) from None
+
+
+def _scroll(owner: Simfile | SimfileChart, timing: TimingMap, where: str, warnings: list[str]) -> ChartScroll:
+    """The chart's #SCROLLS and #SPEEDS (game.chart.timing_tags)."""
+    try:
+        return chart_scroll(owner, timing, where, warnings)
+    except ValueError as exc:  # a speed at a time that overflows: the timing was checked, so a last guard
+        raise _Problem(f"{where}#SPEEDS: {exc}") from None
 
 
 def _check_note_times(track: NoteTrack, label: str) -> None:

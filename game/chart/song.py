@@ -6,6 +6,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from game.chart.notes import NoteTrack
+from game.chart.scroll import ChartScroll
 from game.names import printable
 
 
@@ -15,7 +16,8 @@ class Chart:
 
     ``timing`` is the chart's :class:`game.chart.timing.TimingMap` (per-chart
     timing in .ssc files), used for display (beat <-> seconds) only.
-    ``unsupported`` lists note types that were dropped, e.g. ``["lift x3"]``.
+    ``unsupported`` lists note types that were dropped, e.g. ``["lift x3"]``. ``scroll`` holds the chart's
+    #SCROLLS and #SPEEDS (.ssc), which move the arrows but not the judging.
     """
 
     difficulty: str  # Beginner, Easy, Medium, Hard, Challenge, Edit
@@ -24,6 +26,7 @@ class Chart:
     notes: NoteTrack
     timing: object  # TimingMap; typed loosely to keep this module import-light
     unsupported: tuple[str, ...] = ()
+    scroll: ChartScroll = field(default_factory=ChartScroll)
 
 
 @dataclass(frozen=True)

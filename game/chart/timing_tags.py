@@ -11,10 +11,11 @@ from __future__ import annotations
 from simfile.types import Chart as SimfileChart
 from simfile.types import Simfile
 
-from game.chart.fields import MAX_BEAT, MAX_BPM, MAX_SECONDS, FieldError, beat_values, tag_number
+from game.chart.fields import MAX_BEAT, MAX_BPM, MAX_SECONDS, FieldError, beat_rows, beat_values, tag_number
+from game.chart.scroll import ChartScroll
 from game.chart.timing import TimingMap
 
-__all__ = ["TimingTagError", "fake_ranges", "timing_map"]
+__all__ = ["TimingTagError", "chart_scroll", "fake_ranges", "timing_map"]
 
 DEFAULT_BPM = 60.0  # TimingData::TidyUpData: "has no BPM segments, default provided"
 Owner = Simfile | SimfileChart
@@ -74,3 +75,23 @@ def fake_ranges(text: str | None, where: str) -> list[tuple[float, float]]:
     except FieldError as exc:
         raise TimingTagError(f"{where}{exc}") from None
     return [(beat, length) for beat, length in pairs if length > 0]
+
+
+def chart_scroll(owner: Owner, timing: TimingMap, where: str, warnings: list[str]) -> ChartScroll:
+    """#SCROLLS (``beat=ratio``) and #SPEEDS (``beat=ratio=length=unit``, the unit 0 for beats, else seconds;
+    ``beat=ratio=length`` means beats) as StepMania's loaders read them: an entry with too few fields, a beat before
+    0 or a negative length is skipped (``SSCLoader::ProcessScrolls``, ``SMLoader::ProcessSpeeds``)."""
+    scrolls, bad_scrolls = beat_rows(owner.get("SCROLLS"), 2, 2)
+    speed_rows, bad_speeds = beat_rows(owner.get("SPEEDS"), 3, 4)
+    before = len(scrolls) + len(speed_rows)
+    kept_scrolls = [(b, r) for b, r in scrolls if b >= 0]
+    speeds = [(b, r, d, bool(int(u[0])) if u else False) for b, r, d, *u in speed_rows if b >= 0 and d >= 0]
+    skipped = before - len(kept_scrolls) - len(speeds)
+    for tag, bad in (("SCROLLS", bad_scrolls), ("SPEEDS", bad_speeds)):
+        if bad:
+            warnings.append(f"{where}#{tag}: {len(bad)} entr(ies) that are not numbers enough ignored, "
+                            f"e.g. {bad[0]} (as StepMania does)")
+    if skipped:
+        warnings.append(f"{where}#SCROLLS/#SPEEDS: {skipped} entr(ies) before beat 0 or of a negative length "
+                        "ignored (as StepMania does)")
+    return ChartScroll(timing, kept_scrolls, speeds)

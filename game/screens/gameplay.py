@@ -15,6 +15,8 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.chart.scroll import read_bpm
+from game.config import speed_mods
 from game.plays import Play
 from game.screens import ui
 from game.screens.base import Frame
@@ -40,7 +42,7 @@ class GameplayScreen:
         self.setup = setup
         self.on_finish = on_finish
         self.play = Play(setup)
-        self.view = TrackView(setup.charts, setup.settings.scroll_speed)
+        self.view = TrackView(setup.charts, speed_mods(setup.settings), read_bpm(setup.song.bpm_range[1]))
         self.app: App | None = None
         self.done = False
         self.stage: StageRenderer | None = None

@@ -6,7 +6,8 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 from game.chart.notes import PANEL_NAMES
-from game.config import RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, Settings, key_bindings
+from game.chart.scroll import SpeedMod
+from game.config import RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, SPEED_SETTINGS, Settings, key_bindings
 from game.input.keyboard import key_name
 from game.play.presets import JUDGE_PRESETS
 
@@ -71,6 +72,36 @@ class ToggleRow:
 
 
 @dataclass(frozen=True)
+class SpeedRow:
+    """One player's speed mod: Left/Right slower/faster (x by 0.25, C and M by 10 BPM; Shift: 1x, 100 BPM),
+    Enter the next kind (x -> C -> M)."""
+
+    player: int
+
+    @property
+    def label(self) -> str:
+        return f"P{self.player + 1} speed"
+
+    @property
+    def attr(self) -> str:
+        return SPEED_SETTINGS[self.player]
+
+    def mod(self, settings: Settings) -> SpeedMod:
+        return SpeedMod.parse(getattr(settings, self.attr))
+
+    def value(self, settings: Settings) -> str:
+        mod = self.mod(settings)
+        kind = {"x": "XMod", "c": "CMod, constant", "m": "MMod, top BPM"}[mod.kind]
+        return f"{mod} ({kind})"
+
+    def adjust(self, settings: Settings, direction: int, big: bool) -> None:
+        setattr(settings, self.attr, str(self.mod(settings).stepped(direction, big)))
+
+    def next_kind(self, settings: Settings, direction: int = 1) -> None:
+        setattr(settings, self.attr, str(self.mod(settings).next_kind(direction)))
+
+
+@dataclass(frozen=True)
 class ResolutionRow:
     """The window size, from a list of common ones (the current size stays in it)."""
 
@@ -119,7 +150,7 @@ class ActionRow:
         """Left/Right do nothing here."""
 
 
-Row = NumberRow | ChoiceRow | ToggleRow | ResolutionRow | BindingRow | ActionRow
+Row = NumberRow | ChoiceRow | ToggleRow | SpeedRow | ResolutionRow | BindingRow | ActionRow
 
 
 def action_name(action: tuple[int, int]) -> str:
@@ -133,7 +164,8 @@ def option_rows(stage_names: Names) -> list[Row]:
         NumberRow("Audio offset", "audio_offset_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
         ActionRow("Sync calibration", "calibrate"),
         NumberRow("Visual delay", "visual_delay_ms", 1.0, -2000.0, 2000.0, "{:+.0f} ms"),
-        NumberRow("Scroll speed", "scroll_speed", 0.25, 0.25, 8.0, "x{:.2f}"),
+        SpeedRow(0),
+        SpeedRow(1),
         ChoiceRow("Judge", "judge_preset", lambda: tuple(JUDGE_PRESETS),
                   tuple((p.name, p.label) for p in JUDGE_PRESETS.values())),
         NumberRow("Judge scale", "judge_scale", 0.05, 0.25, 2.0, "{:.2f}"),

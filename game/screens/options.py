@@ -1,4 +1,4 @@
-"""Options: bindings, sync, scroll speed, judge, stage and graphics, window and volume.
+"""Options: bindings, sync, each player's speed mod, judge, stage and graphics, window and volume.
 
 Changes apply to the shared settings at once (volume and the default stage take effect now, the rest at the
 next play, the window at the next start) and are saved, only the differences and atomically, when the screen
@@ -21,6 +21,7 @@ from game.screens.option_rows import (
     BindingRow,
     ResolutionRow,
     Row,
+    SpeedRow,
     ToggleRow,
     action_name,
     option_rows,
@@ -34,7 +35,8 @@ VISIBLE_ROWS = 12
 
 
 class OptionsScreen:
-    """Up/Down picks a row, Left/Right (Shift: ten steps) changes it, Enter binds a key or opens; Esc saves."""
+    """Up/Down picks a row, Left/Right (Shift: ten steps) changes it, Enter binds a key, opens, or turns a speed
+    mod to the next kind; Esc saves."""
 
     def __init__(self, stages: StageChoice) -> None:
         self.stages = stages
@@ -103,6 +105,8 @@ class OptionsScreen:
             self.message = f"press a key for {row.label} (Esc cancels)"
         elif isinstance(row, ToggleRow):
             self._adjust(1, False)
+        elif isinstance(row, SpeedRow):
+            row.next_kind(self.app.settings)
         elif isinstance(row, ActionRow) and row.action == "calibrate":
             from game.screens.calibration import CalibrationScreen
 

@@ -1,8 +1,9 @@
 """Draws the arrow track of each player: receptors, arrows, holds, mines and the HUD around them.
 
-Arrow positions are computed for all notes at once with numpy (beats from the chart's
-timing map), then drawn with one instanced Batch2D call per layer. The play's state comes from the frame's
-``PlaySnapshot`` alone (never from a judge).
+Arrows scroll as StepMania scrolls them (``game.chart.scroll``): each player's speed mod (XMod, CMod, MMod) and the
+chart's #SCROLLS and #SPEEDS, at StepMania's scale of 64 pixels a beat at 1x on a 480-pixel-high screen, scaled to
+this one. Positions are computed with numpy for the notes near the receptors only, then drawn with one instanced
+Batch2D call per layer. The play's state comes from the frame's ``PlaySnapshot`` alone (never from a judge).
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import numpy as np
 
 from game.chart.notes import PANELS, NoteKind
 from game.chart.pads import DANCE_SINGLE
+from game.chart.scroll import ArrowScroller, SpeedMod, pixels_per_spacing, read_bpm
 from game.play.windows import Judgment
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
 from game.screens import ui
@@ -48,9 +50,10 @@ def quant_colors(beats: np.ndarray) -> np.ndarray:
 
 
 class TrackLayout:
-    """Pixel geometry of one player's track, scaled from a 720-pixel-high frame."""
+    """Pixel geometry of one player's track, scaled from a 720-pixel-high frame; arrows scroll ``spacing`` pixels
+    a beat at 1x (StepMania's ArrowSpacing at this height)."""
 
-    def __init__(self, frame: Frame, player: int, players: int, speed: float) -> None:
+    def __init__(self, frame: Frame, player: int, players: int) -> None:
         h = frame.height
         self.column = 0.095 * h
         self.arrow = self.column * 0.92
@@ -59,16 +62,28 @@ class TrackLayout:
         self.left = float(self.x[0] - self.column / 2)
         self.width = self.column * PANELS
         self.receptor_y = 0.16 * h
-        self.pixels_per_beat = 0.11 * h * speed
+        self.spacing = pixels_per_spacing(h)
         self.bottom = h + self.arrow
+        self.before = (self.receptor_y + self.arrow) / self.spacing  # spacings past the receptors still drawn
+        self.after = (self.bottom - self.receptor_y) / self.spacing
+
+
+DEFAULT_MOD = SpeedMod("x", 2.0)
 
 
 class TrackView:
-    """Draws every player's track for one chart each."""
+    """Draws every player's track for one chart each, each player at their own speed mod (``read_at``: the BPM
+    an MMod reads the song at; by default its charts' top BPM)."""
 
-    def __init__(self, charts: Sequence[Chart], speed: float) -> None:
+    def __init__(self, charts: Sequence[Chart], mods: Sequence[SpeedMod] = (), read_at: float | None = None
+                 ) -> None:
         self.charts = list(charts)
-        self.speed = speed
+        self.mods = [mods[p] if p < len(mods) else DEFAULT_MOD for p in range(len(self.charts))]
+        if read_at is None:
+            read_at = read_bpm(max((v for c in self.charts for _, v in c.timing.bpms), default=0.0))
+        self.read_at = read_at
+        self.scrollers = [ArrowScroller(c.notes, c.scroll, m, read_at) for c, m in zip(self.charts, self.mods,
+                                                                                        strict=True)]
 
     def draw(self, frame: Frame, snapshot: PlaySnapshot, shown_t: float, progress: float) -> None:
         """Draw ``snapshot`` (made at song time ``snapshot.t``) with the arrows where they are at ``shown_t``
@@ -78,13 +93,14 @@ class TrackView:
         now = snapshot.t
         with frame.batch.batched():  # the shapes between two texts go in one draw
             for p, chart in enumerate(self.charts):
-                layout = TrackLayout(frame, p, players, self.speed)
+                layout = TrackLayout(frame, p, players)
                 beat = float(chart.timing.beat_at(shown_t))
                 play = snapshot.players[p]
+                scroller = self.scrollers[p]
                 self._draw_lane_backdrop(frame, layout)
                 self._draw_receptors(frame, layout, play, beat)
-                self._draw_holds(frame, layout, play, beat)
-                self._draw_notes(frame, layout, play, beat)
+                self._draw_holds(frame, layout, play, scroller, beat, shown_t)
+                self._draw_notes(frame, layout, play, scroller, beat, shown_t)
                 self._draw_hud(frame, layout, play, p, now)
             ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
 
@@ -101,19 +117,18 @@ class TrackView:
         frame.batch.draw(pack_instances(centers, np.stack([sizes, sizes], 1), PANEL_ROTATIONS, colors,
                                         Shape.RECEPTOR, 0.0))
 
-    def _note_y(self, lay: TrackLayout, beats: np.ndarray, beat: float) -> np.ndarray:
-        return lay.receptor_y + (beats - beat) * lay.pixels_per_beat
-
-    def _draw_holds(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, beat: float) -> None:
+    def _draw_holds(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, scroller: ArrowScroller,
+                    beat: float, t: float) -> None:
         notes = play.notes
-        bodies = notes.mask(NoteKind.HOLD, NoteKind.ROLL) & ~play.hidden
-        active = {h.note_index: h for h in play.holds}
-        idx = np.flatnonzero(bodies)
-        if not idx.size:
+        idx, head, tail = scroller.hold_offsets(beat, t)
+        idx_keep = ~play.hidden[idx]
+        if not idx_keep.any():
             return
-        top = self._note_y(lay, notes.beat[idx], beat)
-        bottom = self._note_y(lay, notes.end_beat[idx], beat)
-        held = np.array([i in active for i in idx])
+        idx, head, tail = idx[idx_keep], head[idx_keep], tail[idx_keep]
+        active = {h.note_index for h in play.holds}
+        top = lay.receptor_y + np.minimum(head, tail) * lay.spacing
+        bottom = lay.receptor_y + np.maximum(head, tail) * lay.spacing
+        held = np.array([i in active for i in idx.tolist()], dtype=bool)
         top = np.where(held, np.maximum(top, lay.receptor_y), top)
         keep = (bottom > -lay.arrow) & (top < lay.bottom) & (bottom > top)
         if not keep.any():
@@ -134,18 +149,19 @@ class TrackView:
             frame.batch.draw(pack_instances(heads, lay.arrow, np.take(PANEL_ROTATIONS, notes.panel[idx][held]),
                                             (0.7, 1.0, 0.7, 1.0), Shape.ARROW, lay.arrow * 0.06))
 
-    def _draw_notes(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, beat: float) -> None:
+    def _draw_notes(self, frame: Frame, lay: TrackLayout, play: PlayerSnapshot, scroller: ArrowScroller,
+                    beat: float, t: float) -> None:
         notes = play.notes
-        y = self._note_y(lay, notes.beat, beat)
+        idx, offsets = scroller.visible(beat, t, lay.before, lay.after)
+        shown = ~play.hidden[idx]
         active = {h.note_index for h in play.holds}
-        visible = ~play.hidden & (y > -lay.arrow) & (y < lay.bottom)
-        if active:
-            visible[list(active)] = False  # drawn on the receptor by _draw_holds
-        idx = np.flatnonzero(visible)
+        if active:  # held heads are drawn on the receptor by _draw_holds
+            shown &= ~np.isin(idx, list(active))
+        idx, y = idx[shown], lay.receptor_y + offsets[shown] * lay.spacing
         if not idx.size:
             return
         kinds = notes.kind[idx]
-        centers = np.stack([lay.x[notes.panel[idx]], y[idx]], axis=1)
+        centers = np.stack([lay.x[notes.panel[idx]], y], axis=1)
         mines = kinds == NoteKind.MINE
         arrows = ~mines
         if arrows.any():

@@ -136,7 +136,7 @@ def test_stage_is_drawn_first_behind_the_track(ctx, gl_window, tmp_path: Path, s
     alone_renderer.release()
     frame = frame.astype(int)
     h, w, _ = frame.shape
-    layout = TrackLayout(app.frame, 0, 1, setup.settings.scroll_speed)
+    layout = TrackLayout(app.frame, 0, 1)
     beside = slice(int(layout.left + layout.width + 20), w)
     diff = np.abs(frame[8:, beside] - alone[8:, beside]).max(axis=2)
     assert (diff <= 2).mean() > 0.99

@@ -37,7 +37,7 @@ while True:
     gen += 1
     book.tables = tables(gen)
     book.save()
-    save_settings(Settings(scroll_speed=1.0 + gen % 19, volume=(gen % 10) / 10), dirs.settings_file)
+    save_settings(Settings(speed_p1=f"{1 + gen % 19}x", volume=(gen % 10) / 10), dirs.settings_file)
 """
 
 
@@ -85,8 +85,8 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
         if gen:
             # each file is whole, old or new; the settings may lag the scores by one generation per kill
             # that fell between the two saves, and never go back
-            written = [g for g in range(settings_gen, gen + 1) if settings.scroll_speed == 1.0 + g % 19]
-            assert written, f"settings {settings.scroll_speed} match no generation in {settings_gen}..{gen}"
+            written = [g for g in range(settings_gen, gen + 1) if settings.speed_p1 == f"{1 + g % 19}x"]
+            assert written, f"settings {settings.speed_p1} match no generation in {settings_gen}..{gen}"
             settings_gen = written[-1]
         last = gen
     assert last >= 3 and interrupted, "no save finished or none was interrupted: nothing was exercised"

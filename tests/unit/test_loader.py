@@ -270,14 +270,15 @@ def test_broken_files_raise_one_clear_error(tmp_path: Path, raw: bytes, reason: 
     assert "\n" not in message
 
 
-def test_fake_segments_and_ignored_ssc_tags(tmp_path: Path) -> None:
+def test_fake_segments_and_ssc_scrolls(tmp_path: Path) -> None:
     own = {"BPMS": "0=120", "FAKES": "2=1", "SCROLLS": "0=1,4=0.5", "SPEEDS": "0=1=0=0"}
     notes = note_rows([(1, 0, "1"), (2, 1, "1"), (Fraction(5, 2), 2, "M"), (3, 3, "1")])
     charts = [ChartSpec(notes, "Hard", timing=own), ChartSpec(notes, "Easy", timing={"LABELS": "0=Start"})]
     song = load_song(write_song(tmp_path, "s", ssc_text(charts), suffix=".ssc"))
     easy, hard = song.charts
     assert [NoteKind(k).name for k in hard.notes.kind] == ["TAP", "FAKE", "TAP"]  # the fake mine is gone
-    assert hard.unsupported == ("SCROLLS ignored", "mine in a warp or fake segment x1")
+    assert hard.unsupported == ("mine in a warp or fake segment x1",)  # #SCROLLS are read now (issue 16)
+    assert hard.scroll.displayed_beat(6.0) == 5.0 and hard.scroll.changes and not easy.scroll.changes
     assert [NoteKind(k).name for k in easy.notes.kind] == ["TAP", "TAP", "MINE", "TAP"]
     assert song.warnings == ("Easy chart has its own timing but no #BPMS; using the song's timing",)
 
