@@ -24,13 +24,17 @@ if TYPE_CHECKING:
 
 VISIBLE_ROWS = 9
 SCORE_ROWS = 3
+# Key -> (player, whether it turns the mod to its next kind rather than stepping its speed).
+SPEED_KEYS = {pygame.K_F1: (0, False), pygame.K_F2: (1, False), pygame.K_F3: (0, True), pygame.K_F4: (1, True)}
 
 
 class SongSelectScreen:
     """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
 
-    O opens the options; R watches the replay of the highlighted chart's best score; A makes charts for a
-    music file the player names (into ``autochart_out``, the ``autochart`` command's default folder).
+    F1/F2 make player 1's/2's speed mod faster (Shift: slower), F3/F4 turn it to the next kind (x, C, M); the
+    change is saved at once. O opens the options; R watches the replay of the highlighted chart's best score; A
+    makes charts for a music file the player names (into ``autochart_out``, the ``autochart`` command's default
+    folder).
     """
 
     def __init__(self, stages: StageChoice, autochart_out: Path = DEFAULT_OUT) -> None:
@@ -77,6 +81,9 @@ class SongSelectScreen:
             self.picked_stage[song.folder] = self.stages.cycle(self.stage_for(song), step)
         elif key == pygame.K_KP_ENTER:
             self.two_players = not self.two_players
+        elif key in SPEED_KEYS:
+            player, kind = SPEED_KEYS[key]
+            self._change_speed(player, kind, -1 if event.mod & pygame.KMOD_SHIFT else 1)
         elif key in (pygame.K_RETURN, pygame.K_SPACE) and self.songs:
             self._start()
         elif key == pygame.K_o:
@@ -89,6 +96,23 @@ class SongSelectScreen:
             from game.screens.autochart_prompt import AutochartPromptScreen
 
             self.app.push(AutochartPromptScreen(self.autochart_out, self.add_song))
+
+    def _change_speed(self, player: int, kind: bool, direction: int) -> None:
+        """One step of a player's speed mod (or its next kind), saved at once (a failure is one message)."""
+        from game.config import save_settings
+        from game.screens.option_rows import SpeedRow
+
+        row = SpeedRow(player)
+        settings = self.app.settings
+        if kind:
+            row.next_kind(settings, direction)
+        else:
+            row.adjust(settings, direction, False)
+        path = self.app.services.dirs.settings_file
+        try:
+            save_settings(settings, path)
+        except OSError as exc:
+            self.app.notify(f"{path}: cannot save the settings ({exc.strerror or exc}); they last until you quit")
 
     def add_song(self, simfile: Path) -> None:
         """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
@@ -161,8 +185,8 @@ class SongSelectScreen:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
         self._draw_broken(frame)
-        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  R replay  "
-                  "A chart a file  O options  Esc back",
+        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  F1/F2 speed "
+                  "(Shift slower)  F3/F4 speed type  R replay  A chart a file  O options  Esc back",
                   w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_details(self, frame: Frame, song: Song) -> None:
@@ -193,10 +217,19 @@ class SongSelectScreen:
             label, color = f"Stage: {title} ({name})", ui.TEXT
         y = h * 0.25 + len(song.charts) * h * 0.065
         text.draw(label, x, y, int(h * 0.035), color, max_width=column)
+        text.draw(self.speed_line(), x, y + h * 0.05, int(h * 0.03), ui.TEXT, max_width=column)
         chart = song.charts[self.chart_index]
+        y += h * 0.05
         text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM, max_width=column)
         draw_score_table(frame, self.best_scores(song, chart), x, y + h * 0.11, w * 0.38, h * 0.045, SCORE_ROWS,
                          judgments=False)
+
+    def speed_line(self) -> str:
+        """The speed mods the play will use: player 1's, and player 2's when two play."""
+        from game.config import speed_mods
+
+        mods = speed_mods(self.app.settings)
+        return f"Speed P1 {mods[0]}" + (f"   P2 {mods[1]}" if self.two_players else "")
 
     def _draw_broken(self, frame: Frame) -> None:
         broken = self.app.services.broken if self.app else []
