@@ -25,13 +25,13 @@ if TYPE_CHECKING:
 VISIBLE_ROWS = 9
 SCORE_ROWS = 3
 # Key -> (player, whether it turns the mod to its next kind rather than stepping its speed).
-SPEED_KEYS = {pygame.K_F1: (0, False), pygame.K_F2: (1, False), pygame.K_F3: (0, True), pygame.K_F4: (1, True)}
+SPEED_KEYS = {pygame.K_F5: (0, False), pygame.K_F6: (1, False), pygame.K_F7: (0, True), pygame.K_F8: (1, True)}
 
 
 class SongSelectScreen:
     """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
 
-    F1/F2 make player 1's/2's speed mod faster (Shift: slower), F3/F4 turn it to the next kind (x, C, M); the
+    F5/F6 make player 1's/2's speed mod faster (Shift: slower), F7/F8 turn it to the next kind (x, C, M); the
     change is saved at once. O opens the options; R watches the replay of the highlighted chart's best score; A
     makes charts for a music file the player names (into ``autochart_out``, the ``autochart`` command's default
     folder).
@@ -185,8 +185,8 @@ class SongSelectScreen:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
         self._draw_broken(frame)
-        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  F1/F2 speed "
-                  "(Shift slower)  F3/F4 speed type  R replay  A chart a file  O options  Esc back",
+        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  F5/F6 speed "
+                  "(Shift slower)  F7/F8 speed type  R replay  A chart a file  O options  Esc back",
                   w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_details(self, frame: Frame, song: Song) -> None:

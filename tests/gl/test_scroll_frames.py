@@ -127,3 +127,52 @@ def test_an_xmod_spaces_the_same_arrows_by_beats(gl_window, tmp_path: Path) -> N
     gaps = [b - a for _, rows in frames for a, b in zip(rows, rows[1:], strict=False)]
     assert len(gaps) > 40
     np.testing.assert_allclose(gaps, 2 * layout.spacing, atol=1.5)
+
+
+def test_each_player_chooses_a_speed_on_song_select_and_in_the_options(ctx, gl_window, tmp_path: Path) -> None:
+    """F5/F6 step player 1's/2's speed (Shift: slower), F7/F8 turn it to the next kind; saved at once, and the
+    play's track scrolls each player at their own mod. In the options, Left/Right step it and Enter turns it."""
+    import tomllib
+
+    import pygame
+
+    from game.audio.music import MusicPlayer
+    from game.screens.option_rows import SpeedRow
+    from game.screens.options import OptionsScreen
+    from game.screens.song_select import SongSelectScreen
+    from game.screens.stage_choice import StageChoice
+
+    manual = ManualClock(10.0)
+    services = Services(settings=Settings(), dirs=UserDirs(tmp_path / "config", tmp_path / "data"))
+    app = App(window=gl_window, clock=manual, services=services, step=manual.step)
+    app.services.songs = [_song(tmp_path / "songs")]
+    app.services.music = MusicPlayer(None, 44100, 1024)
+    select = SongSelectScreen(StageChoice(off=True))
+    app.push(select)
+
+    def press(key: int, mod: int = 0) -> None:
+        select.handle(pygame.event.Event(pygame.KEYDOWN, key=key, mod=mod))
+
+    for key, mod in ((pygame.K_F5, 0), (pygame.K_F5, 0), (pygame.K_F5, pygame.KMOD_LSHIFT), (pygame.K_F8, 0),
+                     (pygame.K_F6, 0), (pygame.K_KP_ENTER, 0)):
+        press(key, mod)
+    assert (app.settings.speed_p1, app.settings.speed_p2) == ("2.25x", "C410")
+    assert select.speed_line() == "Speed P1 2.25x   P2 C410"
+    saved = tomllib.loads((tmp_path / "config" / "settings.toml").read_text())
+    assert saved == {"speed_p1": "2.25x", "speed_p2": "C410"}
+    press(pygame.K_RETURN)
+    play = app.top
+    assert isinstance(play, GameplayScreen)
+    assert [str(m) for m in play.view.mods] == ["2.25x", "C410"]
+    app.pop()
+
+    options = OptionsScreen(StageChoice(off=True))
+    app.push(options)
+    options.index = next(i for i, r in enumerate(options.rows) if r == SpeedRow(0))
+    for key in (pygame.K_RIGHT, pygame.K_RETURN, pygame.K_RIGHT):
+        options.handle(pygame.event.Event(pygame.KEYDOWN, key=key, mod=0))
+    assert app.settings.speed_p1 == "C510"  # 2.5x is C500 at 200 BPM, then 10 BPM faster
+    app.pop()
+    app.pop()
+    app.release()
+    assert tomllib.loads((tmp_path / "config" / "settings.toml").read_text())["speed_p1"] == "C510"
