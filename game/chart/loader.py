@@ -2,8 +2,11 @@
 
 Every problem that makes a song unusable raises :class:`SongLoadError` with one line
 ``"<simfile>: <problem>"`` (cut to a sane length); softer problems (a missing audio file, dropped note
-types, odd tags) become ``Song.warnings`` / ``Chart.unsupported`` and the caller decides. Every number
-comes through ``game.chart.fields`` (so ``game.numeric``), and every file through ``game.paths.inside``.
+types, odd tags) become ``Song.warnings`` / ``Chart.unsupported`` and the caller decides. Charts are read as
+StepMania reads them (``game.chart.notedata``, ``game.chart.timing_tags``): what it adjusts (a wide row, an
+unknown character, a lone hold head, a note off its 1/48-beat grid, a negative .ssc BPM) is one warning line, never
+a rejection. Every number comes through ``game.chart.fields`` (so ``game.numeric``), and every file through
+``game.paths.inside``.
 """
 
 from __future__ import annotations
