@@ -21,6 +21,7 @@ from typing import Any
 import tomli_w
 
 from game.atomic import write_text_atomic
+from game.chart.scroll import X_RANGE, SpeedMod
 from game.input.keyboard import BindingError, KeyBindings
 from game.numeric import NumberError, bounded_int, finite_float
 from game.play.presets import JUDGE_PRESETS
@@ -31,6 +32,8 @@ from game.userfile import read_user_text
 SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium": (1024, "bilinear"),
                                               "high": (4096, "gauss3")}
 SHADOW_QUALITIES = ("stage", *SHADOW_PRESETS)
+SPEED_SETTINGS = ("speed_p1", "speed_p2")  # one speed mod a player, by player number
+_LEGACY_SPEED = "scroll_speed"  # the one XMod both players shared before speed mods (read, never written)
 RESOLUTIONS = ((800, 600), (1024, 768), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
 
 
@@ -40,7 +43,8 @@ class Settings:
 
     audio_offset_ms: float = 0.0  # added to the song time: positive = notes are judged later
     visual_delay_ms: float = 0.0  # shifts only what is drawn, not the judging
-    scroll_speed: float = 2.0  # arrow speed multiplier (x-mod)
+    speed_p1: str = "2x"  # player 1's speed mod as StepMania writes it: 2x (XMod), C450 (CMod), M600 (MMod)
+    speed_p2: str = "2x"
     judge_preset: str = "stepmania"
     judge_scale: float = 1.0  # timing-window scale (judge difficulty)
     fail_enabled: bool = True
@@ -57,7 +61,7 @@ class Settings:
 
 # the range of every numeric setting (each checked by game.numeric, the one validator)
 _RANGES: dict[str, tuple[float, float]] = {
-    "scroll_speed": (0.1, 20.0), "judge_scale": (0.1, 5.0), "volume": (0.0, 1.0),
+    "judge_scale": (0.1, 5.0), "volume": (0.0, 1.0),
     "width": (160, 16384), "height": (120, 16384),
     "audio_offset_ms": (-2000.0, 2000.0), "visual_delay_ms": (-2000.0, 2000.0),
 }
@@ -103,6 +107,11 @@ def _coerce(name: str, value: Any, default: Any) -> Any:
         except BindingError as exc:
             raise ValueError(str(exc)) from None
         value = dict(value)
+    if name in SPEED_SETTINGS:
+        try:
+            value = str(SpeedMod.parse(value))
+        except ValueError as exc:
+            raise ValueError(f"'{name}': {exc}") from None
     check = _CHECKS.get(name)
     if check is not None and not check(value):
         raise ValueError(f"'{name}' = {value!r} is out of range")
@@ -115,6 +124,7 @@ def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
     values: dict[str, Any] = {}
     warnings: list[str] = []
     known = {f.name for f in dataclasses.fields(Settings)}
+    data = _with_legacy_speed(data, warnings)
     for name, value in data.items():
         if name not in known:
             warnings.append(f"unknown setting {name!r:.60} ignored (it stays in the file)")
@@ -124,6 +134,27 @@ def settings_from_dict(data: dict[str, Any]) -> tuple[Settings, list[str]]:
         except ValueError as exc:
             warnings.append(f"{exc}; using the default")
     return dataclasses.replace(defaults, **values), warnings
+
+
+def _with_legacy_speed(data: dict[str, Any], warnings: list[str]) -> dict[str, Any]:
+    """A settings file from before speed mods: its ``scroll_speed`` multiplier becomes both players' XMod."""
+    if _LEGACY_SPEED not in data:
+        return data
+    data = dict(data)
+    old = data.pop(_LEGACY_SPEED)
+    try:
+        mod = str(SpeedMod("x", finite_float(old, *X_RANGE)))
+    except NumberError as exc:
+        warnings.append(f"'{_LEGACY_SPEED}' {exc}; using the default")
+        return data
+    for name in SPEED_SETTINGS:
+        data.setdefault(name, mod)
+    return data
+
+
+def speed_mods(settings: Settings) -> tuple[SpeedMod, ...]:
+    """Each player's speed mod (validated when the settings were read)."""
+    return tuple(SpeedMod.parse(getattr(settings, name)) for name in SPEED_SETTINGS)
 
 
 class _Broken(Exception):
