@@ -33,8 +33,8 @@ QUANT_COLORS = np.array([
 ], dtype=np.float32)
 JUDGMENT_NAMES = {Judgment.W1: ("Marvelous", "W1"), Judgment.W2: ("Perfect", "W2"), Judgment.W3: ("Great", "W3"),
                   Judgment.W4: ("Good", "W4"), Judgment.W5: ("Boo", "W5"), Judgment.MISS: ("Miss", "Miss"),
-                  Judgment.HOLD_OK: ("OK", "HoldOK"), Judgment.HOLD_NG: ("NG", "HoldNG"),
-                  Judgment.MINE_HIT: ("Mine!", "MinesHit")}
+                  Judgment.HOLD_OK: ("OK", "Held"), Judgment.HOLD_NG: ("NG", "LetGo"),
+                  Judgment.MINE_HIT: ("Mine!", "HitMine"), Judgment.HOLD_MISSED: ("NG", "MissedHold")}
 JUDGMENT_SHOW_S = 0.8
 LANE_BACKDROP = (0.0, 0.0, 0.0, 0.55)  # darkens the stage behind the arrows so they stay readable
 
@@ -134,7 +134,7 @@ class TrackView:
         if not keep.any():
             return
         idx, top, bottom, held = idx[keep], top[keep], bottom[keep], held[keep]
-        dropped = play.hold_outcome[idx] == Judgment.HOLD_NG
+        dropped = np.isin(play.hold_outcome[idx], (Judgment.HOLD_NG, Judgment.HOLD_MISSED))  # greyed
         colors = np.where(held[:, None], (0.55, 1.0, 0.55, 0.95), (0.35, 0.8, 0.4, 0.85)).astype(np.float32)
         colors[dropped] = (0.4, 0.4, 0.4, 0.6)
         rolls = notes.kind[idx] == NoteKind.ROLL

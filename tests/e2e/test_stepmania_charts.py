@@ -98,7 +98,7 @@ def test_songs_lists_every_stepmania_chart_with_each_adjustment(game, tmp_path: 
         for chart in song.charts:
             report = _autoplay(song, chart)
             judged = report["judgments"]
-            assert judged["Miss"] == 0 and judged["HoldNG"] == 0 and judged["W1"] > 0, (song.title, judged)
+            assert judged["Miss"] == 0 and judged["LetGo"] == 0 and judged["W1"] > 0, (song.title, judged)
 
     report = tmp_path / "r.json"
     game("demo", "--headless", "--autoplay", "--songs-dir", str(songs_dir), "--song", "SevenRows", "--fps", "30",
