@@ -5,15 +5,13 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Protocol
 
+from game.plays import PlayHost
+
 if TYPE_CHECKING:
-    from game.audio.music import MusicPlayer
-    from game.config import Settings
     from game.render.batch2d import Batch2D
     from game.render.context import RenderContext
     from game.render.text import TextRenderer
     from game.render.window import Window
-    from game.scores import ScoreBook
-    from game.services import Services
 
 
 @dataclass
@@ -27,21 +25,12 @@ class Frame:
     height: int
 
 
-class ScreenHost(Protocol):
-    """What a screen may ask of the app that runs it (``game.app.App`` is the one host)."""
+class ScreenHost(PlayHost, Protocol):
+    """What a screen may ask of the app that runs it (``game.app.App`` is the one host): what a play needs
+    (settings, services, music, scores, notices) and the window and screen stack."""
 
     window: Window
-    services: Services
     stack: list[Screen]
-
-    @property
-    def settings(self) -> Settings: ...
-
-    @property
-    def music(self) -> MusicPlayer | None: ...
-
-    @property
-    def scores(self) -> ScoreBook: ...
 
     @property
     def top(self) -> Screen | None: ...
