@@ -10,8 +10,10 @@ the same target removes such leftovers once they are an hour old.
 from __future__ import annotations
 
 import contextlib
+import errno
 import glob
 import os
+import stat
 import tempfile
 import time
 from collections.abc import Iterator
@@ -29,6 +31,7 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", encoding: str = "
     if mode not in ("w", "wb"):
         raise ValueError(f"atomic_open mode must be 'w' or 'wb', not {mode!r}")
     target = Path(path)
+    _refuse_special(target)
     fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
     try:
         # newline="" keeps "\n" as written, so files are byte-identical on every platform.
@@ -46,6 +49,19 @@ def atomic_open(path: str | os.PathLike[str], mode: str = "w", encoding: str = "
         raise
     _fsync_dir(target.parent)
     _remove_stale_temps(target)
+
+
+def _refuse_special(target: Path) -> None:
+    """The rename would replace whatever stands at ``target``: a device (``/dev/null``, as root), a FIFO or a
+    folder is refused (NotRegularFileError) instead; a symlink is replaced as a link, as before."""
+    try:
+        mode = target.lstat().st_mode
+    except OSError:  # nothing there (or nothing we can see): the write itself says what is wrong
+        return
+    if not (stat.S_ISREG(mode) or stat.S_ISLNK(mode)):
+        from game.userfile import NotRegularFileError
+
+        raise NotRegularFileError(errno.EEXIST, "is not a regular file; not replacing it", str(target))
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str, encoding: str = "utf-8") -> None:

@@ -2,7 +2,8 @@
 
 hypothesis picks a command of ``game.cli`` and a list of its real options (read from its parser, so a new
 command or option is fuzzed without a change here) with hostile values: huge integers, nan, inf, -5, 0, empty
-text, paths into missing folders, /dev/null, a FIFO, long strings, surrogates, unknown and abbreviated options.
+text, paths into missing folders, /dev/null (read only: a file to write is a FIFO, never a real device, which a
+write that got through would replace, as root), a FIFO, long strings, surrogates, unknown and abbreviated options.
 Each case has at least one value the parser must refuse; it is run in-process through ``game.cli.main`` with a
 strict UTF-8 stdout (a few through a real ``run_game.py`` process) and passes when it exits non-zero with one
 line on stderr, no traceback, within a time limit. A second set of cases passes values the parser accepts but
@@ -171,7 +172,7 @@ def hostile_paths(tmp: Path) -> dict[str, list[str]]:
     undecodable = str(tmp / "\udcff" / "gone")  # a name in bytes that are not UTF-8, in a missing folder
     return {
         "input_file": ["", long, undecodable, missing, str(tmp / "a-folder"), os.devnull, str(fifo)],
-        "output_file": ["", long, f"{undecodable}/x", os.devnull, str(tmp / "a-folder"), str(tmp / "a-file" / "x"),
+        "output_file": ["", long, f"{undecodable}/x", str(fifo), str(tmp / "a-folder"), str(tmp / "a-file" / "x"),
                         f"{missing}/x"],
         "output_dir": ["", long, os.devnull, str(tmp / "a-file"), str(tmp / "a-file" / "sub")],
         "path": ["", long],

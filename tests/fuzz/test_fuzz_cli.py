@@ -46,8 +46,9 @@ def test_argument_fuzz(tmp_path: Path, monkeypatch) -> None:
 
 def test_real_processes_get_undecodable_arguments(tmp_path: Path) -> None:
     """Arguments as the OS hands them (bytes that are not UTF-8) to a real process."""
+    os.mkfifo(tmp_path / "fifo")
     for argv in (["demo", "--autoplay", "--fps", "\udcff"], ["play", "--song\udcff", "x"],
-                 ["render", "--stage", "simple", "--out", os.devnull]):
+                 ["render", "--stage", "simple", "--out", str(tmp_path / "fifo")]):
         outcome = run_process(argv, tmp_path / "home")
         assert check_parser_case(outcome) is None, outcome
 

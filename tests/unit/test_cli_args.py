@@ -42,7 +42,8 @@ def test_no_parser_matches_abbreviations() -> None:
     ["demo", "--autoplay", "--frame", "2"],  # --frames-dir or --frame-every
     ["render", "--stage", "simple", "--out", "x.png", "--shadow", "512"],
 ])
-def test_abbreviated_options_are_refused(argv: list[str]) -> None:
+def test_abbreviated_options_are_refused(argv: list[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)
     _one_line_refusal(argv, "unrecognized arguments")
 
 
@@ -77,8 +78,11 @@ def test_demo_fps_must_be_a_usable_number(value: str) -> None:
     (["bench", "--out", "b", "--size", "99999x99999"], "--size"),
     (["bench", "--out", "b", "--map-size", "nan"], "--map-size"),
 ])
-def test_bad_numbers_of_every_command_are_one_line(argv: list[str], needle: str) -> None:
+def test_bad_numbers_of_every_command_are_one_line(argv: list[str], needle: str, tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.chdir(tmp_path)  # the relative outputs, were one accepted, land here
     _one_line_refusal(argv, needle)
+    assert not any(tmp_path.iterdir()), "nothing is written"
 
 
 def test_report_and_record_into_a_missing_folder_are_refused_before_playing(tmp_path: Path) -> None:
@@ -90,9 +94,37 @@ def test_report_and_record_into_a_missing_folder_are_refused_before_playing(tmp_
 
 
 @pytest.mark.parametrize("option", ["--report", "--record"])
-def test_report_onto_a_device_or_folder_is_refused(tmp_path: Path, option: str) -> None:
-    _one_line_refusal([*DEMO, option, os.devnull], option, "not a regular file")
+def test_report_onto_a_fifo_or_folder_is_refused(tmp_path: Path, option: str) -> None:
+    """(A FIFO stands for a device here: a write that got through would replace /dev/null itself, as root.)"""
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    _one_line_refusal([*DEMO, option, str(fifo)], option, "not a regular file")
     _one_line_refusal([*DEMO, option, str(tmp_path)], option, "not a regular file")
+
+
+def test_output_types_refuse_a_device_without_writing() -> None:
+    from game.cli_args import output_dir, output_file
+
+    for check in (output_file, output_dir):
+        with pytest.raises(argparse.ArgumentTypeError):
+            check(os.devnull)
+
+
+def test_atomic_writes_never_replace_a_fifo_or_folder(tmp_path: Path) -> None:
+    import stat
+
+    from game.atomic import write_text_atomic
+
+    fifo = tmp_path / "fifo"
+    os.mkfifo(fifo)
+    for target in (fifo, tmp_path):
+        with pytest.raises(OSError, match="not a regular file"):
+            write_text_atomic(target, "x")
+    assert stat.S_ISFIFO(fifo.stat().st_mode) and sorted(p.name for p in tmp_path.iterdir()) == ["fifo"]
+    link = tmp_path / "link"
+    link.symlink_to(fifo)
+    write_text_atomic(link, "x")  # a link is replaced as a link (as before), its target untouched
+    assert link.read_text() == "x" and stat.S_ISFIFO(fifo.stat().st_mode)
 
 
 def test_frames_dir_must_be_a_folder(tmp_path: Path) -> None:
@@ -101,8 +133,9 @@ def test_frames_dir_must_be_a_folder(tmp_path: Path) -> None:
     _one_line_refusal([*DEMO, "--frames-dir", str(tmp_path / "file" / "frames")], "--frames-dir", "not a folder")
 
 
-def test_render_out_onto_a_device_is_refused() -> None:
-    _one_line_refusal(["render", "--stage", "simple", "--out", os.devnull], "--out")
+def test_render_out_onto_a_fifo_is_refused(tmp_path: Path) -> None:
+    os.mkfifo(tmp_path / "fifo")
+    _one_line_refusal(["render", "--stage", "simple", "--out", str(tmp_path / "fifo")], "--out")
 
 
 def test_replay_must_be_a_regular_file(tmp_path: Path) -> None:
