@@ -17,6 +17,7 @@ from collections.abc import Callable
 from typing import Any
 
 from game.audio.clock import GET_POS_TRUNCATION_S, AudioClock
+from game.names import native_path
 
 DEFAULT_FREQUENCY = 44100
 # 1024 frames (23 ms at 44.1 kHz): small enough to keep latency low (and it is compensated),
@@ -83,7 +84,7 @@ class MusicPlayer:
 
         self.loaded = None
         try:
-            self._music.load(os.fspath(path))
+            self._music.load(native_path(path))  # the real bytes of a name that is not UTF-8
         except (pygame.error, OSError) as e:
             raise MusicError(f"{path}: cannot load music: {e}") from None
         self.loaded = os.fspath(path)
@@ -139,8 +140,15 @@ class MusicPlayer:
             self._music = None
 
 
+def apply_volume(music: MusicPlayer | None, volume: float) -> None:
+    """Set the music volume (0..1) of a player that has sound."""
+    if music is not None:
+        music.set_volume(volume)
+
+
 class AudioSongClock:
-    """Song time that follows the music actually heard (or the monotonic clock when silent).
+    """Song time that follows the music actually heard (or the monotonic clock when silent): a
+    ``game.clock.Clock``.
 
     ``start(t)`` with a negative ``t`` counts a lead-in on the monotonic clock
     and starts the music when the song time reaches zero, so notes can begin

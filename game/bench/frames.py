@@ -17,13 +17,13 @@ from typing import TYPE_CHECKING, Any
 
 from game.bench.scenes import offscreen_target, release_target
 from game.bench.timers import FrameTimer, median_ms, pass_timing
-from game.cli import BUNDLED_SONGS
+from game.paths import BUNDLED_SONGS
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
     from game.render.context import RenderContext
     from game.render.stage_renderer import StageRenderer
-    from game.scenes.stage import DancerDesc, StageDescriptor
+    from game.stages.stage import DancerDesc, StageDescriptor
 
 # (name, shadow effect overrides, frustum culling, back-face culling) of the target check's renderers
 REDRAW = {"dynamic_update": "redraw"}
@@ -58,9 +58,9 @@ class Extras:
             return
         if dancer:
             try:
-                from game.dancer.figure import DancerView
                 from game.dancer.layout import placement_of
                 from game.dancer.motion import DancerMotion
+                from game.render.dancer_view import DancerView
             except ImportError as exc:
                 self.notes.append(f"dancer not importable ({exc}); frames without it")
             else:  # placed by the stage's [dancer] table, as gameplay places it
@@ -78,7 +78,7 @@ class Extras:
 
         batch = Batch2D(self.ctx)
         self.frame = Frame(ctx=self.ctx, batch=batch, text=TextRenderer(self.ctx, batch=batch), width=0, height=0)
-        self.track = TrackView([chart], speed=2.0)
+        self.track = TrackView([chart])
         self.session = PlaySession(chart.notes, TimingWindows.stepmania())
 
     def items(self, t: float) -> list:
@@ -91,7 +91,7 @@ class Extras:
             return
         self.frame.width, self.frame.height = size
         self.session.advance(t)
-        self.track.draw(self.frame, self.session, t, t, 0.5)
+        self.track.draw(self.frame, self.session.snapshot(t), t, 0.5)
 
     def release(self) -> None:
         """Free the dancer's meshes and the track's batch and text."""

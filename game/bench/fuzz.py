@@ -1,122 +1,48 @@
-"""Fuzz campaigns: damaged replay, stage, settings, simfile and model files against the real loaders, and
-hostile arguments to every command (``game.bench.fuzz_cli``).
+"""Fuzz campaigns: damaged replay, scores, stage, settings, simfile and model files against the real loaders;
+drawn text and oversized images (``game.bench.fuzz_media``); hostile arguments to every command
+(``game.bench.fuzz_cli``).
 
 Each target writes a valid base file into a folder, then hypothesis feeds ``damaged`` copies of it (bytes
 deleted, replaced, repeated, swapped, cut off, deeply nested) to the loader. A case passes when it loads as a
 sound item or fails with the target's error type and a message that starts with the file's path; anything
 else (another exception, a message not naming the file, a broken item) is counted as a failure, and the run
 goes on. hypothesis is a test extra: it is imported only when a campaign runs. Used by the bench's ``fuzz``
-section and tests/fuzz.
+section and tests/fuzz. The player's saved files (replays, scores) are set up in :mod:`game.bench.fuzz_saved`.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass, field
+from contextlib import contextmanager
+from dataclasses import asdict
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from game.bench.fuzz_core import Campaign, FuzzResult, all_finite, damaged, names_file, one_short_line
+from game.bench.fuzz_media import GL_SETUPS, image_campaign
+
+if TYPE_CHECKING:
+    from collections.abc import Iterator
+
+    from game.render.context import RenderContext
+
 # Cases per target in the test suite (and the full bench), explicit examples aside.
-CASES = {"replay": 3000, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
-         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000}
+CASES = {"replay": 3000, "scores": 1500, "stage": 3000, "settings": 3000, "simfile_ssc": 1500, "simfile_sm": 1500,
+         "model_obj": 1500, "model_glb": 1500, "model_gltf": 1000, "image": 200, "text": 150, "cli_args": 400}
+DEFAULT_CASES = 1000  # a target of SETUPS not (yet) given its count in CASES
 
-# Bytes that matter to the formats under test (separators, quotes, signs, digits), mixed with random ones.
-_SPECIAL = list(b"#:;,=.-+0123456789/\\[]{}\"'\n\r\t ") + [0, 0xFF, 0xC3]
-_OPENERS = (b"[", b"{", b'{"a":', b"a=[", b"{a=")
+def _saved(target: str) -> Callable[[Path], Campaign]:
+    """A target of the player's saved files, set up by game.bench.fuzz_saved (imported when it runs)."""
 
+    def setup(tmp: Path) -> Campaign:
+        from game.bench.fuzz_saved import SETUPS as SAVED
 
-def damaged(base: bytes, max_edits: int = 6) -> Any:
-    """A hypothesis strategy: mostly ``base`` after 1..max_edits random edits; now and then random bytes or text.
+        return SAVED[target](tmp)
 
-    One of the edits is deep nesting: recursive parsers must not overflow the stack.
-    """
-    from hypothesis import strategies as st
-
-    payload = st.binary(max_size=12) | st.lists(st.sampled_from(_SPECIAL), max_size=12).map(bytes)
-    kinds = ("delete", "insert", "replace", "repeat", "truncate", "swap", "nest")
-
-    def edit(draw: Callable[[Any], Any], data: bytes) -> bytes:
-        at, span, kind = draw(st.integers(0, len(data))), draw(st.integers(0, 16)), draw(st.sampled_from(kinds))
-        if kind == "delete":
-            return data[:at] + data[at + span:]
-        if kind == "insert":
-            return data[:at] + draw(payload) + data[at:]
-        if kind == "replace":
-            return data[:at] + draw(payload) + data[at + span:]
-        if kind == "repeat":
-            return data[:at] + data[at:at + span] * draw(st.integers(2, 50)) + data[at:]
-        if kind == "nest":
-            return data[:at] + draw(st.sampled_from(_OPENERS)) * draw(st.integers(100, 5000)) + data[at:]
-        if kind == "truncate":
-            return data[:at]
-        a, b = sorted((at, draw(st.integers(0, len(data)))))  # swap two spans
-        return data[:a] + data[b:b + span] + data[a + span:b] + data[a:a + span] + data[b + span:]
-
-    @st.composite
-    def edited(draw: Callable[[Any], Any]) -> bytes:
-        data = base
-        for _ in range(draw(st.integers(1, max_edits))):
-            data = edit(draw, data)
-        return data
-
-    text = st.text(max_size=200).map(lambda s: s.encode("utf-8", "surrogatepass"))
-    return st.one_of(edited(), edited(), edited(), st.binary(max_size=200), text)
-
-
-@dataclass(frozen=True)
-class Campaign:
-    """One target: the file that gets damaged, its valid contents, and the check of one load."""
-
-    name: str
-    path: Path
-    base: bytes
-    check: Callable[[Path], str | None]  # None: a sound item or a clear error; else the problem
-    max_edits: int = 6
-    examples: tuple[bytes, ...] = ()  # inputs tried before the random ones (earlier finds)
-
-
-@dataclass
-class FuzzResult:
-    """What one campaign found."""
-
-    target: str
-    cases: int = 0
-    failures: int = 0
-    seconds: float = 0.0
-    slowest_case_ms: float = 0.0
-    first_failure: str | None = None  # the problem and the start of the input
-    failure_kinds: dict[str, int] = field(default_factory=dict)  # problem's first word -> count
-
-
-def _names_file(exc: Exception, path: Path) -> str | None:
-    return None if str(exc).startswith(f"{path}: ") else f"message does not name the file: {exc}"
-
-
-def _finite(*arrays: Any) -> bool:
-    return all(np.isfinite(a).all() for a in arrays)
-
-
-def _replay(tmp: Path) -> Campaign:
-    from game.input.events import PanelEvent
-    from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, load_replay
-
-    recorder = ReplayRecorder(ReplayHeader("Song", "Hard", 9, "0" * 40, "2024-05-01T12:00:00+00:00", {"speed": 2.0}))
-    recorder.extend(PanelEvent(i % 2, i % 4, i % 3 == 0, 0.25 * i) for i in range(12))
-    recorder.save(tmp / "valid.jsonl")
-
-    def check(path: Path) -> str | None:
-        try:
-            replay = load_replay(path)
-        except ReplayError as exc:
-            return _names_file(exc, path)
-        times = [e.t for e in replay.events]
-        return None if times == sorted(times) else "events out of time order"
-
-    return Campaign("replay", tmp / "fuzzed.jsonl", (tmp / "valid.jsonl").read_bytes(), check,
-                    examples=(b"[" * 100000 + b"\n",))  # found by the fuzzer: RecursionError escaped json.loads
+    return setup
 
 
 STAGE = b"""
@@ -151,13 +77,12 @@ clouds = { coverage = 0.5, scale = 30, wind = [1, 2] }
 
 [effect_params]
 map_size = 1024
-ramp = "ramps/bands.png"
-nested = { colors = ["#ff0000", "ramps/other.png"] }
+filter = "gauss3"
 """
 
 
 def _stage(tmp: Path) -> Campaign:
-    from game.scenes.stage import StageError, load_stage
+    from game.stages.stage import StageError, load_stage
 
     (tmp / "stages").mkdir()
     (tmp / "models").mkdir()
@@ -168,10 +93,10 @@ def _stage(tmp: Path) -> Campaign:
         try:
             stage = load_stage(path)
         except StageError as exc:
-            return _names_file(exc, path)
-        if not all(_finite(*stage.camera.pose(t)) for t in (0.0, 3.3, 1e7)):
+            return names_file(exc, path)
+        if not all(all_finite(*stage.camera.pose(t)) for t in (0.0, 3.3, 1e7)):
             return "camera pose not finite"
-        return None if all(_finite(ref.matrix()) for ref in stage.models) else "model matrix not finite"
+        return None if all(all_finite(ref.matrix()) for ref in stage.models) else "model matrix not finite"
 
     examples = (b"a = " + b"[" * 100000, b"a = " + b"{b=" * 100000,
                 STAGE.replace(b"models/box.obj", b"models/\\u0000box.obj"),
@@ -280,9 +205,13 @@ SIMFILES = {
 }
 
 
+SIMFILE_SECONDS = 2.0  # the longest one damaged simfile may take to load or be refused (real ones: ms)
+
+
 def _simfile(tmp: Path, suffix: str) -> Campaign:
     import soundfile
 
+    from game.bench.fuzz_examples import check_song, simfile_examples
     from game.chart.loader import SongLoadError, load_song
 
     folder = tmp / "Song"
@@ -290,23 +219,19 @@ def _simfile(tmp: Path, suffix: str) -> Campaign:
     soundfile.write(str(folder / "song.ogg"), np.zeros(1600, dtype=np.float32), 8000, format="OGG", subtype="VORBIS")
 
     def check(path: Path) -> str | None:
+        start = time.perf_counter()
         try:
             song = load_song(path.parent)
         except SongLoadError as exc:
-            return _names_file(exc, path)
-        if not song.charts:
-            return "a song without charts"
-        for chart in song.charts:
-            notes = chart.notes
-            if not (len(notes) and _finite(notes.time, notes.end_time)):
-                return "no notes or times not finite"
-            if not ((np.diff(notes.time) >= 0).all() and ((notes.panel >= 0) & (notes.panel < 4)).all()):
-                return "notes out of order or panel out of range"
-        return None
+            problem = one_short_line(exc, path)
+        else:
+            problem = check_song(song)
+        if problem is None and time.perf_counter() - start > SIMFILE_SECONDS:
+            problem = f"slow: {time.perf_counter() - start:.1f} s"
+        return problem
 
-    # found by the fuzzer: a file cut after an escaping backslash made msdparser's lexer fail an assert
     return Campaign(f"simfile_{suffix[1:]}", folder / f"Song{suffix}", SIMFILES[suffix], check,
-                    examples=(SIMFILES[suffix][:SIMFILES[suffix].index(b"#MUSIC") + 6] + b"\\",))
+                    examples=simfile_examples(SIMFILES[suffix]))
 
 
 OBJ = b"""mtllib box.mtl
@@ -328,17 +253,18 @@ f -1/-1/-1 -2/-2/-1 -3/-3/-1
 
 
 def _check_model(path: Path) -> str | None:
-    from game.scenes.model import ModelError, load_model
+    from game.stages.model import ModelError, load_model
 
     try:
         model = load_model(path)
     except ModelError as exc:
-        return _names_file(exc, path)
+        return one_short_line(exc, path)
     if not model.meshes:
         return "a model without meshes"
-    for mesh in model.meshes:
-        if not _finite(mesh.positions, mesh.normals, mesh.transform):
-            return "mesh data not finite"
+    for mesh in model.meshes:  # what is uploaded is float32: it must be finite as float32
+        uvs = () if mesh.uvs is None else (mesh.uvs,)
+        if not all_finite(mesh.positions, mesh.normals, mesh.transform.astype(np.float32), *uvs):
+            return "mesh data not finite as float32"
         if not (mesh.indices.size and int(mesh.indices.max()) < mesh.vertex_count):
             return "no indices or an index out of range"
     return None
@@ -348,10 +274,12 @@ def _model(tmp: Path, kind: str) -> Campaign:
     import trimesh
     from PIL import Image
 
+    from game.bench.fuzz_examples import gltf_examples, obj_examples
+
     if kind == "obj":
         (tmp / "box.mtl").write_text("newmtl skin\nKd 0.8 0.2 0.1\nmap_Kd skin.png\n")
         Image.new("RGBA", (4, 4), (200, 40, 20, 255)).save(tmp / "skin.png")
-        return Campaign("model_obj", tmp / "box.obj", OBJ, _check_model)
+        return Campaign("model_obj", tmp / "box.obj", OBJ, _check_model, examples=obj_examples(OBJ))
     if kind == "glb":
         box = trimesh.creation.box()
         box.visual = trimesh.visual.TextureVisuals(uv=np.random.default_rng(1).random((len(box.vertices), 2)),
@@ -364,21 +292,22 @@ def _model(tmp: Path, kind: str) -> Campaign:
     for name, data in files.items():
         (tmp / name).write_bytes(data)
     return Campaign("model_gltf", tmp / "model.gltf", files["model.gltf"], _check_model, max_edits=4,
-                    examples=(b"[" * 100000,))  # found by the fuzzer: RecursionError escaped json.loads
+                    examples=(b"[" * 100000, *gltf_examples(files["model.gltf"])))  # "[": RecursionError once
 
 
 SETUPS: dict[str, Callable[[Path], Campaign]] = {
-    "replay": _replay, "stage": _stage, "settings": _settings,
+    "replay": _saved("replay"), "scores": _saved("scores"), "stage": _stage, "settings": _settings,
     "simfile_ssc": lambda tmp: _simfile(tmp, ".ssc"), "simfile_sm": lambda tmp: _simfile(tmp, ".sm"),
     "model_obj": lambda tmp: _model(tmp, "obj"), "model_glb": lambda tmp: _model(tmp, "glb"),
-    "model_gltf": lambda tmp: _model(tmp, "gltf"),
+    "model_gltf": lambda tmp: _model(tmp, "gltf"), "image": image_campaign,
 }
 
 
-def prepare(target: str, folder: Path) -> Campaign:
-    """Write ``target``'s base files into ``folder`` (made if needed), the base file included."""
+def prepare(target: str, folder: Path, ctx: RenderContext | None = None) -> Campaign:
+    """Write ``target``'s base files into ``folder`` (made if needed), the base file included; GL targets
+    (``GL_SETUPS``) need ``ctx``."""
     folder.mkdir(parents=True, exist_ok=True)
-    campaign = SETUPS[target](folder)
+    campaign = GL_SETUPS[target](folder, ctx) if target in GL_SETUPS else SETUPS[target](folder)
     campaign.path.write_bytes(campaign.base)
     return campaign
 
@@ -387,7 +316,15 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
     """The explicit examples, then ``cases`` hypothesis examples; every case is tried, failures are counted.
 
     Raises RuntimeError when the base file itself fails its check (the campaign would measure nothing).
+    The campaign's ``cleanup`` runs at the end either way.
     """
+    try:
+        return _run(campaign, cases)
+    finally:
+        campaign.cleanup()
+
+
+def _run(campaign: Campaign, cases: int) -> FuzzResult:
     from hypothesis import HealthCheck, given, settings
 
     problem = campaign.check(campaign.path)
@@ -416,7 +353,8 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
         one(data)
 
     @settings(max_examples=cases, deadline=None, database=None, suppress_health_check=list(HealthCheck))
-    @given(data=damaged(campaign.base, campaign.max_edits))
+    @given(data=campaign.strategy() if campaign.strategy else damaged(campaign.base, campaign.max_edits,
+                                                                      campaign.tokens))
     def generated(data: bytes) -> None:
         one(data)
 
@@ -425,10 +363,36 @@ def run_campaign(campaign: Campaign, cases: int) -> FuzzResult:
     return result
 
 
-def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print) -> dict[str, Any]:
-    """Every target (``cases`` each; None: the test suite's counts) in sub-folders of ``folder``.
+def targets() -> list[str]:
+    """Every fuzz target: those of ``CASES`` in its order, then any other of ``SETUPS`` or ``GL_SETUPS`` (a new
+    target shows up in the campaigns and the bench report whichever table it is added to first)."""
+    return [*CASES, *(target for target in (*SETUPS, *GL_SETUPS) if target not in CASES)]
 
-    ``{"targets": [FuzzResult records]}``, or ``{"skipped": ...}`` when hypothesis is not installed.
+
+def _run_target(target: str, folder: Path, cases: int, ctx: RenderContext | None) -> FuzzResult:
+    """One target's campaign; a target without a set-up, or whose set-up or base file fails, is one failure."""
+    if target == "cli_args":  # every command's arguments: its own campaign (hostile argv, real processes)
+        from game.bench.fuzz_cli import run_cli_campaign
+
+        return run_cli_campaign(folder / target, cases)
+    if target not in SETUPS and target not in GL_SETUPS:
+        return FuzzResult(target, failures=1, first_failure="no set-up: add it to game.bench.fuzz.SETUPS",
+                          failure_kinds={"no set-up": 1})
+    try:
+        return run_campaign(prepare(target, folder / target, ctx), cases)
+    except Exception as exc:  # noqa: BLE001 - one broken campaign must not hide the others' counts
+        kind = type(exc).__name__
+        return FuzzResult(target, failures=1, first_failure=f"{kind}: {str(exc)[:200]}", failure_kinds={kind: 1})
+
+
+def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] = print,
+             ctx: RenderContext | None = None) -> dict[str, Any]:
+    """Every target (``cases`` each; None: the test suite's counts, ``DEFAULT_CASES`` for a target not in
+    ``CASES``) in sub-folders of ``folder``; the GL targets draw on ``ctx`` (without one, on a hidden window of
+    their own; skipped without OpenGL).
+
+    ``{"targets": [FuzzResult records], "cases": total, "failures": total}``, or ``{"skipped": ...}`` when
+    hypothesis is not installed.
     """
     try:
         import hypothesis  # noqa: F401 - a test extra: only its presence is checked here
@@ -439,15 +403,38 @@ def fuzz_all(folder: Path, cases: int | None = None, log: Callable[[str], None] 
     records = []
     set_hypothesis_home_dir(folder / ".hypothesis")  # its cache goes there, not into the caller's working folder
     try:
-        for target in SETUPS:
-            result = run_campaign(prepare(target, folder / target), CASES[target] if cases is None else cases)
-            log(f"fuzz: {target} {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
-            records.append(asdict(result))
-        from game.bench.fuzz_cli import CLI_CASES, run_cli_campaign  # every command's arguments
-
-        result = run_cli_campaign(folder / "cli_args", CLI_CASES if cases is None else cases)
-        log(f"fuzz: cli_args {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s")
-        records.append(asdict(result))
+        with gl_context(ctx) as gl:
+            for target in targets():
+                if target in GL_SETUPS and gl is None:
+                    log(f"fuzz: {target}: skipped, no OpenGL")
+                    continue
+                result = _run_target(target, folder, CASES.get(target, DEFAULT_CASES) if cases is None else cases,
+                                     gl)
+                problem = f" (first: {result.first_failure[:160]})" if result.failures else ""
+                log(f"fuzz: {target}: {result.cases} cases, {result.failures} failures, {result.seconds:.1f} s"
+                    f"{problem}")
+                records.append(asdict(result))
     finally:
         set_hypothesis_home_dir(None)
-    return {"targets": records}
+    total_cases, total_failures = sum(r["cases"] for r in records), sum(r["failures"] for r in records)
+    log(f"fuzz: all {len(records)} targets: {total_cases} cases, {total_failures} failures")
+    return {"targets": records, "cases": total_cases, "failures": total_failures}
+
+
+@contextmanager
+def gl_context(ctx: RenderContext | None) -> Iterator[RenderContext | None]:
+    """``ctx``, or the context of a hidden window made (and closed) here; None when there is no OpenGL."""
+    if ctx is not None:
+        yield ctx
+        return
+    from game.render.window import GLUnavailableError, Window
+
+    try:
+        window = Window.create(size=(64, 64), title="cam2dance-fuzz", headless=True, vsync=False)
+    except GLUnavailableError:
+        yield None
+        return
+    try:
+        yield window.ctx
+    finally:
+        window.close()

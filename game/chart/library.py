@@ -7,6 +7,7 @@ from pathlib import Path
 
 from game.chart.loader import SIMFILE_SUFFIXES, SongLoadError, load_song, music_warning
 from game.chart.song import BrokenSong, Song
+from game.messages import cut
 
 __all__ = ["scan_songs", "find_song", "library_key", "pack_of"]
 
@@ -65,16 +66,17 @@ def library_key(song: Song, pack: str) -> tuple[str, str, str]:
 
 
 def find_song(songs: Sequence[Song], name: str) -> Song | None:
-    """The song whose title or folder name is ``name`` (case-insensitive), else the first whose
-    title or folder name contains it, else None."""
+    """The song whose title or folder name (as stored or as shown) is ``name`` (case-insensitive), else the
+    first whose title or folder name contains it, else None."""
     wanted = name.strip().casefold()
     if not wanted:
         return None
-    for song in songs:
-        if wanted in (song.title.casefold(), song.name.casefold()):
+    names = [(song, (song.title.casefold(), song.name.casefold(), song.display_name.casefold())) for song in songs]
+    for song, known in names:
+        if wanted in known:
             return song
-    for song in songs:
-        if wanted in song.title.casefold() or wanted in song.name.casefold():
+    for song, known in names:
+        if any(wanted in text for text in known):
             return song
     return None
 
@@ -86,7 +88,7 @@ def _load(folder: Path) -> Song | BrokenSong:
     except SongLoadError as exc:
         return BrokenSong(folder, str(exc))
     except Exception as exc:  # a bug or an OS oddity must not take the whole library down
-        return BrokenSong(folder, f"{folder}: unexpected error: {type(exc).__name__}: {exc}")
+        return BrokenSong(folder, f"{folder}: unexpected error: {cut(f'{type(exc).__name__}: {exc}')}")
     if song.music_path is None:
         return BrokenSong(folder, f"{song.simfile_path}: {music_warning(song)}")
     return song

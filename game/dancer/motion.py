@@ -16,7 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from game.dancer import ik
+from game.chart.notes import PANELS
+from game.dancer.ik import SOFT, bone_frame, two_bone
 from game.dancer.layout import GROUND, SOLE_FORWARD
 from game.dancer.planner import FootPlan, StepPlan, plan_steps
 from game.dancer.skeleton import (
@@ -39,7 +40,7 @@ PELVIS_HEIGHT = 0.925  # standing height of the pelvis joint, knees a little sof
 BOB = 0.028  # depth of the dip on the beat, m
 SWAY = 0.012  # side sway over two bounces, m
 FOOT_YAW = 0.14  # toes out, rad
-REACH = ik.SOFT * (THIGH + SHIN) * 0.995  # a planted foot's ankle stays within this of its hip
+REACH = SOFT * (THIGH + SHIN) * 0.995  # a planted foot's ankle stays within this of its hip
 _J = {name: joint_index(name) for name in JOINTS}
 
 
@@ -135,7 +136,7 @@ class DancerMotion:
         """Which of the four panels a foot of the dancer stands on at song time ``t`` (``feet``: ``feet(t)``
         when already at hand; without it only the plans are searched)."""
         panels = feet.panel[0] if feet is not None else [self._standing_panel(f, t) for f in (0, 1)]
-        return tuple(any(panel == p for panel in panels) for p in range(4))  # type: ignore[return-value]
+        return tuple(any(panel == p for panel in panels) for p in range(PANELS))  # type: ignore[return-value]
 
     def _standing_panel(self, f: int, t: float) -> int:
         """The panel foot ``f`` is planted on at time ``t``, -1 while it swings or stands at home (as ``_foot``)."""
@@ -214,9 +215,9 @@ class DancerMotion:
             toes = feet.rotation[:, f, :, 2]
             outward = pelvis_rot[:, :, 0] * (0.15 if f == 0 else -0.15)
             pole = 0.6 * toes + 0.4 * body_forward + outward
-            knee_pos, ankle_pos = ik.two_bone(hip_pos, ankles[:, f], pole, THIGH, SHIN)
-            thigh = ik.bone_frame(hip_pos, knee_pos, pole, rest_axis)
-            shin = ik.bone_frame(knee_pos, ankle_pos, pole, rest_axis)
+            knee_pos, ankle_pos = two_bone(hip_pos, ankles[:, f], pole, THIGH, SHIN)
+            thigh = bone_frame(hip_pos, knee_pos, pole, rest_axis)
+            shin = bone_frame(knee_pos, ankle_pos, pole, rest_axis)
             local[:, _J[hip]] = np.swapaxes(pelvis_rot, -1, -2) @ thigh
             local[:, _J[knee]] = np.swapaxes(thigh, -1, -2) @ shin
             local[:, _J[ankle]] = np.swapaxes(shin, -1, -2) @ feet.rotation[:, f]

@@ -15,37 +15,19 @@ from pathlib import Path
 import numpy as np
 from OpenGL import GL
 
+from game.paths import SHADERS
+from game.render.errors import GLUnavailableError
+from game.render.glbase import CountingGL, GLObject
 from game.render.gltypes import texture_format
 from game.render.program import Program
-from game.render.resources import Buffer, GLObject, Mesh, Query, VertexArray
+from game.render.resources import Buffer, Mesh, Query, VertexArray
 from game.render.shaders import ExpandedSource, ShaderLibrary
 from game.render.textures import Framebuffer, Renderbuffer, ScreenFramebuffer, Texture, depth_format
-from game.render.window import GLUnavailableError
 
-DEFAULT_SHADER_DIR = Path(__file__).resolve().parents[2] / "shaders"
+DEFAULT_SHADER_DIR = SHADERS
 KINDS = ("buffer", "vertex_array", "texture", "renderbuffer", "framebuffer", "program", "query")
 STRAIGHT_ALPHA = (GL.GL_SRC_ALPHA, GL.GL_ONE_MINUS_SRC_ALPHA, GL.GL_ONE, GL.GL_ONE_MINUS_SRC_ALPHA)
 _DEFAULT_OFF = (GL.GL_DEPTH_TEST, GL.GL_CULL_FACE, GL.GL_SCISSOR_TEST, GL.GL_STENCIL_TEST)
-
-
-class CountingGL:
-    """Proxy for ``OpenGL.GL``: gl* functions are wrapped to count calls by name; constants pass through."""
-
-    def __init__(self) -> None:
-        self.counts: Counter[str] = Counter()
-
-    def __getattr__(self, name: str) -> object:
-        target = getattr(GL, name)
-        if name.startswith("gl") and callable(target):
-            counts = self.counts
-
-            def call(*args: object, _fn=target, _name=name) -> object:
-                counts[_name] += 1
-                return _fn(*args)
-
-            target = call
-        setattr(self, name, target)  # later lookups skip __getattr__
-        return target
 
 
 class RenderContext:
@@ -63,6 +45,7 @@ class RenderContext:
         self.info = {key: GL.glGetString(enum).decode(errors="replace") for key, enum in (
             ("vendor", GL.GL_VENDOR), ("renderer", GL.GL_RENDERER), ("version", GL.GL_VERSION),
             ("glsl", GL.GL_SHADING_LANGUAGE_VERSION))}
+        self.max_texture_size = int(GL.glGetIntegerv(GL.GL_MAX_TEXTURE_SIZE))  # pixels a side, read once
         if screen_size is None:
             screen_size = tuple(int(v) for v in GL.glGetIntegerv(GL.GL_VIEWPORT)[2:4])
         self.screen = ScreenFramebuffer(self, screen_size)
@@ -188,6 +171,11 @@ class RenderContext:
         return len(objects)
 
     # ---- frame statistics ---------------------------------------------------------------------------------
+
+    def clear(self, color: Sequence[float]) -> None:
+        """Clear the bound framebuffer's colour (to ``color``) and depth."""
+        self.gl.glClearColor(*color)
+        self.gl.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
 
     def begin_frame(self) -> None:
         """Start counting GL calls for a new frame."""

@@ -17,7 +17,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
-from PIL import Image, UnidentifiedImageError
+from PIL import Image
+
+from game.image_limits import DECODE_ERRORS, header_problem
+from game.paths import RAMPS
 
 if TYPE_CHECKING:
     from game.render.context import RenderContext
@@ -26,7 +29,7 @@ if TYPE_CHECKING:
 DEFAULT_WIDTH = 256
 MAX_WIDTH = 4096
 MIN_BANDS, MAX_BANDS = 2, 5
-ASSET_DIR = Path(__file__).resolve().parents[2] / "assets" / "textures" / "ramps"
+ASSET_DIR = RAMPS
 
 
 class RampError(ValueError):
@@ -116,13 +119,16 @@ def load_ramp(source: Path | str | np.ndarray) -> np.ndarray:
     if isinstance(source, np.ndarray):
         return validate_ramp(source, "ramp array")
     path = Path(source)
+    problem = header_problem(path)  # before a pixel is decoded (None for a missing file: said below)
+    if problem is not None:
+        raise RampError(f"{path}: ramp image {problem}")
     try:
         with Image.open(path) as image:
             image.load()
             rgba = np.asarray(image.convert("RGBA"))
     except FileNotFoundError as exc:
         raise RampError(f"{path}: ramp file not found") from exc
-    except (UnidentifiedImageError, OSError, ValueError) as exc:
+    except DECODE_ERRORS as exc:  # UnidentifiedImageError is an OSError
         raise RampError(f"{path}: not a readable image: {exc}") from exc
     return validate_ramp(rgba[0], str(path))
 

@@ -1,4 +1,4 @@
-"""Options: bindings, sync, scroll speed, judge, stage and graphics, window and volume.
+"""Options: bindings, sync, each player's speed mod, judge, stage and graphics, window and volume.
 
 Changes apply to the shared settings at once (volume and the default stage take effect now, the rest at the
 next play, the window at the next start) and are saved, only the differences and atomically, when the screen
@@ -12,6 +12,7 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.audio.music import apply_volume
 from game.config import bind_key, save_settings
 from game.screens import ui
 from game.screens.base import Frame
@@ -20,6 +21,7 @@ from game.screens.option_rows import (
     BindingRow,
     ResolutionRow,
     Row,
+    SpeedRow,
     ToggleRow,
     action_name,
     option_rows,
@@ -27,20 +29,14 @@ from game.screens.option_rows import (
 
 if TYPE_CHECKING:
     from game.app import App
-    from game.audio.music import MusicPlayer
     from game.screens.stage_choice import StageChoice
 
 VISIBLE_ROWS = 12
 
 
-def apply_volume(music: MusicPlayer | None, volume: float) -> None:
-    """Set the music volume (0..1) of a player that has sound."""
-    if music is not None:
-        music.set_volume(volume)
-
-
 class OptionsScreen:
-    """Up/Down picks a row, Left/Right (Shift: ten steps) changes it, Enter binds a key or opens; Esc saves."""
+    """Up/Down picks a row, Left/Right (Shift: ten steps) changes it, Enter binds a key, opens, or turns a speed
+    mod to the next kind; Esc saves."""
 
     def __init__(self, stages: StageChoice) -> None:
         self.stages = stages
@@ -110,6 +106,8 @@ class OptionsScreen:
             self.message = f"press a key for {row.label} (Esc cancels)"
         elif isinstance(row, ToggleRow):
             self._adjust(1, False)
+        elif isinstance(row, SpeedRow):
+            row.next_kind(self.app.settings)
         elif isinstance(row, ActionRow) and row.action == "calibrate":
             from game.screens.calibration import CalibrationScreen
 
@@ -150,11 +148,13 @@ class OptionsScreen:
             if i == self.index:
                 ui.rect(frame, w * 0.04, y - row_h * 0.08, w * 0.92, row_h * 0.95, ui.HIGHLIGHT)
             color = ui.PANEL_COLORS[row.panel] if isinstance(row, BindingRow) else ui.TEXT
-            text.draw(row.label, w * 0.06, y, size, color)
+            label = text.draw(row.label, w * 0.06, y, size, color, max_width=w * 0.4)
             waiting = self.waiting and i == self.index
             value = "press a key..." if waiting else row.value(settings)
-            text.draw(value, w * 0.94, y, size, ui.ACCENT if waiting else ui.TEXT, anchor="topright")
+            text.draw(value, w * 0.94, y, size, ui.ACCENT if waiting else ui.TEXT, anchor="topright",
+                      max_width=w * 0.88 - label[2] - size)
         if self.message:
-            text.draw(self.message, w / 2, h * 0.89, max(9, int(h * 0.032)), ui.ACCENT, anchor="center")
+            text.draw(self.message, w / 2, h * 0.89, max(9, int(h * 0.032)), ui.ACCENT, anchor="center",
+                      max_width=w * 0.92)
         text.draw("Up/Down choose   Left/Right change (Shift x10)   Enter bind/open   Esc save and back",
-                  w / 2, h * 0.96, max(8, int(h * 0.026)), ui.DIM, anchor="center")
+                  w / 2, h * 0.96, max(8, int(h * 0.026)), ui.DIM, anchor="center", max_width=w * 0.98)

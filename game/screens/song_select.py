@@ -4,12 +4,14 @@ broken songs with their reason."""
 from __future__ import annotations
 
 import bisect
+from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import pygame
 
-from game.autochart_command import DEFAULT_OUT
+from game.commands.autochart import DEFAULT_OUT
+from game.names import printable
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.score_table import draw_score_table
@@ -22,13 +24,17 @@ if TYPE_CHECKING:
 
 VISIBLE_ROWS = 9
 SCORE_ROWS = 3
+# Key -> (player, whether it turns the mod to its next kind rather than stepping its speed).
+SPEED_KEYS = {pygame.K_F5: (0, False), pygame.K_F6: (1, False), pygame.K_F7: (0, True), pygame.K_F8: (1, True)}
 
 
 class SongSelectScreen:
     """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
 
-    O opens the options; R watches the replay of the highlighted chart's best score; A makes charts for a
-    music file the player names (into ``autochart_out``, the ``autochart`` command's default folder).
+    F5/F6 make player 1's/2's speed mod faster (Shift: slower), F7/F8 turn it to the next kind (x, C, M); the
+    change is saved at once. O opens the options; R watches the replay of the highlighted chart's best score; A
+    makes charts for a music file the player names (into ``autochart_out``, the ``autochart`` command's default
+    folder).
     """
 
     def __init__(self, stages: StageChoice, autochart_out: Path = DEFAULT_OUT) -> None:
@@ -75,6 +81,9 @@ class SongSelectScreen:
             self.picked_stage[song.folder] = self.stages.cycle(self.stage_for(song), step)
         elif key == pygame.K_KP_ENTER:
             self.two_players = not self.two_players
+        elif key in SPEED_KEYS:
+            player, kind = SPEED_KEYS[key]
+            self._change_speed(player, kind, -1 if event.mod & pygame.KMOD_SHIFT else 1)
         elif key in (pygame.K_RETURN, pygame.K_SPACE) and self.songs:
             self._start()
         elif key == pygame.K_o:
@@ -88,6 +97,23 @@ class SongSelectScreen:
 
             self.app.push(AutochartPromptScreen(self.autochart_out, self.add_song))
 
+    def _change_speed(self, player: int, kind: bool, direction: int) -> None:
+        """One step of a player's speed mod (or its next kind), saved at once (a failure is one message)."""
+        from game.config import save_settings
+        from game.screens.option_rows import SpeedRow
+
+        row = SpeedRow(player)
+        settings = self.app.settings
+        if kind:
+            row.next_kind(settings, direction)
+        else:
+            row.adjust(settings, direction, False)
+        path = self.app.services.dirs.settings_file
+        try:
+            save_settings(settings, path)
+        except OSError as exc:
+            self.app.notify(f"{path}: cannot save the settings ({exc.strerror or exc}); they last until you quit")
+
     def add_song(self, simfile: Path) -> None:
         """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
         from game.chart.library import library_key, pack_of, scan_songs
@@ -99,7 +125,7 @@ class SongSelectScreen:
         services.broken[:] = [b for b in services.broken if b.folder.resolve() != folder]
         if not songs:
             services.broken.extend(broken)
-            self.app.notify(broken[0].reason if broken else f"{folder}: no song was written")
+            self.app.notify(broken[0].reason if broken else f"{printable(folder)}: no song was written")
             return
         song = songs[0]
         roots = services.song_roots
@@ -107,7 +133,7 @@ class SongSelectScreen:
         self.index = bisect.bisect_right(keys, library_key(song, pack_of(song.folder, roots)))
         services.songs.insert(self.index, song)
         self.chart_index = 0
-        self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {song.folder}")
+        self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {printable(song.folder)}")
 
     def best_scores(self, song: Song, chart: Chart) -> list[ScoreEntry]:
         """The chart's score table, best first."""
@@ -129,8 +155,6 @@ class SongSelectScreen:
         return self.picked_stage.get(song.folder) or self.stages.name_for(song)
 
     def _start(self) -> None:
-        from game.screens.gameplay import start_live_play
-
         song = self.songs[self.index]
         start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1,
                         self.stage_for(song), self.stages.dirs)
@@ -153,17 +177,17 @@ class SongSelectScreen:
             y = h * 0.15 + row * row_h
             if i == self.index:
                 ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.5, row_h * 0.9, ui.HIGHLIGHT)
-            text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT)
-            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM)
+            text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT, max_width=w * 0.47)
+            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM, max_width=w * 0.47)
         if songs:
             self._draw_details(frame, songs[self.index])
         else:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
-                      w * 0.05, h * 0.2, int(h * 0.035), ui.DIM)
+                      w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
         self._draw_broken(frame)
-        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  R replay  "
-                  "A chart a file  O options  Esc back",
-                  w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center")
+        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  F5/F6 speed "
+                  "(Shift slower)  F7/F8 speed type  R replay  A chart a file  O options  Esc back",
+                  w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_details(self, frame: Frame, song: Song) -> None:
         w, h = frame.width, frame.height
@@ -172,15 +196,17 @@ class SongSelectScreen:
         lo, hi = song.bpm_range
         bpm = f"{lo:g}" if abs(hi - lo) < 1e-6 else f"{lo:g} - {hi:g}"
         minutes, seconds = divmod(int(song.length_s), 60)
-        text.draw(f"BPM {bpm}   {minutes}:{seconds:02d}", x, h * 0.15, int(h * 0.04), ui.TEXT)
+        column = w * 0.38  # the details column, from x to the screen's right margin
+        text.draw(f"BPM {bpm}   {minutes}:{seconds:02d}", x, h * 0.15, int(h * 0.04), ui.TEXT, max_width=column)
         for i, chart in enumerate(song.charts):
             y = h * 0.23 + i * h * 0.065
             color = ui.difficulty_color(chart.difficulty)
             if i == self.chart_index:
                 ui.rect(frame, x - w * 0.01, y - h * 0.008, w * 0.38, h * 0.058, ui.HIGHLIGHT)
-            text.draw(chart.difficulty, x, y, int(h * 0.04), color)
-            text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color)
-            text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM)
+            text.draw(chart.difficulty, x, y, int(h * 0.04), color, max_width=w * 0.24)
+            text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color, max_width=w * 0.035)
+            text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM,
+                      max_width=column - w * 0.29)
         name = self.stage_for(song)
         title = self.stages.title(name)
         if name is None:
@@ -190,11 +216,20 @@ class SongSelectScreen:
         else:
             label, color = f"Stage: {title} ({name})", ui.TEXT
         y = h * 0.25 + len(song.charts) * h * 0.065
-        text.draw(label, x, y, int(h * 0.035), color)
+        text.draw(label, x, y, int(h * 0.035), color, max_width=column)
+        text.draw(self.speed_line(), x, y + h * 0.05, int(h * 0.03), ui.TEXT, max_width=column)
         chart = song.charts[self.chart_index]
-        text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM)
+        y += h * 0.05
+        text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM, max_width=column)
         draw_score_table(frame, self.best_scores(song, chart), x, y + h * 0.11, w * 0.38, h * 0.045, SCORE_ROWS,
                          judgments=False)
+
+    def speed_line(self) -> str:
+        """The speed mods the play will use: player 1's, and player 2's when two play."""
+        from game.config import speed_mods
+
+        mods = speed_mods(self.app.settings)
+        return f"Speed P1 {mods[0]}" + (f"   P2 {mods[1]}" if self.two_players else "")
 
     def _draw_broken(self, frame: Frame) -> None:
         broken = self.app.services.broken if self.app else []
@@ -202,7 +237,30 @@ class SongSelectScreen:
             return
         w, h = frame.width, frame.height
         y = h * 0.84 - 0.03 * h * min(len(broken), 3)
-        frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN)
+        frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN,
+                        max_width=w * 0.9)
         for item in broken[:3]:
             y += h * 0.03
-            frame.text.draw(f"{item.folder.name}: {item.reason}"[:110], w * 0.05, y, int(h * 0.024), ui.DIM)
+            frame.text.draw(f"{item.display_name}: {item.reason}", w * 0.05, y, int(h * 0.024), ui.DIM,
+                            max_width=w * 0.9)
+
+
+def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str | None,
+                    stage_dirs: Sequence[Path]) -> None:
+    """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results.
+
+    A play that reaches its end is entered in the score book: each player's score that makes the chart's
+    table is kept with its replay in the user's data folder.
+    """
+    from game.plays import keep_scores, live_play
+    from game.screens.gameplay import GameplayScreen
+    from game.screens.results import ResultsScreen
+
+    setup = live_play(app, song, chart, players, stage, stage_dirs)
+
+    def show_results(reports: list[dict]) -> None:
+        ranks = keep_scores(app, song, chart, reports, setup.events)
+        app.replace(ResultsScreen(song.title, chart.difficulty, reports, song=song, chart=chart, ranks=ranks,
+                                  stage=stage, stage_dirs=stage_dirs))
+
+    app.push(GameplayScreen(setup, show_results))

@@ -5,8 +5,8 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
-from OpenGL import GL
 
+from game.chart.pads import DANCE_SINGLE
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
 from game.screens.base import Frame
 
@@ -21,7 +21,8 @@ PANEL_COLORS = ((0.95, 0.3, 0.75, 1.0), (0.3, 0.65, 1.0, 1.0), (0.3, 1.0, 0.55, 
 _JUDGMENT_COLORS = {
     "W1": (0.6, 0.95, 1.0, 1.0), "W2": (1.0, 0.9, 0.3, 1.0), "W3": (0.4, 1.0, 0.4, 1.0),
     "W4": (0.3, 0.6, 1.0, 1.0), "W5": (0.8, 0.4, 1.0, 1.0), "Miss": (1.0, 0.25, 0.25, 1.0),
-    "HoldOK": (0.9, 0.9, 0.9, 1.0), "HoldNG": (0.7, 0.3, 0.3, 1.0), "MinesHit": (1.0, 0.5, 0.2, 1.0),
+    "Held": (0.9, 0.9, 0.9, 1.0), "LetGo": (0.7, 0.3, 0.3, 1.0), "HitMine": (1.0, 0.5, 0.2, 1.0),
+    "MissedHold": (0.7, 0.3, 0.3, 1.0),
 }
 _DIFFICULTY_COLORS = {
     "beginner": (0.4, 0.85, 1.0, 1.0), "easy": (0.4, 1.0, 0.5, 1.0), "medium": (1.0, 0.9, 0.35, 1.0),
@@ -45,9 +46,7 @@ def grade_color(grade: str) -> tuple[float, ...]:
 
 def clear(frame: Frame, color: tuple[float, ...]) -> None:
     """Clear the frame's colour and depth."""
-    gl = frame.ctx.gl
-    gl.glClearColor(*color)
-    gl.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
+    frame.ctx.clear(color)
 
 
 def rect(frame: Frame, x: float, y: float, w: float, h: float, color: tuple[float, ...],
@@ -65,6 +64,6 @@ def dots(frame: Frame, xs: Sequence[float], y: float, size: float, color: tuple[
 
 def arrow_row(frame: Frame, cx: float, cy: float, size: float, spacing: float) -> None:
     """The four panel arrows side by side, each in its panel colour."""
-    xs = [cx + (i - 1.5) * spacing for i in range(4)]
+    xs = [cx + column * spacing for column in DANCE_SINGLE.columns]
     frame.batch.draw(pack_instances([(x, cy) for x in xs], size, PANEL_ROTATIONS, PANEL_COLORS, Shape.ARROW,
                                     size * 0.06))

@@ -81,13 +81,13 @@ def _forced(tmp_path: Path, songs: Path, target: str, *extra: str) -> tuple[list
 
 
 def test_no_dancer(tmp_path: Path, tiny: Path) -> None:
-    lines, data = _forced(tmp_path, tiny, "game.dancer.figure:DancerView.__init__", "--headless")
+    lines, data = _forced(tmp_path, tiny, "game.render.dancer_view:DancerView.__init__", "--headless")
     assert "tiny.sm" in lines[0] and "no dancer" in lines[0]
     assert data["stage"]["name"] == "simple", "the stage stays, without its dancer"
 
 
 def test_dancer_failing_mid_song(tmp_path: Path, tiny: Path) -> None:
-    lines, data = _forced(tmp_path, tiny, "game.dancer.figure:DancerView.items", "--headless")
+    lines, data = _forced(tmp_path, tiny, "game.render.dancer_view:DancerView.items", "--headless")
     assert "tiny.sm" in lines[0] and "dancer" in lines[0]
     assert data["stage"]["name"] == "simple", "the stage stays, without its dancer"
 

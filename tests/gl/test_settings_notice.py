@@ -10,8 +10,8 @@ import numpy as np
 import pygame
 
 from game.app import App
-from game.audio.clock import ManualClock
-from game.commands import load_services
+from game.clock import ManualClock
+from game.commands.play import load_services
 from game.screens.options import OptionsScreen
 from game.screens.stage_choice import StageChoice
 from game.screens.title import TitleScreen

@@ -1,4 +1,5 @@
-"""Kill a process mid-save, many times: the scores and settings files are always the old or the new one."""
+"""Kill a process mid-save, many times: the scores and settings files are always the old or the new one, and
+what a kill mid-write leaves is gone when the scores are next loaded."""
 
 from __future__ import annotations
 
@@ -10,7 +11,6 @@ import sys
 import time
 from pathlib import Path
 
-from game.atomic import STALE_TEMP_S
 from game.config import load_settings
 from game.scores import SCORES_FILE, ScoreBook, ScoreEntry
 from game.services import UserDirs
@@ -37,13 +37,13 @@ while True:
     gen += 1
     book.tables = tables(gen)
     book.save()
-    save_settings(Settings(scroll_speed=1.0 + gen % 19, volume=(gen % 10) / 10), dirs.settings_file)
+    save_settings(Settings(speed_p1=f"{1 + gen % 19}x", volume=(gen % 10) / 10), dirs.settings_file)
 """
 
 
 def tables(gen: int) -> dict[str, list[ScoreEntry]]:
     """The score tables of generation ``gen``: every entry carries it, so a mixed file would show."""
-    entry = ScoreEntry("A", float(gen), {"W1": gen, "Miss": 0}, gen, "2024-01-01T00:00:00+00:00",
+    entry = ScoreEntry("A", float(gen % 101), {"W1": gen, "Miss": 0}, gen, "2024-01-01T00:00:00+00:00",
                        f"r{gen}.jsonl")
     return {f"Pack/Song{i:05d}|Hard||{gen:016x}": [entry] * 3 for i in range(CHARTS)}
 
@@ -54,7 +54,7 @@ def generation(dirs: UserDirs) -> int:
     assert not book.warnings, book.warnings
     if not book.tables:
         return 0
-    gen = int(next(iter(book.tables.values()))[0].percent)
+    gen = next(iter(book.tables.values()))[0].max_combo  # the percent is checked to 0..100: the combo counts
     assert book.tables == tables(gen), "scores file mixes generations"
     return gen
 
@@ -65,9 +65,8 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
     dirs.data.mkdir()
     rng = random.Random(9)
     env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    last = kills = settings_gen = 0
-    leftovers: list[Path] = []
-    while kills < KILLS or len(leftovers) < INTERRUPTED and kills < MAX_KILLS:
+    last = kills = settings_gen = interrupted = 0
+    while kills < KILLS or interrupted < INTERRUPTED and kills < MAX_KILLS:
         kills += 1
         child = subprocess.Popen([sys.executable, "-c", WRITER, str(dirs.config), str(dirs.data)], cwd=ROOT,
                                  env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -77,22 +76,18 @@ def test_kill_mid_save_never_leaves_a_broken_file(tmp_path: Path) -> None:
         child.wait()
         child.stdout.close()
         child.stderr.close()
+        interrupted += bool(list(dirs.data.glob(f".{SCORES_FILE}.*.tmp")))  # a kill in mid-write leaves one
         gen = generation(dirs)  # the next load: intact, never a mix, whatever temporary files are left
+        assert not list(dirs.data.glob(".*.tmp")), "the load left a killed write's temporary file"
         assert gen >= last, "the file went back to an older generation"
         settings, warnings = load_settings(dirs.settings_file)
         assert not warnings, warnings
         if gen:
             # each file is whole, old or new; the settings may lag the scores by one generation per kill
             # that fell between the two saves, and never go back
-            written = [g for g in range(settings_gen, gen + 1) if settings.scroll_speed == 1.0 + g % 19]
-            assert written, f"settings {settings.scroll_speed} match no generation in {settings_gen}..{gen}"
+            written = [g for g in range(settings_gen, gen + 1) if settings.speed_p1 == f"{1 + g % 19}x"]
+            assert written, f"settings {settings.speed_p1} match no generation in {settings_gen}..{gen}"
             settings_gen = written[-1]
         last = gen
-        leftovers = sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp"))  # each one is a kill in mid-write
-    assert last >= 3 and leftovers, "no save finished or none was interrupted: nothing was exercised"
-    print(f"{kills} kills, final generation {last}, {len(leftovers)} temporary files left by kills mid-write")
-    # the next save removes leftovers once they are old enough to belong to no write in progress
-    old = time.time() - STALE_TEMP_S - 60
-    os.utime(leftovers[0], (old, old))
-    ScoreBook(dirs.data, tables(last + 1)).save()
-    assert sorted(dirs.data.glob(f".{SCORES_FILE}.*.tmp")) == leftovers[1:]
+    assert last >= 3 and interrupted, "no save finished or none was interrupted: nothing was exercised"
+    print(f"{kills} kills, final generation {last}, {interrupted} kills mid-write, their temporary files removed")

@@ -141,7 +141,6 @@ def test_scalar_in_scalar_out() -> None:
         ({"bpms": [(0.0, math.nan)]}, "not a finite number"),
         ({"bpms": [(0.0, math.inf)]}, "not a finite number"),
         ({"bpms": [(0.0, 120.0), (8.0, 0.0)]}, "BPM 0 at beat 8.000"),
-        ({"bpms": [(0.0, 120.0), (8.0, -60.0)]}, "lasts to the end"),
         ({"bpms": [(0.0, 120.0)], "stops": [(1.0, math.nan)]}, "stop nan"),
         ({"bpms": [(0.0, 120.0)], "offset": math.inf}, "offset"),
         ({"bpms": [(0.0, 120.0), (1.0, 1e-310), (2.0, 120.0)]}, "overflows"),
@@ -212,3 +211,37 @@ def test_queries_are_vectorised_and_fast() -> None:
     seconds = tm.seconds_at(beats)
     assert (np.diff(seconds) >= 0).all()
     np.testing.assert_allclose(tm.beat_at(seconds[::97]), beats[::97], atol=1e-6)
+
+
+@pytest.mark.parametrize("stop", [-1e308, -1e300])
+def test_a_negative_stop_never_repaid_warps_the_rest_of_the_chart(stop: float) -> None:
+    """Issue 14: a debt so large that time never catches up (the crossing overflows) used to leave every later
+    beat hittable at one instant; as StepMania's endless warp, the rest of the chart is unhittable."""
+    tm = TimingMap(0.0, [(0.0, 120.0)], stops=[(2.0, stop)])
+    beats = np.arange(0.0, 64.0, 0.5)
+    seconds = tm.seconds_at(beats)
+    assert np.isfinite(seconds).all() and (np.diff(seconds) >= 0).all()
+    assert tm.hittable(beats).tolist() == [b < 2.0 for b in beats]
+    assert np.isfinite(tm.beat_at(np.linspace(-1.0, 10.0, 50))).all()
+
+
+def test_a_negative_bpm_lasting_to_the_end_warps_to_the_end() -> None:
+    """Issue 16: StepMania's .sm loader ends such a warp at beat 99999999 (NotesLoaderSM ProcessBPMsAndStops);
+    it used to be refused. Every beat from the negative BPM on is unhittable at the warp's time, and the shown
+    beat jumps past them all when the warp starts."""
+    tm = TimingMap(0.0, [(0.0, 120.0), (8.0, -60.0)])
+    beats = np.arange(0.0, 32.0, 0.5)
+    assert tm.hittable(beats).tolist() == [b < 8.0 for b in beats]
+    np.testing.assert_array_equal(tm.seconds_at(beats), np.minimum(beats, 8.0) * 0.5)
+    assert tm.endless_warp_from == 8.0
+    assert tm.beat_at(3.999) == pytest.approx(7.998) and tm.beat_at(4.0) == tm.beat_at(100.0) == 99_999_999.0
+    assert TimingMap(0.0, [(0.0, 120.0), (8.0, -60.0), (9.0, 120.0)]).endless_warp_from is None
+
+
+def test_negative_delays_are_ignored_as_in_stepmania() -> None:
+    plain = TimingMap(0.0, [(0.0, 120.0)])
+    negative = TimingMap(0.0, [(0.0, 120.0)], delays=[(2.0, -1.0), (3.0, -1e300)])
+    beats = np.arange(0.0, 16.0, 0.25)
+    assert negative.delays == ()
+    np.testing.assert_array_equal(negative.seconds_at(beats), plain.seconds_at(beats))
+    assert negative.hittable(beats).all()

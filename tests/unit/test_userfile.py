@@ -62,7 +62,7 @@ def test_anything_else_is_refused_at_once(tmp_path: Path, fifo: Path, kind: str)
 
 
 def test_a_fifo_stage_file_is_a_broken_stage(tmp_path: Path) -> None:
-    from game.scenes import StageError, load_stage, scan_stages
+    from game.stages import StageError, load_stage, scan_stages
 
     (tmp_path / "stages").mkdir()
     os.mkfifo(tmp_path / "stages" / "pipe.toml")
@@ -91,14 +91,14 @@ def test_a_fifo_scores_file_is_left_alone(tmp_path: Path) -> None:
 
 
 def test_a_fifo_calibration_is_one_error(fifo: Path) -> None:
-    from game.input.tracker.calibrate import CalibrationError, StereoCalibration
+    from game.input.tracker.rig_calibration import CalibrationError, StereoCalibration
 
     with pytest.raises(CalibrationError, match="not a regular file"):
         within(lambda: StereoCalibration.load(fifo))
 
 
 def test_a_calibration_with_a_huge_number_is_one_error(tmp_path: Path) -> None:
-    from game.input.tracker.calibrate import CalibrationError, StereoCalibration
+    from game.input.tracker.rig_calibration import CalibrationError, StereoCalibration
 
     path = tmp_path / "cal.json"
     eye = [[1, 0, 0], [0, 1, 0], [0, 0, 1]]
