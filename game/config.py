@@ -223,7 +223,10 @@ def _unused_entries(data: Mapping[str, Any], settings: Settings) -> dict[str, An
     known = {f.name for f in dataclasses.fields(Settings)}
     kept: dict[str, Any] = {}
     for name, value in data.items():
-        if name not in known:
+        if name == _LEGACY_SPEED:  # read as the speed mods when usable (they are written instead), else kept
+            if not _with_legacy_speed({name: value}, []).get(SPEED_SETTINGS[0]):
+                kept[name] = value
+        elif name not in known:
             kept[name] = value
         elif getattr(settings, name) == getattr(defaults, name):
             try:

@@ -59,10 +59,10 @@ def test_changing_one_option_after_it_keeps_the_old_file(ctx, gl_window, tmp_pat
     app = App(window=gl_window, clock=manual, services=services, step=manual.step)
     options = OptionsScreen(StageChoice())
     app.push(options)
-    options.index = next(i for i, r in enumerate(options.rows) if getattr(r, "attr", None) == "scroll_speed")
+    options.index = next(i for i, r in enumerate(options.rows) if getattr(r, "attr", None) == "judge_scale")
     options.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_RIGHT, mod=0))
     app.pop()  # leaving the options saves
-    assert tomllib.loads(dirs.settings_file.read_text()) == {"scroll_speed": app.settings.scroll_speed}
+    assert tomllib.loads(dirs.settings_file.read_text()) == {"judge_scale": app.settings.judge_scale}
     kept = sorted(dirs.config.glob("settings.toml.corrupt-*"))
     assert len(kept) == 1 and kept[0].read_bytes() == BROKEN
     app.release()

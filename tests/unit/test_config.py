@@ -111,9 +111,9 @@ def test_a_broken_settings_file_is_kept_aside_and_nothing_is_lost(tmp_path: Path
     assert len(kept) == 1 and kept[0].read_bytes() == data, "the player's file is kept, byte for byte"
     assert len(warnings) == 1 and str(path) in warnings[0] and kept[0].name in warnings[0]
     assert not path.exists()
-    notices = save_settings(dataclasses.replace(settings, scroll_speed=4.0), path)  # one option changed
+    notices = save_settings(dataclasses.replace(settings, judge_scale=1.5), path)  # one option changed
     assert notices == []
-    assert tomllib.loads(path.read_text()) == {"scroll_speed": 4.0}
+    assert tomllib.loads(path.read_text()) == {"judge_scale": 1.5}
     assert _aside(tmp_path) == kept and kept[0].read_bytes() == data
 
 
@@ -129,19 +129,24 @@ def test_saving_over_a_file_broken_since_it_was_read_keeps_it(tmp_path: Path) ->
 
 
 def test_saving_keeps_the_entries_it_could_not_use(tmp_path: Path) -> None:
-    """A value out of range, a setting of a newer version: still in the file after one option changes."""
+    """A value out of range, a setting of a newer version: still in the file after one option changes (an old
+    version's scroll_speed is written as the speed mods it became)."""
     path = tmp_path / "settings.toml"
     path.write_text(f'volume = 5.0\nfuture_option = "x"\nscroll_speed = 3.0\njudge_scale = {HUGE}\n'
                     '[bindings.p1]\nleft = "no-such-key"\n')
     settings, warnings = load_settings(path)
-    assert len(warnings) == 4 and settings.scroll_speed == 3.0
+    assert len(warnings) == 4 and settings.speed_p1 == settings.speed_p2 == "3x"
     save_settings(dataclasses.replace(settings, fail_enabled=False), path)
     written = tomllib.loads(path.read_text())
-    assert written == {"volume": 5.0, "future_option": "x", "scroll_speed": 3.0, "judge_scale": int(HUGE),
-                       "bindings": {"p1": {"left": "no-such-key"}}, "fail_enabled": False}
+    assert written == {"volume": 5.0, "future_option": "x", "speed_p1": "3x", "speed_p2": "3x",
+                       "judge_scale": int(HUGE), "bindings": {"p1": {"left": "no-such-key"}}, "fail_enabled": False}
     save_settings(dataclasses.replace(settings, volume=0.5, judge_scale=2.0), path)  # changed: the new values
     written = tomllib.loads(path.read_text())
     assert written["volume"] == 0.5 and written["judge_scale"] == 2.0 and written["future_option"] == "x"
+    path.write_text(f"scroll_speed = {HUGE}\n")  # an old setting that cannot be used stays as it was
+    settings, warnings = load_settings(path)
+    save_settings(dataclasses.replace(settings, fail_enabled=False), path)
+    assert tomllib.loads(path.read_text()) == {"scroll_speed": int(HUGE), "fail_enabled": False}
 
 
 def _in_thread(call, limit_s: float = 10.0):
