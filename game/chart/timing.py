@@ -44,6 +44,7 @@ __all__ = ["TimingMap"]
 # Event kinds in the engine's same-beat order (simfile.timing.engine.EventTag).
 _WARP, _WARP_END, _BPM, _DELAY, _DELAY_END, _STOP, _STOP_END = range(7)
 _PAUSES = (_STOP, _DELAY)
+BOUNDARY_EPS = 1e-9  # beats: far below any note grid (1/192 beat), far above float sums' rounding
 _PAUSE_ENDS = (_STOP_END, _DELAY_END)
 ENDLESS_WARP_BEAT = 99_999_999.0  # where StepMania ends a warp that never ends (NotesLoaderSM.cpp)
 
@@ -278,9 +279,11 @@ class TimingMap:
         """False for beats inside a warp (explicit, or from a negative BPM/stop): StepMania
         turns notes there into fakes."""
         b = np.asarray(beats, dtype=np.float64)
-        raw_idx = np.searchsorted(self._beat, b, side="right") - 1
+        # a beat within BOUNDARY_EPS of a segment's start is on it: a warp's end summed in floats
+        # (2.75 + 160/48 = 6.0833333333333334) must not swallow the note written at its end (292/48)
+        raw_idx = np.searchsorted(self._beat, b + BOUNDARY_EPS, side="right") - 1
         idx = np.maximum(raw_idx, 0)
-        ends_pause_here = np.isin(self._tag[idx], _PAUSE_ENDS) & (self._beat[idx] == b)
+        ends_pause_here = np.isin(self._tag[idx], _PAUSE_ENDS) & (np.abs(self._beat[idx] - b) <= BOUNDARY_EPS)
         explicit = self._warped[idx] & (raw_idx >= 0) & ~ends_pause_here
         implicit = np.zeros(b.shape, dtype=bool)
         if len(self._back_starts):

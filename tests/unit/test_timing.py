@@ -245,3 +245,10 @@ def test_negative_delays_are_ignored_as_in_stepmania() -> None:
     assert negative.delays == ()
     np.testing.assert_array_equal(negative.seconds_at(beats), plain.seconds_at(beats))
     assert negative.hittable(beats).all()
+
+
+def test_a_note_at_a_warps_end_is_hittable_whatever_the_float_sum() -> None:
+    """Found by the random test: 2.75 + 160/48 sums to 6.0833333333333334, just past the note at 292/48; the
+    engine (exact ticks) says that note is after the warp."""
+    tm, engine = _maps("#OFFSET:0.000;#BPMS:0.000=1.000;#STOPS:;#DELAYS:;#WARPS:2.750=3.333;")
+    assert tm.hittable(np.array([292 / TICKS])).tolist() == [engine.hittable(Beat(292, TICKS))] == [True]
