@@ -18,7 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import NoReturn
 
-from game.numeric import NumberError, _shown, bounded_int, parse_finite
+from game.messages import quoted
+from game.numeric import NumberError, bounded_int, parse_finite
 
 __all__ = ["Parser", "Number", "Integer", "Size", "path_arg", "input_file", "output_file", "output_dir", "say"]
 
@@ -68,7 +69,7 @@ class Integer:
     def __call__(self, text: str) -> int:
         cleaned = text.strip()
         if len(cleaned) > MAX_INT_TEXT or not cleaned.isascii() or not cleaned.lstrip("+-").isdigit():
-            raise _bad(f"must be an integer in [{self.lo}, {self.hi}], got {_shown(text)}")
+            raise _bad(f"must be an integer in [{self.lo}, {self.hi}], got {quoted(text)}")
         try:
             return bounded_int(int(cleaned), self.lo, self.hi)
         except NumberError as exc:
@@ -91,7 +92,7 @@ class Size:
             return side(parts[0]), side(parts[1])
         except argparse.ArgumentTypeError:
             raise _bad(f"size must be WxH (e.g. 1280x720) with each side in [{self.lo}, {self.hi}], "
-                       f"not {_shown(text)}") from None
+                       f"not {quoted(text)}") from None
 
 
 def path_arg(text: str) -> Path:
@@ -101,15 +102,15 @@ def path_arg(text: str) -> Path:
     try:
         raw = os.fsencode(text)
     except UnicodeError:
-        raise _bad(f"{_shown(text)} cannot be a file name on this system") from None
+        raise _bad(f"{quoted(text)} cannot be a file name on this system") from None
     if b"\0" in raw:
-        raise _bad(f"{_shown(text)} holds a NUL character")
+        raise _bad(f"{quoted(text)} holds a NUL character")
     found = Path(text)
     try:
         found.stat()
     except OSError as exc:  # missing is fine here; a name too long or a symlink loop is not
         if exc.errno not in (errno.ENOENT, errno.ENOTDIR, errno.EACCES):
-            raise _bad(f"{_shown(text)}: {exc.strerror or exc}") from None
+            raise _bad(f"{quoted(text)}: {exc.strerror or exc}") from None
     return found
 
 
@@ -119,21 +120,21 @@ def input_file(text: str) -> Path:
     try:
         mode = found.stat().st_mode
     except (FileNotFoundError, NotADirectoryError):
-        raise _bad(f"{_shown(text)} not found") from None
+        raise _bad(f"{quoted(text)} not found") from None
     except OSError as exc:
-        raise _bad(f"{_shown(text)}: {exc.strerror or exc}") from None
+        raise _bad(f"{quoted(text)}: {exc.strerror or exc}") from None
     if not stat.S_ISREG(mode):
-        raise _bad(f"{_shown(text)} is not a regular file")
+        raise _bad(f"{quoted(text)} is not a regular file")
     if not os.access(found, os.R_OK):
-        raise _bad(f"{_shown(text)} cannot be read")
+        raise _bad(f"{quoted(text)} cannot be read")
     return found
 
 
 def _writable_dir(folder: Path, text: str) -> None:
     if not folder.is_dir():
-        raise _bad(f"{_shown(text)}: {folder} is not a folder")
+        raise _bad(f"{quoted(text)}: {folder} is not a folder")
     if not os.access(folder, os.W_OK | os.X_OK):
-        raise _bad(f"{_shown(text)}: folder {folder} cannot be written")
+        raise _bad(f"{quoted(text)}: folder {folder} cannot be written")
 
 
 def output_file(text: str) -> Path:
@@ -143,12 +144,12 @@ def output_file(text: str) -> Path:
         try:
             mode = found.stat().st_mode
         except OSError as exc:
-            raise _bad(f"{_shown(text)}: {exc.strerror or exc}") from None
+            raise _bad(f"{quoted(text)}: {exc.strerror or exc}") from None
         if not stat.S_ISREG(mode):
-            raise _bad(f"{_shown(text)} exists and is not a regular file")
+            raise _bad(f"{quoted(text)} exists and is not a regular file")
     parent = found.parent
     if not parent.exists():
-        raise _bad(f"{_shown(text)}: folder {parent} does not exist")
+        raise _bad(f"{quoted(text)}: folder {parent} does not exist")
     _writable_dir(parent, text)
     return found
 
@@ -159,7 +160,7 @@ def output_dir(text: str) -> Path:
     ancestor = found
     while not ancestor.exists() and ancestor != ancestor.parent:
         if ancestor.is_symlink():  # a dangling link: mkdir would fail
-            raise _bad(f"{_shown(text)}: {ancestor} is a broken link")
+            raise _bad(f"{quoted(text)}: {ancestor} is a broken link")
         ancestor = ancestor.parent
     _writable_dir(ancestor, text)
     return found

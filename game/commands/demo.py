@@ -16,8 +16,8 @@ from typing import Any
 from game.chart.song import Chart, Song
 from game.cli_args import say
 from game.commands.play import load_services, stage_choice
+from game.messages import quoted
 from game.names import printable
-from game.numeric import _shown
 
 
 def pick_chart(song: Song, difficulty: str | None) -> Chart | None:
@@ -77,13 +77,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
     wanted = args.song or (replay.header.song if replay else None)  # a replay names its song and chart
     song = find_song(services.songs, wanted) if wanted else services.songs[0]
     if song is None:
-        say(f"demo: no song matches {_shown(printable(wanted), 80)}")
+        say(f"demo: no song matches {quoted(printable(wanted), 80)}")
         return 2
     difficulty = args.difficulty or (replay.header.difficulty if replay else None)
     chart = pick_chart(song, difficulty)
     if chart is None:
         names = ", ".join(c.difficulty for c in song.charts)
-        say(f"demo: {_shown(song.title, 80)} has no {_shown(printable(difficulty), 40)} chart (it has: {names})")
+        say(f"demo: {quoted(song.title, 80)} has no {quoted(printable(difficulty), 40)} chart (it has: {names})")
         return 2
     if replay is not None:
         differs = mismatch(replay.header, song, chart)

@@ -15,7 +15,7 @@ from pathlib import Path
 
 from game.atomic import write_text_atomic
 from game.cli_args import Integer, Number, input_file, output_dir, output_file, path_arg, say
-from game.numeric import _shown
+from game.messages import quoted
 
 DEFAULT_SONG = "GearShift"
 DEFAULT_DIFFICULTY = "Medium"
@@ -97,7 +97,7 @@ def cmd_tracker_check(args: argparse.Namespace) -> int:
     song = find_song(songs, args.song)
     chart = pick_chart(song, args.difficulty) if song else None
     if chart is None:
-        say(f"tracker-check: no bundled song {_shown(args.song, 80)} with a {_shown(args.difficulty, 40)} chart")
+        say(f"tracker-check: no bundled song {quoted(args.song, 80)} with a {quoted(args.difficulty, 40)} chart")
         return 2
     try:
         calibration = StereoCalibration.load(args.calibration) if args.calibration else None

@@ -20,7 +20,7 @@ import numpy as np
 from PIL import Image, ImageDraw
 
 from game.chart.notes import PANELS, NoteTrack
-from game.numeric import _shown
+from game.messages import quoted
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
@@ -140,7 +140,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     chart = next((c for c in song.charts if c.difficulty.casefold() == args.difficulty.casefold()), None) if song \
         else None
     if chart is None:
-        print(f"no chart {_shown(args.difficulty, 40)} of song {_shown(args.song, 80)}", file=sys.stderr)
+        print(f"no chart {quoted(args.difficulty, 40)} of song {quoted(args.song, 80)}", file=sys.stderr)
         return 2
     window = Window.create(size=size, headless=True, vsync=False)
     try:

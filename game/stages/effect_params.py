@@ -17,7 +17,8 @@ from typing import Any
 
 import numpy as np
 
-from game.numeric import NumberError, _shown, finite_float
+from game.messages import quoted
+from game.numeric import NumberError, finite_float
 
 __all__ = ["EFFECT_NAMES", "EFFECT_PARAMS", "FILTERS", "MAP_SIZES", "DYNAMIC_UPDATES", "DEFAULT_DYNAMIC_UPDATE",
            "PhongParams", "ShadowParams", "ToonParams", "parse_effect_params"]
@@ -68,7 +69,7 @@ def _coerce(key: str, value: Any, kind: type) -> Any:
     if kind is str and isinstance(value, str):
         return value
     article = "an" if kind is int else "a"
-    raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {_shown(value)}")
+    raise ValueError(f"shadow effect: {key} must be {article} {kind.__name__}, got {quoted(value)}")
 
 
 @dataclass(frozen=True)
@@ -119,10 +120,10 @@ class ShadowParams:
                    "output": SHADOW_OUTPUTS}
         for key, allowed in choices.items():
             if getattr(self, key) not in allowed:
-                raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {_shown(getattr(self, key))}")
+                raise ValueError(f"shadow effect: {key} must be one of {allowed}, got {quoted(getattr(self, key))}")
         if not 1 <= self.poisson_taps <= MAX_POISSON_TAPS:
             raise ValueError(f"shadow effect: poisson_taps must be 1..{MAX_POISSON_TAPS}, "
-                             f"got {_shown(self.poisson_taps)}")
+                             f"got {quoted(self.poisson_taps)}")
         for key in ("bias_slope", "bias_constant", "normal_offset", "poisson_radius", "light_size",
                     "pcss_max_radius"):
             try:

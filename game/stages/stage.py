@@ -23,7 +23,7 @@ from typing import Any
 import numpy as np
 
 from game.messages import quoted
-from game.numeric import NumberError, _shown, finite_float
+from game.numeric import NumberError, finite_float
 from game.paths import PathRefused, inside
 from game.stages.effect_params import EFFECT_NAMES, parse_effect_params
 from game.stages.model import FORMATS
@@ -223,7 +223,7 @@ class _Parser:
 
     def vector(self, value: Any, where: str, n: int = 3, lo: float = -math.inf) -> tuple[float, ...]:
         if not isinstance(value, list) or len(value) != n:
-            raise self.fail(f"{where} must be a list of {n} numbers, got {_shown(value)}")
+            raise self.fail(f"{where} must be a list of {n} numbers, got {quoted(value)}")
         return tuple(self.number(v, where, lo) for v in value)
 
     def color(self, value: Any, where: str) -> Vec3:
@@ -234,12 +234,12 @@ class _Parser:
 
     def flag(self, value: Any, where: str) -> bool:
         if not isinstance(value, bool):
-            raise self.fail(f"{where} must be true or false, got {_shown(value)}")
+            raise self.fail(f"{where} must be true or false, got {quoted(value)}")
         return value
 
     def text(self, value: Any, where: str) -> str:
         if not isinstance(value, str):
-            raise self.fail(f"{where} must be a string, got {_shown(value)}")
+            raise self.fail(f"{where} must be a string, got {quoted(value)}")
         return value
 
     # ---- sections ------------------------------------------------------------------------------------------
@@ -315,7 +315,7 @@ class _Parser:
             scale = [scale] * 3
         scale = self.vector(scale, f"{where}.scale")
         if min(abs(s) for s in scale) < 1e-9:
-            raise self.fail(f"{where}.scale must not be zero, got {_shown(entry.get('scale'))}")
+            raise self.fail(f"{where}.scale must not be zero, got {quoted(entry.get('scale'))}")
         return ModelRef(
             path=path,
             translate=self.vector(entry.get("translate", [0, 0, 0]), f"{where}.translate"),
