@@ -21,8 +21,8 @@ sys.path.insert(0, str(ROOT))
 
 from PIL import Image, ImageDraw  # noqa: E402
 
-from game.render.effects.shadow import FILTERS  # noqa: E402
 from game.commands.stages import cmd_render  # noqa: E402
+from game.render.effects.shadow import FILTERS  # noqa: E402
 
 SIZE = (640, 360)
 CROP = (30, 225, 210, 345)  # around the front-left pillar's shadow on the floor, in the 640x360 frame
