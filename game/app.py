@@ -1,9 +1,12 @@
 """The one main loop: a clock, a screen stack, the window and its renderer.
 
-Screens never loop themselves; the app polls the window, hands events to the top
-screen, updates it with the clock's time and draws it. Headless runs use a manual
-clock, so every frame's time is exact and runs are deterministic. The app itself answers F12 (a
-screenshot into the user's data folder) and F3 (the frame-time overlay) on every screen.
+Screens never loop themselves; the app takes the events (``game.sdl.pump``: each stamped as it reached
+the game), hands them to the top screen, updates it with the clock's time and draws it. Headless runs use a
+manual clock, so every frame's time is exact and runs are deterministic. A live app takes events on a thread
+of their own, pumps SDL while it waits for the GPU and for its frame cap, and turns pad input into
+``ControlEvent``s: a screen that ``takes_controls`` gets them, the others get the menu keys they stand for.
+The app itself answers F12 (a screenshot into the user's data folder) and F3 (the frame-time overlay) on
+every screen.
 """
 
 from __future__ import annotations
@@ -16,8 +19,11 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.input.pads import DEVICE_EVENTS, PAD_EVENTS
 from game.screens.base import Frame, Screen
 from game.screens.overlay import FrameStats, draw_messages, draw_overlay, save_screenshot
+from game.sdl.pad_events import ControlEvent, menu_key_event
+from game.sdl.pump import EventPump
 
 if TYPE_CHECKING:
     from game.audio.music import MusicPlayer
@@ -54,6 +60,9 @@ class App:
     # (message, wall time) shown over the screen; None: not drawn yet, its time starts at the next frame
     notes: list[tuple[str, float | None]] = field(default_factory=list)
     screenshots: list[Path] = field(default_factory=list)  # every screenshot taken this run
+    live: bool = False  # real time: events on a thread, the GPU waited for while pumping, ``max_fps`` kept
+    max_fps: float | None = None  # a live frame cap (None: as fast as the swap allows)
+    pump: EventPump = field(default_factory=EventPump)
     _shot_wanted: bool = field(default=False, init=False)
     _scores: ScoreBook | None = field(default=None, init=False)
 
@@ -129,17 +138,22 @@ class App:
 
     def run(self, max_frames: int | None = None) -> int:
         """Run until the stack empties, the window closes or ``max_frames`` pass; returns frames drawn."""
+        if self.live:
+            self.pump.start_thread()
+        try:
+            self._loop(max_frames)
+        finally:
+            self.pump.stop_thread()
+        while self.stack:
+            self.stack.pop().on_exit()
+        return self.frames
+
+    def _loop(self, max_frames: int | None) -> None:
+        next_frame = self.pump.timer()
         while self.running and self.stack and (max_frames is None or self.frames < max_frames):
             now = self.clock.now()
-            for event in self.window.events():
-                if event.type == pygame.QUIT:
-                    self.running = False
-                elif event.type == pygame.KEYDOWN and event.key == SCREENSHOT_KEY:
-                    self._shot_wanted = True
-                elif event.type == pygame.KEYDOWN and event.key == OVERLAY_KEY:
-                    self.overlay = not self.overlay
-                elif self.top is not None:
-                    self.top.handle(event)
+            for event in self.pump.take():
+                self._dispatch(event)
             top = self.top
             if top is None or not self.running:
                 break
@@ -150,13 +164,55 @@ class App:
                 self._draw_over(top)
                 if self.frame_hook is not None:
                     self.frame_hook(self, self.frames)
+                if self.live:
+                    self.window.ctx.wait_gpu(self.pump.pump)
                 self.window.swap()
                 self.frames += 1
             if self.step is not None:
                 self.step()
-        while self.stack:
-            self.stack.pop().on_exit()
-        return self.frames
+            if self.live and self.max_fps:
+                next_frame = max(next_frame + 1.0 / self.max_fps, self.pump.timer())  # late: no catching up
+                self.pump.wait_until(next_frame)
+
+    def _dispatch(self, event: pygame.event.Event) -> None:
+        """One event: the app's own keys, pads coming and going, pad input as controls; the rest to the top."""
+        kind = event.type
+        if kind == pygame.QUIT:
+            self.running = False
+        elif kind == pygame.KEYDOWN and event.key == SCREENSHOT_KEY:
+            self._shot_wanted = True
+        elif kind == pygame.KEYDOWN and event.key == OVERLAY_KEY:
+            self.overlay = not self.overlay
+        elif kind in DEVICE_EVENTS:
+            self._device(event)
+        elif kind in PAD_EVENTS:
+            stamp = getattr(event, "stamp", None)
+            for control, pressed in self.services.pads.changes(event):
+                self._control(ControlEvent(control, pressed, stamp))
+        elif self.top is not None:
+            self.top.handle(event)
+
+    def _device(self, event: pygame.event.Event) -> None:
+        """A pad plugged in or pulled out mid-game: say so; a pulled pad's held controls are let go."""
+        pads = self.services.pads
+        if event.type == pygame.JOYDEVICEADDED:
+            self.notify(pads.connect(event.device_index))
+            return
+        line, held = pads.disconnect(event.instance_id)
+        if line is not None:
+            self.notify(line)
+        for control in held:
+            self._control(ControlEvent(control, False, getattr(event, "stamp", None)))
+
+    def _control(self, event: ControlEvent) -> None:
+        """A pad control's change: to a screen that takes controls, else as the menu key it stands for."""
+        top = self.top
+        if top is None:
+            return
+        if getattr(top, "takes_controls", False):
+            top.handle(event)
+        elif (key_event := menu_key_event(self.services.bindings(), event)) is not None:
+            top.handle(key_event)
 
     def _draw_over(self, top: Screen) -> None:
         """The overlay and messages over the screen's frame, then the screenshot of it all, if asked for."""

@@ -4,7 +4,9 @@ Every time in the game comes from a :class:`Clock`: the app's UI time (a :class:
 :class:`ManualClock` stepped once a frame in headless runs) and a play's song time (the audio clock,
 ``game.audio.music.AudioSongClock``, or a :class:`FrameSongClock` over the app's manual clock). A play reads
 its song clock once a frame and hands that time down (``game.plays.Play.tick``); an input event read
-between frames is stamped by :func:`input_time` alone. Plain Python: no GL, no pygame.
+between frames is stamped by :func:`input_time` alone. Real-time clocks also say what they read at an
+earlier instant of ``time.perf_counter`` (``at``), the timebase input events are stamped on
+(``game.sdl.pump``). Plain Python: no GL, no pygame.
 """
 
 from __future__ import annotations
@@ -30,6 +32,14 @@ class Clock(Protocol):
         ...
 
 
+class RealTimeClock(Clock, Protocol):
+    """A clock that runs with the machine's: it can say what it read at an earlier ``perf_counter`` instant."""
+
+    def at(self, stamp: float) -> float:
+        """The time this clock read at ``time.perf_counter() == stamp`` (not before its start)."""
+        ...
+
+
 class WallClock:
     """The monotonic clock of the machine: seconds since creation (or since ``start``)."""
 
@@ -41,6 +51,9 @@ class WallClock:
 
     def now(self) -> float:
         return time.perf_counter() - self._t0
+
+    def at(self, stamp: float) -> float:
+        return stamp - self._t0
 
     def stop(self) -> None:
         pass
@@ -95,9 +108,15 @@ class FrameSongClock:
 
 
 def input_time(clock: Clock, event: object = None) -> float:
-    """The song time an input ``event`` is stamped with: the one stamping rule of the game.
+    """The song time an input ``event`` is judged at: the one stamping rule of the game.
 
-    pygame's events carry no timestamps, so today an event is stamped with ``clock`` read as it is handled;
-    when events carry the time the device saw them, this is the one place that maps it onto song time.
+    An event stamped when it reached the game (``event.stamp``, seconds of ``time.perf_counter``: the event
+    pump's, or a pad thread's kernel time mapped there) is placed on a real-time clock at that instant, so
+    it does not wait for the frame that reads it. A clock counted in frames (headless runs) has no ``at``: an
+    event is judged at the frame that reads it, the same on every run.
     """
-    return clock.now()
+    stamp = getattr(event, "stamp", None)
+    at = getattr(clock, "at", None)
+    if stamp is None or at is None:
+        return clock.now()
+    return min(at(stamp), clock.now())

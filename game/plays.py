@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Protocol
 
 from game.clock import Clock, input_time
+from game.input.controls import Debouncer
 from game.input.events import InputSource, PanelEvent
 from game.names import printable
 from game.play import PlaySession, PlaySnapshot
@@ -29,6 +30,7 @@ if TYPE_CHECKING:
     from game.audio.music import MusicPlayer
     from game.chart.song import Chart, Song
     from game.config import Settings
+    from game.input.keyboard import Control
     from game.input.replay import Replay, ReplayRecorder
     from game.scores import ScoreBook
     from game.services import Services
@@ -38,9 +40,14 @@ TAIL_S = 1.0  # time after the last judgment deadline before results
 
 
 class KeyFeeder(Protocol):
-    """Turns key presses into panel input (the keyboard source, or the keyboard's simulated feet)."""
+    """Turns key and pad presses into panel input (the keyboard source, the keyboard's simulated feet, or a
+    debouncer in front of one)."""
 
-    def feed(self, key: int, pressed: bool, t: float) -> None: ...
+    def feed(self, key: Control, pressed: bool, t: float) -> object: ...
+
+    def flush(self, now: float) -> None:
+        """Pass on what waits until ``now`` (a debouncer's held-back change); nothing for the others."""
+        ...
 
 
 class PlayHost(Protocol):
@@ -124,6 +131,8 @@ class Play:
         """Read the song clock (this frame's time), judge every input up to it, and snapshot the play."""
         t = self.setup.clock.now()
         self.t = t
+        if self.setup.keyboard is not None:
+            self.setup.keyboard.flush(t)
         events = sorted((e for src in self.setup.sources for e in src.poll(t)), key=lambda e: e.t)
         self.setup.events.extend(events)
         if self.setup.recorder is not None:
@@ -154,9 +163,11 @@ def build_play(song: Song, chart: Chart, settings: Settings, clock: Clock, sourc
                live: bool = False) -> PlaySetup:
     """The one way a play is made: ``chart`` for ``players`` players on ``clock``, fed by ``sources``.
 
-    A ``live`` play (one shown in real time) watches its frame rate, so a stage too slow for the machine
-    gives way to the simple one.
+    A ``live`` play (one shown in real time) debounces its key and pad input and watches its frame rate, so a
+    stage too slow for the machine gives way to the simple one.
     """
+    if live and keyboard is not None:
+        keyboard = Debouncer(keyboard.feed)  # pads and switches bounce; StepMania's 20 ms, first press's time
     return PlaySetup(song=song, charts=[chart] * players, sources=list(sources), clock=clock, settings=settings,
                      keyboard=keyboard, recorder=recorder, stage=stage,
                      stage_dirs=list(stage_dirs) if stage_dirs is not None else bundled_stage_dirs(),
@@ -166,13 +177,12 @@ def build_play(song: Song, chart: Chart, settings: Settings, clock: Clock, sourc
 def live_play(host: PlayHost, song: Song, chart: Chart, players: int, stage: str | None,
               stage_dirs: Sequence[Path]) -> PlaySetup:
     """``chart`` danced by ``players`` players on the cameras (or the keyboard's simulated feet), to the music."""
-    from game.config import key_bindings
     from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
 
     settings = host.settings
     clock = host.services.song_clock(load_song_music(host, song), settings.audio_offset_ms)
     cameras = host.services.cameras
-    feet, source, note = open_feet_input(not cameras, key_bindings(settings), functools.partial(input_time, clock),
+    feet, source, note = open_feet_input(not cameras, host.services.bindings(), functools.partial(input_time, clock),
                                          host.services.dirs.config / CALIBRATION_FILE, players,
                                          probe=lambda: cameras)
     if note:

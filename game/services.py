@@ -14,6 +14,8 @@ if TYPE_CHECKING:
     from game.chart.song import BrokenSong, Song
     from game.clock import Clock
     from game.config import Settings
+    from game.input.keyboard import KeyBindings
+    from game.input.pads import PadRegistry
 
 # (music, user offset in ms) -> the song clock of a live play, a calibration or a watched replay
 SongClockFactory = Callable[["MusicPlayer | None", float], "Clock"]
@@ -53,6 +55,14 @@ class Services:
     messages: list[str] = field(default_factory=list)
     cameras: bool = False  # two cameras were found at start-up: play with the stereo foot tracker
     song_clocks: SongClockFactory | None = None  # None: the music's clock; a scripted run (the tour) hands its own
+    pads: PadRegistry = field(default_factory=lambda: _pad_registry())  # the dance pads and gamepads connected
+
+    def bindings(self) -> KeyBindings:
+        """The player's key and pad bindings, plus the d-pads of connected pads SDL recognises where the player
+        bound no pad."""
+        from game.config import key_bindings
+
+        return key_bindings(self.settings).with_pads(*self.pads.suggested_bindings())
 
     def load_songs(self, roots: list[Path]) -> None:
         """Scan the songs folders ``roots`` (that exist) into ``songs`` and ``broken``; the roots are kept, as
@@ -75,3 +85,9 @@ class Services:
         """Record and print one clear line for the player."""
         self.messages.append(message)
         print(message)
+
+
+def _pad_registry() -> PadRegistry:
+    from game.input.pads import PadRegistry  # pygame: loaded when a run's services are made, not on import
+
+    return PadRegistry()

@@ -166,7 +166,7 @@ class AudioSongClock:
         player: MusicPlayer,
         *,
         user_offset_ms: float = 0.0,
-        monotonic: Callable[[], float] = time.monotonic,
+        monotonic: Callable[[], float] = time.perf_counter,  # the timebase input events are stamped on
         clock: AudioClock | None = None,
     ) -> None:
         self.player = player
@@ -234,6 +234,14 @@ class AudioSongClock:
         if not (self._paused or self._stopped):
             self._follow(mono)
         return self.clock.now(mono)
+
+    def at(self, stamp: float) -> float:
+        """Song time at the earlier instant ``stamp`` of the clock's monotonic timer (an input event's stamp):
+        the time now less what has passed since, at the music's rate (still while paused or stopped)."""
+        now = self.now()
+        if self.clock.paused:  # paused, stopped, or waiting for the music's first buffer
+            return now
+        return now - self.clock.rate * max(0.0, self._mono() - stamp)
 
     def _follow(self, mono: float) -> None:
         """Feed the clock: start the music after a lead-in, wait for it to begin, then observe it."""

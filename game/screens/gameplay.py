@@ -22,6 +22,7 @@ from game.screens import ui
 from game.screens.base import Frame
 from game.screens.stage_choice import FALLBACK_NOTE, first_line, open_stage
 from game.screens.track_view import TrackView
+from game.sdl.pad_events import CONTROL
 
 if TYPE_CHECKING:
     from game.app import App
@@ -107,17 +108,33 @@ class GameplayScreen:
             self.stage.release()
             self.stage = None
 
+    takes_controls = True  # pad input comes as ControlEvents (a pad's panels are not menu keys here)
+
     def handle(self, event: object) -> None:
         kind = getattr(event, "type", None)
+        if kind == CONTROL:
+            if event.pressed and self._is_back(event.control):
+                self.leave()
+            elif self.setup.keyboard is not None:
+                self.setup.keyboard.feed(event.control, event.pressed, self.play.input_time(event))
+            return
         if kind not in (pygame.KEYDOWN, pygame.KEYUP):
             return
         if kind == pygame.KEYDOWN and event.key == pygame.K_ESCAPE:
-            self.done = True
-            if self.app is not None:
-                self.app.pop()
+            self.leave()
             return
         if self.setup.keyboard is not None:
             self.setup.keyboard.feed(event.key, kind == pygame.KEYDOWN, self.play.input_time(event))
+
+    def _is_back(self, control: str) -> bool:
+        return self.app is not None and control in {c for c, (_, b) in self.app.services.bindings().menu.items()
+                                                    if b == "back"}
+
+    def leave(self) -> None:
+        """Leave the song now (Escape, or a pad's back button)."""
+        self.done = True
+        if self.app is not None:
+            self.app.pop()
 
     def update(self, now: float) -> None:
         """One frame of the play; ``now`` (the app's UI time) is not song time: the play reads its clock."""

@@ -109,7 +109,7 @@ def test_no_import_cycle_runs_through_the_play_flow() -> None:
 GL_FREE = ("game.chart", "game.play", "game.audio", "game.input", "game.dancer", "game.clock", "game.plays",
            "game.stages", "game.numeric", "game.paths")
 # ... and none of them reaches up into the renderer, the screens or the app.
-ABOVE = ("game.render", "game.screens", "game.app", "game.tracker_check", "game.bench", "game.cli")
+ABOVE = ("game.render", "game.screens", "game.app", "game.sdl", "game.tracker_check", "game.bench", "game.cli")
 
 
 def external_imports(path: Path) -> set[str]:

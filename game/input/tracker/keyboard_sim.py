@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from game.input.keyboard import PLAYERS, KeyBindings
+from game.input.keyboard import PLAYERS, Control, KeyBindings
 from game.input.tracker.interface import FEET, FeetFrame, FeetToPanels, MapperParams
 from game.input.tracker.mat import PANEL_CENTERS
 
@@ -43,12 +43,12 @@ class KeyboardFeet:
         self.players = players
         self._feet = [[_SimFoot(STANCE[f].copy()) for f in range(FEET)] for _ in range(players)]
         self._last_step = [1] * players  # the foot that stepped last (so the left one starts)
-        self._held_keys: dict[tuple[int, int], set[int]] = {}
+        self._held_keys: dict[tuple[int, int], set[Control]] = {}
         self._queue: deque[FeetFrame] = deque()
         self._last_t = -math.inf
 
-    def feed(self, key: int, pressed: bool, t: float) -> bool:
-        """Take one KEYDOWN (``pressed``) or KEYUP at song time ``t``; True if the key is bound."""
+    def feed(self, key: Control, pressed: bool, t: float) -> bool:
+        """Take one press (``pressed``) or release of a key or pad control at song time ``t``; True if bound."""
         target = self.bindings.lookup(key)
         if target is None or target[0] >= self.players:
             return False
@@ -59,6 +59,9 @@ class KeyboardFeet:
             t = max(float(t), self._last_t)
             (self._step if held else self._lift)(*target, t)
         return True
+
+    def flush(self, now: float) -> None:
+        """Nothing waits here (a ``KeyFeeder``; a debouncer in front of the feet holds changes back)."""
 
     def release_all(self, t: float) -> None:
         """Lift every foot holding a panel (e.g. when the window loses focus)."""
