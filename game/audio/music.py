@@ -18,6 +18,7 @@ from typing import Any
 
 from game.audio.clock import GET_POS_TRUNCATION_S, AudioClock
 from game.names import native_path
+from game.quiet import c_stderr_kept
 
 DEFAULT_FREQUENCY = 44100
 # 1024 frames (23 ms at 44.1 kHz): small enough to keep latency low (and it is compensated),
@@ -51,7 +52,8 @@ class MusicPlayer:
         import pygame  # lazy: importing this module must not need pygame's audio
 
         try:
-            pygame.mixer.init(frequency=frequency, size=-16, channels=2, buffer=buffer_frames)
+            with c_stderr_kept("SDL audio"):  # ALSA's ten lines on a machine without a sound card: ours is one
+                pygame.mixer.init(frequency=frequency, size=-16, channels=2, buffer=buffer_frames)
             actual = pygame.mixer.get_init()
             if not actual:
                 raise pygame.error("mixer did not initialise")

@@ -224,3 +224,20 @@ def test_song_time_waits_for_the_first_buffer_and_ignores_the_unpause_reading() 
     clock.resume()  # not after a stop
     assert clock.now() == out and player.calls == ["play 1", "pause", "resume", "stop"]
 
+
+
+SILENT_OPEN = "from game.audio.music import MusicPlayer; p = MusicPlayer.open(); print(p.message or 'sound'); p.close()"
+
+
+def test_a_missing_sound_card_is_one_line_of_ours(tmp_path: Path) -> None:
+    """ALSA with no card prints ten lines of its own to stderr while the mixer starts; they stay off the console,
+    and the player hears of it in our one line (on a machine with a card: sound, and nothing on stderr)."""
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "SDL_AUDIODRIVER": "alsa", "PYGAME_HIDE_SUPPORT_PROMPT": "1", "HOME": str(tmp_path)}
+    result = subprocess.run([sys.executable, "-c", SILENT_OPEN], cwd=Path(__file__).resolve().parents[2], env=env,
+                            capture_output=True, text=True, timeout=30)
+    assert result.returncode == 0 and result.stderr == "", result.stderr
+    assert result.stdout == "sound\n" or result.stdout.endswith("the game runs silent\n"), result.stdout
