@@ -72,7 +72,9 @@ def _dispatch(args: argparse.Namespace) -> int:
     if getattr(args, "headless", False) or command in OFFSCREEN_COMMANDS:
         os.environ["SDL_VIDEODRIVER"] = "offscreen"
     if os.environ.get("SDL_VIDEODRIVER") == "offscreen":
-        # SDL's offscreen driver makes EGL contexts; PyOpenGL must pick EGL before its first import.
-        os.environ.setdefault("PYOPENGL_PLATFORM", "egl")
+        # SDL's offscreen driver makes EGL contexts, and these commands may import OpenGL before their window is
+        # made: PyOpenGL must pick EGL before its first import, whatever the environment says. A window's
+        # command picks its platform from the driver SDL takes (game.render.display).
+        os.environ["PYOPENGL_PLATFORM"] = "egl"
     module, name = HANDLERS[command]
     return getattr(importlib.import_module(module), name)(args)

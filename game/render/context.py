@@ -16,7 +16,7 @@ import numpy as np
 from OpenGL import GL
 
 from game.paths import SHADERS
-from game.render.errors import GLUnavailableError
+from game.render.errors import GL_NEEDED, GLVersionError, check_gl_version
 from game.render.glbase import CountingGL, GLObject
 from game.render.gltypes import texture_format
 from game.render.program import Program
@@ -38,13 +38,14 @@ class RenderContext:
         self.gl = CountingGL()
         self.debug = debug
         self.shaders = ShaderLibrary(shader_dir or DEFAULT_SHADER_DIR)
-        self.version = (int(GL.glGetIntegerv(GL.GL_MAJOR_VERSION)),
-                        int(GL.glGetIntegerv(GL.GL_MINOR_VERSION)))
-        if self.version < (3, 3):
-            raise GLUnavailableError(f"OpenGL 3.3 core is required, the driver gives {self.version}")
-        self.info = {key: GL.glGetString(enum).decode(errors="replace") for key, enum in (
+        self.info = {key: (GL.glGetString(enum) or b"").decode(errors="replace") for key, enum in (
             ("vendor", GL.GL_VENDOR), ("renderer", GL.GL_RENDERER), ("version", GL.GL_VERSION),
             ("glsl", GL.GL_SHADING_LANGUAGE_VERSION))}
+        check_gl_version(self.info["version"], self.info["renderer"])  # before asking GL 3.0's GL_MAJOR_VERSION
+        self.version = (int(GL.glGetIntegerv(GL.GL_MAJOR_VERSION)),
+                        int(GL.glGetIntegerv(GL.GL_MINOR_VERSION)))
+        if self.version < GL_NEEDED:
+            raise GLVersionError(self.info["version"], self.info["renderer"])
         self.max_texture_size = int(GL.glGetIntegerv(GL.GL_MAX_TEXTURE_SIZE))  # pixels a side, read once
         if screen_size is None:
             screen_size = tuple(int(v) for v in GL.glGetIntegerv(GL.GL_VIEWPORT)[2:4])

@@ -1,21 +1,27 @@
 """The game window: a pygame display with an OpenGL 3.3 core, forward-compatible context.
 
-Headless mode takes the same code path on SDL's ``offscreen`` driver (an EGL context). PyOpenGL must then
-talk EGL too, which it decides once, when ``OpenGL`` first loads its platform, so this module imports no
-OpenGL at import time and sets ``PYOPENGL_PLATFORM=egl`` before the context module is first imported.
+Headless mode takes the same code path on SDL's ``offscreen`` driver (an EGL context). PyOpenGL must talk the
+API of SDL's driver (GLX or EGL), which it decides once, when ``OpenGL`` first loads its platform, so this
+module imports no OpenGL at import time: ``game.render.display`` starts SDL's video, picks the platform from
+the driver it took and checks the context before the render context module is first imported.
 """
 
 from __future__ import annotations
 
 import logging
-import os
-import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
 import pygame
 
+from game.render.display import (
+    current_gl,
+    open_gl_surface,
+    prepare_headless_environment,
+    start_video,
+    use_gl_platform,
+)
 from game.render.errors import GLUnavailableError
 
 if TYPE_CHECKING:
@@ -24,36 +30,6 @@ if TYPE_CHECKING:
 __all__ = ["GLUnavailableError", "Window", "prepare_headless_environment"]
 
 log = logging.getLogger(__name__)
-
-
-def prepare_headless_environment() -> None:
-    """Select SDL's offscreen driver and PyOpenGL's EGL platform, or fail if OpenGL chose another one."""
-    os.environ["SDL_VIDEODRIVER"] = "offscreen"
-    platform = sys.modules.get("OpenGL.platform")
-    if platform is None:
-        os.environ["PYOPENGL_PLATFORM"] = "egl"
-        return
-    loaded = type(getattr(platform, "PLATFORM", None)).__name__
-    if "EGL" not in loaded:
-        raise GLUnavailableError(
-            f"headless rendering needs PyOpenGL's EGL platform, but OpenGL was already imported with "
-            f"{loaded}; set PYOPENGL_PLATFORM=egl before anything imports OpenGL (e.g. in the environment)")
-
-
-def _set_gl_attributes(samples: int) -> None:
-    attributes = {
-        pygame.GL_CONTEXT_MAJOR_VERSION: 3,
-        pygame.GL_CONTEXT_MINOR_VERSION: 3,
-        pygame.GL_CONTEXT_PROFILE_MASK: pygame.GL_CONTEXT_PROFILE_CORE,
-        pygame.GL_CONTEXT_FLAGS: pygame.GL_CONTEXT_FORWARD_COMPATIBLE_FLAG,
-        pygame.GL_DOUBLEBUFFER: 1,
-        pygame.GL_DEPTH_SIZE: 24,
-        pygame.GL_STENCIL_SIZE: 8,
-        pygame.GL_MULTISAMPLEBUFFERS: 1 if samples else 0,
-        pygame.GL_MULTISAMPLESAMPLES: samples,
-    }
-    for attribute, value in attributes.items():
-        pygame.display.gl_set_attribute(attribute, value)
 
 
 class Window:
@@ -74,22 +50,13 @@ class Window:
             prepare_headless_environment()
         size = (int(size[0]), int(size[1]))
         try:
-            pygame.display.init()
-            driver = pygame.display.get_driver()
-            if headless and driver != "offscreen":
-                raise GLUnavailableError(f"headless needs SDL's offscreen driver but the display already "
-                                         f"runs on {driver!r}")
-            _set_gl_attributes(samples)
+            driver = start_video(headless)
+            use_gl_platform(driver)
             flags = pygame.OPENGL | pygame.DOUBLEBUF
             flags |= pygame.HIDDEN if headless else (pygame.FULLSCREEN if fullscreen else 0)
-            try:
-                pygame.display.set_mode(size, flags, vsync=int(vsync))
-            except pygame.error as exc:
-                if not vsync:
-                    raise
-                pygame.display.set_mode(size, flags)  # a failure here is the real problem, reported below
-                log.warning("vsync unavailable (%s); continuing without it", exc)
+            vsync_refused = open_gl_surface(driver, size, flags, vsync, samples)
             pygame.display.set_caption(title)
+            current_gl(driver)  # PyOpenGL sees the context, and it is OpenGL 3.3 or newer
             from game.render.context import RenderContext  # first OpenGL import: after the platform is set
 
             ctx = RenderContext(shader_dir=shader_dir, debug=debug, screen_size=size)
@@ -99,8 +66,11 @@ class Window:
         except Exception as exc:  # pygame.error, PyOpenGL errors, missing libEGL: one clear message
             pygame.display.quit()
             mode = "headless (SDL offscreen + EGL)" if headless else "windowed"
+            first = str(exc).strip().splitlines()[0] if str(exc).strip() else ""
             raise GLUnavailableError(f"could not create an OpenGL 3.3 core context ({mode}): "
-                                     f"{type(exc).__name__}: {exc}") from exc
+                                     f"{type(exc).__name__}: {first}") from exc
+        if vsync_refused is not None:
+            log.warning("vsync unavailable (%s); continuing without it", vsync_refused)
         log.info("OpenGL %s on %s", ctx.info["version"], ctx.info["renderer"])
         return cls(ctx, size, headless)
 
