@@ -15,7 +15,7 @@ from typing import Any
 
 from game.chart.song import Chart, Song
 from game.cli_args import say
-from game.commands.play import load_services, stage_choice
+from game.commands.play import display_problem, load_services, stage_choice
 from game.messages import quoted
 from game.names import printable
 
@@ -62,6 +62,10 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from game.input.autoplay import AutoplaySource
     from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, ReplaySource, load_replay, mismatch
 
+    problem = None if args.headless else display_problem(False)  # headless: checked as its frame is made
+    if problem is not None:
+        say(problem)
+        return 1
     services = load_services(args)
     services.settings = Settings()  # scripted plays are reproducible: they never use personal settings
     if not services.songs:

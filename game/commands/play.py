@@ -85,15 +85,32 @@ def cmd_solo(args: argparse.Namespace) -> int:
     return cmd_play(args, solo=True)
 
 
+def display_problem(headless: bool) -> str | None:
+    """Why no game window (or offscreen frame) can be made here, in one line, or None: checked before anything
+    else runs or imports OpenGL (``game.render.display``), so that line is all the player sees."""
+    from game.render.display import check_display
+    from game.render.errors import GLUnavailableError
+
+    try:
+        check_display(headless)
+    except GLUnavailableError as exc:
+        return str(exc)
+    return None
+
+
 def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
     """Open the game window (or an offscreen one) at the title screen."""
+    headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"
+    problem = display_problem(headless)
+    if problem is not None:
+        say(problem)
+        return 1
     from game.app import App
     from game.audio.music import MusicPlayer, apply_volume
     from game.clock import WallClock
     from game.render.window import GLUnavailableError, Window
     from game.screens.title import TitleScreen
 
-    headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"
     services = load_services(args)
     if not solo:
         from game.input.tracker.stereo import probe_cameras

@@ -53,7 +53,7 @@ def test_no_opengl_33_demo(tmp_path: Path) -> None:
     code, output = run(tmp_path, *DEMO, MESA_GL_VERSION_OVERRIDE="3.0")
     assert code != 0
     assert lines_with(output, "OpenGL", "EGL", "vsync") == [line for line in output.splitlines() if line.strip()]
-    assert len(lines_with(output, "could not create an OpenGL 3.3 core context")) == 1, output
+    assert len(lines_with(output, "OpenGL 3.3 core is needed, but the graphics driver offers OpenGL 3.0")) == 1, output
 
 
 def test_no_opengl_33_solo(tmp_path: Path) -> None:
