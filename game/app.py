@@ -139,6 +139,7 @@ class App:
     def run(self, max_frames: int | None = None) -> int:
         """Run until the stack empties, the window closes or ``max_frames`` pass; returns frames drawn."""
         if self.live:
+            pygame.joystick.init()  # pads connected now arrive as JOYDEVICEADDED events
             self.pump.start_thread()
         try:
             self._loop(max_frames)

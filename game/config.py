@@ -21,8 +21,9 @@ from typing import Any
 import tomli_w
 
 from game.atomic import write_text_atomic
+from game.chart.notes import PANEL_NAMES
 from game.chart.scroll import X_RANGE, SpeedMod
-from game.input.keyboard import BindingError, KeyBindings
+from game.input.keyboard import MENU_BUTTONS, BindingError, KeyBindings
 from game.numeric import NumberError, bounded_int, finite_float
 from game.play.presets import JUDGE_PRESETS
 from game.userfile import read_user_text
@@ -34,6 +35,7 @@ SHADOW_PRESETS: dict[str, tuple[int, str]] = {"low": (512, "bilinear"), "medium"
 SHADOW_QUALITIES = ("stage", *SHADOW_PRESETS)
 SPEED_SETTINGS = ("speed_p1", "speed_p2")  # one speed mod a player, by player number
 _LEGACY_SPEED = "scroll_speed"  # the one XMod both players shared before speed mods (read, never written)
+TIMING_INDICATORS = ("off", "on", "ms")
 RESOLUTIONS = ((800, 600), (1024, 768), (1280, 720), (1600, 900), (1920, 1080), (2560, 1440))
 
 
@@ -56,6 +58,7 @@ class Settings:
     default_stage: str = "simple"  # shown for songs that name no stage of their own (#CAM2DANCESTAGE)
     shadow_quality: str = "stage"  # one of SHADOW_QUALITIES
     outlines: bool = True  # toon stages draw their ink outlines
+    timing_indicator: str = "off"  # under the receptors: off, "on" (early/late and the error bar), "ms" (and ms)
     bindings: dict[str, Any] = field(default_factory=dict)  # {"p1": {"left": "a"}}: overrides only
 
 
@@ -69,6 +72,7 @@ _CHECKS = {
     "judge_preset": lambda v: v in JUDGE_PRESETS,
     "default_stage": lambda v: bool(v.strip()),
     "shadow_quality": lambda v: v in SHADOW_QUALITIES,
+    "timing_indicator": lambda v: v in TIMING_INDICATORS,
 }
 SETTINGS_READ_LIMIT = 1 << 20  # bytes: a settings file is a few hundred
 
@@ -287,7 +291,28 @@ def bind_key(bindings: Mapping[str, Any], player: int, panel: int, code: int) ->
         else:
             del keys[k]
     keys[code] = target
-    full = KeyBindings(keys).to_dict()
+    old = KeyBindings.from_dict(bindings)
+    return _overrides(KeyBindings(keys, old.pads, old.menu)), moved
+
+
+def bind_pad(bindings: Mapping[str, Any], player: int, learned: Mapping[str, str]) -> dict[str, Any]:
+    """Bind pad controls to ``player``'s actions (``learned``: "left"/"down"/"up"/"right"/"start"/"back" ->
+    control); the player's other pad controls go, keys stay, and a learned control bound elsewhere moves here."""
+    old = KeyBindings.from_dict(bindings)
+    new = set(learned.values())
+    pads = {c: t for c, t in old.pads.items() if t[0] != player and c not in new}
+    menu = {c: t for c, t in old.menu.items() if t[0] != player and c not in new}
+    for action, control in learned.items():
+        if action in MENU_BUTTONS:
+            menu[control] = (player, action)
+        else:
+            pads[control] = (player, PANEL_NAMES.index(action))
+    return _overrides(KeyBindings(old.keys, pads, menu))
+
+
+def _overrides(full: KeyBindings) -> dict[str, Any]:
+    """The bindings table as settings keep it: only what differs from the defaults."""
+    table = full.to_dict()
     defaults = KeyBindings.default().to_dict()
-    overrides = {p: {name: v for name, v in row.items() if defaults[p][name] != v} for p, row in full.items()}
-    return {p: row for p, row in overrides.items() if row}, moved
+    overrides = {p: {name: v for name, v in row.items() if defaults[p].get(name) != v} for p, row in table.items()}
+    return {p: row for p, row in overrides.items() if row}

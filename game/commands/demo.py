@@ -180,7 +180,7 @@ def run_play(args: argparse.Namespace, services: Any, song: Song, chart: Chart, 
                 from game.screens.stage_choice import first_line
 
                 services.warn(f"{song.music_path}: cannot play the music ({first_line(exc)}); playing silent")
-        app = App(window=window, clock=WallClock(), services=services, frame_hook=hook)
+        app = App(window=window, clock=WallClock(), services=services, frame_hook=hook, live=True)
         clock = services.song_clock(music.for_song(song.music_path), services.settings.audio_offset_ms)
     stages = stage_choice(args, services)
     setup = build_play(song, chart, services.settings, clock, [source], recorder=recorder,

@@ -129,7 +129,7 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
     if not services.music.available:
         services.warn(services.music.message)
     apply_volume(services.music, services.settings.volume)
-    app = App(window=window, clock=WallClock(), services=services)
+    app = App(window=window, clock=WallClock(), services=services, live=not headless)
     choice = stage_choice(args, services)
     app.show_notes(services.messages)  # a settings file kept aside is said on screen before anything is saved
     app.push(TitleScreen(choice))

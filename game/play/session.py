@@ -71,6 +71,7 @@ class PlaySession:
             raise ValueError(f"{players} player(s) need {players} note track(s), got {len(tracks)}")
         self.players = players
         self.preset = preset  # the judging preset's name, for the reports (None: rules given by hand)
+        self.windows = windows
         self.judges = tuple(Judge(track, windows, vanish_worst, mines_on_press) for track in tracks)
         self.keepers = tuple(ScoreKeeper(track, scoring, fail_enabled) for track in tracks)
         # Read-only views of each judge's per-note state, made once and shared by every snapshot.
@@ -153,6 +154,7 @@ class PlaySession:
             "max_combo": k.combo.best,
             "failed": k.failed,
             "timing_error_ms": {"mean": timing.mean_ms, "std": timing.std_ms, "max_abs": timing.max_abs_ms},
+            "offsets_ms": [round(o * 1000.0, 3) for o in k.offsets],  # every timed hit, + = late, in order
         }
 
     def _score(self, player: int, events: list[JudgmentEvent], out: list[tuple[int, JudgmentEvent]]) -> None:

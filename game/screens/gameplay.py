@@ -43,7 +43,8 @@ class GameplayScreen:
         self.setup = setup
         self.on_finish = on_finish
         self.play = Play(setup)
-        self.view = TrackView(setup.charts, speed_mods(setup.settings), read_bpm(setup.song.bpm_range[1]))
+        self.view = TrackView(setup.charts, speed_mods(setup.settings), read_bpm(setup.song.bpm_range[1]),
+                              setup.settings.timing_indicator, self.play.session.windows)
         self.app: App | None = None
         self.done = False
         self.stage: StageRenderer | None = None

@@ -7,7 +7,15 @@ from dataclasses import dataclass
 
 from game.chart.notes import PANEL_NAMES
 from game.chart.scroll import SpeedMod
-from game.config import RESOLUTIONS, SHADOW_PRESETS, SHADOW_QUALITIES, SPEED_SETTINGS, Settings, key_bindings
+from game.config import (
+    RESOLUTIONS,
+    SHADOW_PRESETS,
+    SHADOW_QUALITIES,
+    SPEED_SETTINGS,
+    TIMING_INDICATORS,
+    Settings,
+    key_bindings,
+)
 from game.input.keyboard import key_name
 from game.play.presets import JUDGE_PRESETS
 from game.play.sync_offset import stepmania_global_offset_s
@@ -132,8 +140,9 @@ class BindingRow:
         return action_name((self.player, self.panel))
 
     def value(self, settings: Settings) -> str:
-        keys = key_bindings(settings).keys
-        names = sorted(key_name(k) for k, v in keys.items() if v == (self.player, self.panel))
+        bound = key_bindings(settings)
+        names = sorted(key_name(k) for k, v in bound.keys.items() if v == (self.player, self.panel))
+        names += sorted(c for c, v in bound.pads.items() if v == (self.player, self.panel))
         return ", ".join(names) if names else "(none)"
 
     def adjust(self, settings: Settings, direction: int, big: bool) -> None:
@@ -180,11 +189,15 @@ def option_rows(stage_names: Names) -> list[Row]:
                   tuple((p.name, p.label) for p in JUDGE_PRESETS.values())),
         NumberRow("Judge scale", "judge_scale", 0.05, 0.25, 2.0, "{:.2f}"),
         ToggleRow("Fail at empty life", "fail_enabled"),
+        ChoiceRow("Timing indicator", "timing_indicator", lambda: TIMING_INDICATORS,
+                  (("off", "off"), ("on", "early/late and error bar"), ("ms", "with the offset in ms"))),
         ChoiceRow("Default stage", "default_stage", stage_names),
         ChoiceRow("Shadow quality", "shadow_quality", lambda: SHADOW_QUALITIES, SHADOW_LABELS),
         ToggleRow("Outlines", "outlines"),
         ToggleRow("Fullscreen", "fullscreen"),
         ResolutionRow(),
         NumberRow("Volume", "volume", 0.05, 0.0, 1.0, "{:.0%}"),
+        ActionRow("Bind pad: P1", "bind_pad_1"),
+        ActionRow("Bind pad: P2", "bind_pad_2"),
         *(BindingRow(p, i) for p in range(2) for i in range(len(PANEL_NAMES))),
     ]

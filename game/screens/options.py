@@ -112,6 +112,10 @@ class OptionsScreen:
             from game.screens.calibration import CalibrationScreen
 
             self.app.push(CalibrationScreen())
+        elif isinstance(row, ActionRow) and row.action.startswith("bind_pad_"):
+            from game.screens.pad_binding import PadBindingScreen
+
+            self.app.push(PadBindingScreen(int(row.action[-1]) - 1))
 
     def _bind(self, key: int) -> None:
         """Bind ``key`` to the waiting row's panel; Escape cancels. A key taken elsewhere is swapped, and said."""

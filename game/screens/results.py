@@ -1,4 +1,8 @@
-"""Results: judgment counts, score, grade, max combo and timing statistics per player."""
+"""Results: judgment counts, score, grade, max combo, the offset histogram and this play's offset proposal.
+
+O applies the proposal: the audio offset moves by the play's mean offset (all players' hits), so a player
+who hit 12 ms late on average is judged 12 ms later from the next song on; the settings are saved at once.
+"""
 
 from __future__ import annotations
 
@@ -8,9 +12,11 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.config import save_settings
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.score_table import draw_score_table
+from game.screens.timing_view import draw_histogram, early_late, histogram
 
 if TYPE_CHECKING:
     from game.app import App
@@ -19,7 +25,8 @@ if TYPE_CHECKING:
 
 # Report keys are StepMania's judgment names (game.play.session.REPORT_NAMES); counts are per note.
 ROWS = (("W1", "Marvelous"), ("W2", "Perfect"), ("W3", "Great"), ("W4", "Good"), ("W5", "Boo"),
-        ("Miss", "Miss"), ("Held", "OK"), ("LetGo", "NG"), ("HitMine", "Mines hit"))
+        ("Miss", "Miss"), ("Held", "Held"), ("LetGo", "Let Go"), ("HitMine", "Hit Mine"))
+HISTOGRAM_SPAN_MS = 100.0  # the histogram shows +-100 ms (a Boo is 180)
 
 
 class ResultsScreen:
@@ -39,6 +46,32 @@ class ResultsScreen:
         self.stage, self.stage_dirs = stage, stage_dirs
         self.table: list[ScoreEntry] | None = None  # None: no table to show (no song given)
         self.app: App | None = None
+        self.offset_note = ""  # what O did
+        self.offset_applied = False
+
+    @property
+    def proposal_ms(self) -> float | None:
+        """The play's mean offset over every player's timed hits (ms, + = late); None without hits."""
+        offsets = [o for r in self.reports for o in r.get("offsets_ms", ())]
+        return histogram(offsets, HISTOGRAM_SPAN_MS).mean_ms if offsets else None
+
+    def apply_offset(self) -> None:
+        """Move the audio offset by the play's mean offset (once) and save the settings."""
+        app, mean = self.app, self.proposal_ms
+        if app is None or mean is None or self.offset_applied:
+            return
+        settings = app.settings
+        old = settings.audio_offset_ms
+        settings.audio_offset_ms = round(max(-2000.0, min(2000.0, old + mean)), 1)
+        self.offset_applied = True
+        self.offset_note = (f"audio offset {old:+.1f} -> {settings.audio_offset_ms:+.1f} ms "
+                            f"(this play was {early_late(mean)})")
+        path = app.services.dirs.settings_file
+        try:
+            app.take_warnings(save_settings(settings, path))
+        except OSError as exc:
+            self.offset_note += f"; {path}: cannot save ({exc.strerror or exc}), it lasts until you quit"
+        app.notify(self.offset_note)
 
     def on_enter(self, app: App) -> None:
         self.app = app
@@ -53,6 +86,8 @@ class ResultsScreen:
             return
         if event.key in (pygame.K_RETURN, pygame.K_KP_ENTER, pygame.K_ESCAPE):
             self.app.pop()
+        elif event.key == pygame.K_o:
+            self.apply_offset()
         elif event.key == pygame.K_r and self.table:
             from game.screens.replays import watch_replay
 
@@ -78,21 +113,28 @@ class ResultsScreen:
             text.draw(grade, cx, h * 0.2, int(h * 0.12), ui.grade_color(grade), anchor="center", max_width=column)
             text.draw(f"{report['score_percent']:.2f} %", cx, h * 0.31, int(h * 0.06), ui.TEXT, anchor="center",
                       max_width=column)
-            y = h * 0.40
-            size = int(h * 0.035)
+            y = h * 0.37
+            size = int(h * 0.03)
             for key, label in ROWS:
                 shown = text.draw(label, cx - dx, y, size, ui.judgment_color(key), anchor="midleft", max_width=dx)
                 text.draw(str(report["judgments"][key]), cx + dx, y, size, ui.TEXT, anchor="midright",
                           max_width=2 * dx - shown[2] - size * 0.5)
-                y += h * 0.045
-            stats = report["timing_error_ms"]
-            text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.02, size, ui.TEXT, anchor="center",
+                y += h * 0.035
+            text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.01, size, ui.TEXT, anchor="center",
                       max_width=column)
-            text.draw(f"timing {stats['mean']:+.1f} ms, sd {stats['std']:.1f} ms", cx, y + h * 0.07,
-                      int(h * 0.03), ui.DIM, anchor="center", max_width=column)
+            hist = histogram(report.get("offsets_ms", ()), HISTOGRAM_SPAN_MS)
+            box_w = min(column, w * 0.3)
+            draw_histogram(frame, hist, cx - box_w / 2, y + h * 0.045, box_w, h * 0.1)
+            text.draw(f"mean {hist.mean_ms:+.1f}  median {hist.median_ms:+.1f}  sd {hist.std_ms:.1f} ms",
+                      cx, y + h * 0.2, int(h * 0.026), ui.DIM, anchor="center", max_width=column)
         if self.table is not None:
             self._draw_table(frame)
         hint = "Enter continues   R watch the replay" if self.table else "Enter continues"
+        mean = self.proposal_ms
+        if self.offset_note:
+            hint = self.offset_note
+        elif mean is not None and abs(mean) >= 1.0:
+            hint += f"   O: use this play's offset ({early_late(mean)})"
         text.draw(hint, w / 2, h * 0.95, int(h * 0.03), ui.DIM, anchor="center", max_width=w * 0.98)
 
     def _draw_table(self, frame: Frame) -> None:

@@ -16,10 +16,11 @@ import numpy as np
 from game.chart.notes import PANELS, NoteKind
 from game.chart.pads import DANCE_SINGLE
 from game.chart.scroll import ArrowScroller, SpeedMod, pixels_per_spacing, read_bpm
-from game.play.windows import Judgment
+from game.play.windows import Judgment, TimingWindows
 from game.render.batch2d import PANEL_ROTATIONS, Shape, pack_instances
 from game.screens import ui
 from game.screens.base import Frame
+from game.screens.timing_view import ErrorBar
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
@@ -75,9 +76,11 @@ class TrackView:
     """Draws every player's track for one chart each, each player at their own speed mod (``read_at``: the BPM
     an MMod reads the song at; by default its charts' top BPM)."""
 
-    def __init__(self, charts: Sequence[Chart], mods: Sequence[SpeedMod] = (), read_at: float | None = None
-                 ) -> None:
+    def __init__(self, charts: Sequence[Chart], mods: Sequence[SpeedMod] = (), read_at: float | None = None,
+                 indicator: str = "off", windows: TimingWindows | None = None) -> None:
         self.charts = list(charts)
+        span, best = (windows.w5, windows.w1) if windows is not None else (0.18, 0.0225)
+        self.error_bars = [ErrorBar(indicator, span, best) for _ in self.charts]
         self.mods = [mods[p] if p < len(mods) else DEFAULT_MOD for p in range(len(self.charts))]
         if read_at is None:
             read_at = read_bpm(max((v for c in self.charts for _, v in c.timing.bpms), default=0.0))
@@ -192,6 +195,9 @@ class TrackView:
             age = (now - live.last_judgment_t) / JUDGMENT_SHOW_S
             color = (*ui.judgment_color(key)[:3], 1.0 - age * age)
             frame.text.draw(label, cx, h * 0.46, int(h * 0.07 * (1.1 - 0.1 * age)), color, anchor="center")
+        bar = self.error_bars[p]
+        bar.observe(live.last_judgment_t, live.last_offset)
+        bar.draw(frame, cx, lay.receptor_y + lay.arrow * 0.75, lay.width * 0.9, now)
         if live.combo >= 4:
             frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center",
                             max_width=lay.width)
