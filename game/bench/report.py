@@ -98,6 +98,24 @@ def _reliability(results: dict[str, Any]) -> list[str]:
     return out
 
 
+def _input_lines(results: dict[str, Any]) -> list[str]:
+    """The ``input`` section: stamping error per source and frame rate, and the live-versus-replay check."""
+    if "input" not in results:
+        return []
+    records = results["input"]
+    out = ["", "## Input stamping", ""]
+    if not isinstance(records, list):
+        return out + [_skipped_or_failed(records)]
+    out += ["Judged time of each press minus the instant a thread posted it into SDL's queue, while the game "
+            "played the chart live at the frame cap (achieved fps: what the machine drew).", ""]
+    out += _table(records, ("source", "fps", "achieved_fps", "presses", "mean_ms", "p99_ms", "max_ms"))
+    check = results.get("input_replay")
+    if isinstance(check, dict):
+        out += ["", f"- live play at {check['live_fps']} fps ({check['source']}) against the same presses replayed "
+                f"at {check['replay_fps']} fps: {check['notes']} notes, same judgments: {check['same_judgments']}"]
+    return out
+
+
 def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
     """The readable report."""
     meta = results["meta"]
@@ -183,6 +201,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                 f"{c['p99_abs_ms']:.3f} ms, mean {c['mean_ms']:.3f} ms, monotonic {c['monotonic']}"]
     else:
         out += [_skipped_or_failed(timing)]
+    out += _input_lines(results)
     out += _reliability(results)
     if plots:
         out += ["", "## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots]

@@ -47,8 +47,11 @@ class BenchConfig:
     soak_play_cap_s: float | None = None  # each play cut here (None: whole songs)
     soak_fps: float = 10.0
     fuzz_cases: int | None = None  # per fuzz target; None: the test suite's counts (game.bench.fuzz.CASES)
+    input_size: tuple[int, int] = (640, 360)  # the bench window's size when ``input`` runs (its render load)
+    input_fps: tuple[int, ...] = (10, 30, 60, 144)
+    input_seconds: float = 30.0  # of song past the first note, per source and frame rate
     sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "sky", "frames",
-                                               "target", "timing", "loading", "soak", "fuzz"))
+                                               "target", "timing", "loading", "input", "soak", "fuzz"))
 
 
 QUICK = BenchConfig(
@@ -56,7 +59,8 @@ QUICK = BenchConfig(
     stage=SweepConfig(sizes=(1024, 2048), filters=("none", "gauss3", "pcss"), mask_size=(128, 72),
                       frame_size=(320, 180), frames=2),
     frame_size=(480, 270), frames=2, target_frames=3, judgment_charts=2, dynamic_sizes=(1024,),
-    stages=("simple", "stonehenge"), soak_song_s=60.0, soak_play_cap_s=20.0, soak_fps=4.0, fuzz_cases=200)
+    stages=("simple", "stonehenge"), soak_song_s=60.0, soak_play_cap_s=20.0, soak_fps=4.0, fuzz_cases=200,
+    input_seconds=8.0)
 
 
 def _section(results: dict, name: str, log: Callable[[str], None], work: Callable[[], Any]) -> None:
@@ -86,7 +90,9 @@ def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[s
     """Run the configured sections; returns the results (see bench.md for what each holds)."""
     from game.render.window import Window
 
-    window = Window.create(size=(64, 64), title="cam2dance bench", headless=True, vsync=False)
+    # The frame sections draw offscreen; the input section plays in the window, so it is sized for a real load.
+    size = config.input_size if "input" in config.sections else (64, 64)
+    window = Window.create(size=size, title="cam2dance bench", headless=True, vsync=False)
     try:
         return _run(window, config, log)
     finally:
@@ -101,6 +107,15 @@ def _soak(window: Window, config: BenchConfig) -> dict[str, Any]:
                            window=window)
     return {**figures.record(), "fps": config.soak_fps, "play_cap_s": config.soak_play_cap_s,
             "window": list(window.size)}
+
+
+def _input(window: Window, config: BenchConfig, results: dict[str, Any]) -> list[dict]:
+    """The ``input`` records; the live-versus-replay check goes beside them, as ``input_replay``."""
+    from game.bench.input_stamps import input_section
+
+    out = input_section(window, config.input_fps, config.input_seconds)
+    results["input_replay"] = out["live_vs_replay"]
+    return out["records"]
 
 
 def _fuzz(config: BenchConfig, log: Callable[[str], None], ctx: RenderContext) -> dict[str, Any]:
@@ -176,6 +191,7 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
         "timing": lambda: {"judgment": judgment_error(limit=config.judgment_charts),
                            "audio_clock": audio_clock(config.clock_s)},
         "loading": lambda: [stage_loading(ctx, d, config.frame_size) for d in descriptors],
+        "input": lambda: _input(window, config, results),
         "soak": lambda: _soak(window, config),
         "fuzz": lambda: _fuzz(config, log, ctx),
     }

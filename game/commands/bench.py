@@ -16,8 +16,8 @@ from game.cli_args import Integer, Size, input_file, output_dir, say
 from game.stages.effect_params import FILTERS  # GL-free: the CLI builds its parser before GL's platform is chosen
 
 # game.bench.run's sections, written out: this module must not import OpenGL (a unit test keeps them equal)
-SECTIONS = ("shadow", "bias", "shading", "dynamic_update", "sky", "frames", "target", "timing", "loading", "soak",
-            "fuzz")
+SECTIONS = ("shadow", "bias", "shading", "dynamic_update", "sky", "frames", "target", "timing", "loading", "input",
+            "soak", "fuzz")
 
 
 def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -29,7 +29,7 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--size", type=Size(), default=None, help="frame size WxH of the frame sections")
     p.add_argument("--section", action="append", default=None, choices=SECTIONS,
                    help="run only this section (repeatable): shadow, bias, shading, dynamic_update, sky, frames, "
-                        "target, timing, loading, soak, fuzz")
+                        "target, timing, loading, input, soak, fuzz")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
     p.add_argument("--map-size", type=Integer(16, 16384), default=None,
                    help="shadow map size of the frame sections' stages")

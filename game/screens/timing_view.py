@@ -62,7 +62,7 @@ def draw_histogram(frame: Frame, hist: Histogram, x: float, y: float, w: float, 
             color = ui.TEXT if i == middle else (EARLY_COLOR if i < middle else LATE_COLOR)
             ui.rect(frame, x + i * bar_w + 1, y + h - bar_h, max(1.0, bar_w - 2), bar_h, color, radius=0.0)
     ui.rect(frame, x + w / 2 - 1, y, 2, h, ui.DIM, radius=0.0)
-    size = max(8, int(h * 0.16))
+    size = max(10, int(h * 0.2))
     frame.text.draw(f"-{hist.span_ms:.0f} ms early", x, y + h + 2, size, EARLY_COLOR, max_width=w * 0.45)
     frame.text.draw(f"late +{hist.span_ms:.0f} ms", x + w, y + h + 2, size, LATE_COLOR, anchor="topright",
                     max_width=w * 0.45)

@@ -10,6 +10,7 @@ The stamp is ``time.perf_counter()``, the timebase of the song clocks' ``at`` (`
 
 from __future__ import annotations
 
+import os
 import sys
 import threading
 import time
@@ -18,8 +19,8 @@ from collections.abc import Callable
 
 import pygame
 
-POLL_S = 0.00025  # the thread's sleep between looks at the queue
-SWITCH_S = 0.0002  # the interpreter's thread switch interval while the thread runs (default 5 ms)
+POLL_S = 0.0001  # the thread's sleep between looks at the queue
+SWITCH_S = 0.0001  # the interpreter's thread switch interval while the thread runs (default 5 ms)
 
 
 class EventPump:
@@ -74,6 +75,7 @@ class EventPump:
             sys.setswitchinterval(self._switch)
 
     def _run(self) -> None:
+        raise_priority()
         while self._running.is_set():
             try:
                 self._drain()
@@ -91,3 +93,13 @@ class EventPump:
             for event in events:
                 event.stamp = stamp
             self._taken.extend(events)
+
+
+def raise_priority(nice: int = -10) -> bool:
+    """Ask the OS to run the calling thread ahead of ordinary work, as StepMania's input threads are (Linux:
+    a thread's own nice value; allowed for root or with CAP_SYS_NICE). False where it is not allowed."""
+    try:
+        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), nice)
+    except (OSError, AttributeError):
+        return False
+    return True
