@@ -22,7 +22,7 @@ import pygame
 from game.input.pads import DEVICE_EVENTS, PAD_EVENTS
 from game.screens.base import Frame, Screen
 from game.screens.overlay import FrameStats, draw_messages, draw_overlay, save_screenshot
-from game.sdl.pad_events import ControlEvent, menu_key_event
+from game.sdl.pad_events import CONTROL, ControlEvent, menu_key_event
 from game.sdl.pump import EventPump
 
 if TYPE_CHECKING:
@@ -140,6 +140,7 @@ class App:
         """Run until the stack empties, the window closes or ``max_frames`` pass; returns frames drawn."""
         if self.live:
             pygame.joystick.init()  # pads connected now arrive as JOYDEVICEADDED events
+            self.services.pads.on_control = self._kernel_control
             self.pump.start_thread()
         try:
             self._loop(max_frames)
@@ -186,6 +187,8 @@ class App:
             self.overlay = not self.overlay
         elif kind in DEVICE_EVENTS:
             self._device(event)
+        elif kind == CONTROL:
+            self._control(event)
         elif kind in PAD_EVENTS:
             stamp = getattr(event, "stamp", None)
             for control, pressed in self.services.pads.changes(event):
@@ -204,6 +207,10 @@ class App:
             self.notify(line)
         for control in held:
             self._control(ControlEvent(control, False, getattr(event, "stamp", None)))
+
+    def _kernel_control(self, control: str, pressed: bool, stamp: float) -> None:
+        """A pad change read from the kernel on a pad's own thread: queued, stamped, for the next frame."""
+        self.pump.inject(ControlEvent(control, pressed, stamp))
 
     def _control(self, event: ControlEvent) -> None:
         """A pad control's change: to a screen that takes controls, else as the menu key it stands for."""

@@ -88,6 +88,7 @@ class Services:
 
 
 def _pad_registry() -> PadRegistry:
+    from game.input.evdev_pads import find_twin
     from game.input.pads import PadRegistry  # pygame: loaded when a run's services are made, not on import
 
-    return PadRegistry()
+    return PadRegistry(twin=find_twin)

@@ -89,7 +89,7 @@ class PressSource(threading.Thread):
     def run(self) -> None:
         import pygame
 
-        from game.sdl.pump import raise_priority
+        from game.threads import raise_priority
 
         raise_priority()  # a device's own thread: the OS does not keep it waiting behind the render loop
         keys = (pygame.K_LEFT, pygame.K_DOWN, pygame.K_UP, pygame.K_RIGHT)

@@ -3,7 +3,9 @@
 SDL numbers a pad by an instance id that changes on every reconnection; the game gives each connected pad
 the lowest free slot instead, so bindings saved as ``joy0:...`` keep working when the pad is plugged back.
 A pad SDL recognises as a game controller (its controller database knows the pad by its GUID) comes with
-its d-pad and start/back buttons bound for the player of its slot, unless that player bound a pad.
+its d-pad and start/back buttons bound for the player of its slot, unless that player bound a pad. Where the
+pad's evdev node can be read (Linux), its buttons and hats come from there instead, with the kernel's
+timestamps (``game.input.evdev_pads``), handed to ``on_control``; SDL's copies of them are ignored.
 """
 
 from __future__ import annotations
@@ -17,6 +19,7 @@ import pygame
 
 from game.chart.notes import PANEL_NAMES
 from game.input.controls import axis_changes, axis_state, button, hat_changes
+from game.input.evdev_pads import EvdevDevice, EvdevPad
 from game.names import printable
 
 PAD_EVENTS = (pygame.JOYBUTTONDOWN, pygame.JOYBUTTONUP, pygame.JOYHATMOTION, pygame.JOYAXISMOTION)
@@ -48,6 +51,8 @@ class Pad:
     hats: dict[int, tuple[int, int]] = field(default_factory=dict)
     axes: dict[int, int] = field(default_factory=dict)
     held: set[str] = field(default_factory=set)
+    evdev: EvdevPad | None = None  # the thread reading its buttons and hats from the kernel, if any
+    evdev_path: str = ""
 
     @property
     def label(self) -> str:
@@ -73,8 +78,11 @@ def open_sdl_pad(device_index: int) -> tuple[Joystick, dict[str, str]]:
 class PadRegistry:
     """The connected pads; turns SDL's joystick events into named control changes."""
 
-    def __init__(self, open_pad: Callable[[int], tuple[Joystick, dict[str, str]]] = open_sdl_pad) -> None:
+    def __init__(self, open_pad: Callable[[int], tuple[Joystick, dict[str, str]]] = open_sdl_pad,
+                 twin: Callable[[str, set[str]], EvdevDevice | None] | None = None) -> None:
         self.open_pad = open_pad
+        self.twin = twin  # finds a pad's evdev node (``find_twin``); None: SDL's events only
+        self.on_control: Callable[[str, bool, float], None] | None = None  # where an evdev thread's changes go
         self.pads: dict[int, Pad] = {}  # SDL instance id -> pad
 
     def connect(self, device_index: int) -> str:
@@ -90,15 +98,36 @@ class PadRegistry:
         used = {p.slot for p in self.pads.values()}
         slot = next(n for n in range(len(used) + 1) if n not in used)
         pad = self.pads[instance] = Pad(slot, name, joystick, mapping)
+        self._read_kernel(pad)
         how = (f"player {slot % 2 + 1} on its d-pad (SDL knows it)" if self.suggested(pad)[0]
                else "bind it in Options: Bind pad")
-        return f"{pad.label} connected: {how}"
+        kernel = ", kernel timestamps" if pad.evdev is not None else ""
+        return f"{pad.label} connected{kernel}: {how}"
+
+    def _read_kernel(self, pad: Pad) -> None:
+        """Read ``pad``'s buttons and hats from its evdev node on a thread, when there is one to read."""
+        if self.twin is None or self.on_control is None:
+            return
+        device = self.twin(pad.name, {p.evdev_path for p in self.pads.values() if p.evdev is not None})
+        if device is None:
+            return
+        emit = self.on_control
+
+        def held(control: str, pressed: bool, stamp: float) -> None:
+            (pad.held.add if pressed else pad.held.discard)(control)
+            emit(control, pressed, stamp)
+
+        pad.evdev = EvdevPad(device, pad.slot, held)
+        pad.evdev_path = getattr(device, "path", pad.name)
+        pad.evdev.start()
 
     def disconnect(self, instance_id: int) -> tuple[str | None, list[str]]:
         """Forget a removed pad (a JOYDEVICEREMOVED): the line for the player and the controls it held."""
         pad = self.pads.pop(instance_id, None)
         if pad is None:
             return None, []
+        if pad.evdev is not None:
+            pad.evdev.stop()
         with contextlib.suppress(pygame.error):
             pad.joystick.quit()
         return f"{pad.label} disconnected", sorted(pad.held)
@@ -109,6 +138,8 @@ class PadRegistry:
         if pad is None:
             return []
         kind = event.type
+        if pad.evdev is not None and kind != pygame.JOYAXISMOTION:
+            return []  # its buttons and hats come from the kernel, stamped there
         if kind in (pygame.JOYBUTTONDOWN, pygame.JOYBUTTONUP):
             changes = [(button(pad.slot, event.button), kind == pygame.JOYBUTTONDOWN)]
         elif kind == pygame.JOYHATMOTION:

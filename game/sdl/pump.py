@@ -10,7 +10,6 @@ The stamp is ``time.perf_counter()``, the timebase of the song clocks' ``at`` (`
 
 from __future__ import annotations
 
-import os
 import sys
 import threading
 import time
@@ -18,6 +17,8 @@ from collections import deque
 from collections.abc import Callable
 
 import pygame
+
+from game.threads import raise_priority
 
 POLL_S = 0.0001  # the thread's sleep between looks at the queue
 SWITCH_S = 0.0001  # the interpreter's thread switch interval while the thread runs (default 5 ms)
@@ -94,12 +95,8 @@ class EventPump:
                 event.stamp = stamp
             self._taken.extend(events)
 
+    def inject(self, event: object) -> None:
+        """Queue an event another thread stamped itself (an evdev pad's, with the kernel's time)."""
+        with self._lock:
+            self._taken.append(event)
 
-def raise_priority(nice: int = -10) -> bool:
-    """Ask the OS to run the calling thread ahead of ordinary work, as StepMania's input threads are (Linux:
-    a thread's own nice value; allowed for root or with CAP_SYS_NICE). False where it is not allowed."""
-    try:
-        os.setpriority(os.PRIO_PROCESS, threading.get_native_id(), nice)
-    except (OSError, AttributeError):
-        return False
-    return True

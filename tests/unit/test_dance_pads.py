@@ -189,3 +189,78 @@ def test_a_stamped_event_is_placed_on_a_real_time_clock_at_its_stamp() -> None:
     manual.step(30)  # a headless run: the frame that reads the event decides, whatever its stamp
     assert input_time(manual, ev(pygame.KEYDOWN, key=1, stamp=stamp)) == manual.now() == 0.5
     assert input_time(wall, ev(pygame.KEYDOWN, key=1)) <= wall.now()  # no stamp: read now
+
+
+class FakeEvdev:
+    """An evdev node: a pipe to make ``select`` wake, and the events to hand out."""
+
+    def __init__(self, name: str, keys: list[int], abs_codes: list[int]) -> None:
+        import os
+
+        self.name, self.path = name, f"/dev/input/event-{name}"
+        self._caps = {1: keys, 3: [(c, None) for c in abs_codes]}
+        self._r, self._w = os.pipe()
+        self.events: list = []
+        self.closed = False
+
+    def capabilities(self) -> dict:
+        return self._caps
+
+    def fileno(self) -> int:
+        return self._r
+
+    def send(self, *events) -> None:
+        import os
+
+        self.events.extend(events)
+        os.write(self._w, b"x")
+
+    def read(self):
+        import os
+
+        os.read(self._r, 64)
+        out, self.events = self.events, []
+        return out
+
+    def close(self) -> None:
+        self.closed = True
+
+
+def test_buttons_are_numbered_as_sdl_numbers_them() -> None:
+    from game.input.evdev_pads import button_numbers, hat_numbers
+
+    # BTN_TRIGGER (288) .. and a BTN_SOUTH (304), plus KEY_A (30) below BTN_JOYSTICK: SDL counts it last
+    assert button_numbers([304, 30, 288, 289]) == {288: 0, 289: 1, 304: 2, 30: 3}
+    assert hat_numbers([0x10, 0x11, 0x14, 0x15, 0x00]) == {0x10: 0, 0x11: 0, 0x14: 1, 0x15: 1}
+
+
+def test_a_pad_read_from_the_kernel_keeps_the_kernels_time_and_sdls_copies_are_ignored() -> None:
+    import evdev
+
+    node = FakeEvdev("Kernel Mat", [288, 289, 290, 291], [0x10, 0x11])
+    got: list[tuple[str, bool, float]] = []
+    pads = PadRegistry(open_pad=lambda i: (FakeJoystick(50, "Kernel Mat"), {}), twin=lambda name, taken: node)
+    pads.on_control = lambda c, p, s: got.append((c, p, s))
+    assert "kernel timestamps" in pads.connect(0)
+    kernel = time.time() - 0.030  # the kernel saw the press 30 ms ago
+    node.send(evdev.InputEvent(int(kernel), int(kernel % 1 * 1e6), 1, 289, 1),
+              evdev.InputEvent(int(kernel), int(kernel % 1 * 1e6), 3, 0x11, -1))  # hat up (evdev: -1 is up)
+    deadline = time.monotonic() + 2
+    while len(got) < 2 and time.monotonic() < deadline:
+        time.sleep(0.005)
+    assert [(c, p) for c, p, _ in got] == [("joy0:button1", True), ("joy0:hat0:up", True)]
+    assert abs((time.perf_counter() - got[0][2]) - 0.030) < 0.02  # stamped when the kernel saw it
+    assert pads.changes(ev(pygame.JOYBUTTONDOWN, instance_id=50, button=1)) == []  # SDL's copy
+    line, held = pads.disconnect(50)
+    assert held == ["joy0:button1", "joy0:hat0:up"]
+    deadline = time.monotonic() + 2
+    while not node.closed and time.monotonic() < deadline:
+        time.sleep(0.01)
+    assert node.closed  # the reader stopped and closed the node
+
+
+def test_without_evdev_access_sdl_events_are_used() -> None:
+    pads = PadRegistry(open_pad=lambda i: (FakeJoystick(60, "Mat"), {}), twin=lambda name, taken: None)
+    pads.on_control = lambda c, p, s: None
+    assert "kernel" not in pads.connect(0)
+    assert pads.changes(ev(pygame.JOYBUTTONDOWN, instance_id=60, button=1)) == [("joy0:button1", True)]
