@@ -128,6 +128,7 @@ def run_tour(args: argparse.Namespace) -> tuple[TourRecord, dict[str, Any]]:
         services = load_services(args, UserDirs(config=user / "config", data=user / "data"))
         clock = TourClock(args.fps)
         services.song_clocks = clock.song_clock
+        services.pads = virtual_pads()  # the pad binding is shown with a pad the tour plugs in
         report.update(songs=len(services.songs), broken=len(services.broken))
         window = Window.create(size=args.size, title="Cam2Dance tour", headless=True, vsync=False)
         services.music = MusicPlayer.open()
@@ -151,3 +152,11 @@ def run_tour(args: argparse.Namespace) -> tuple[TourRecord, dict[str, Any]]:
 
     write_text_atomic(out / "tour.json", json.dumps(report, indent=1) + "\n")
     return record, report
+
+
+def virtual_pads() -> Any:
+    """A pad registry whose every device is the bench's virtual pad (no hardware on a tour machine)."""
+    from game.bench.input_stamps import VirtualPad
+    from game.input.pads import PadRegistry
+
+    return PadRegistry(open_pad=lambda index: (VirtualPad(), {}))

@@ -109,6 +109,9 @@ def options_leg(d: Driver, args: argparse.Namespace) -> Steps:
             yield from change_and_back(d, pygame.KMOD_SHIFT)
         elif isinstance(row, rows.ChoiceRow | rows.ToggleRow | rows.ResolutionRow):
             yield from change_and_back(d, 0)
+        elif isinstance(row, rows.ActionRow) and row.action.startswith("bind_pad_"):
+            yield from bind_pad(d, row.action == "bind_pad_1")
+            yield from d.expect("OptionsScreen")
         elif isinstance(row, rows.ActionRow):
             yield from d.key(pygame.K_RETURN)
             yield from calibrate(d)
@@ -162,6 +165,34 @@ def rebind_and_restore(d: Driver, row: Any) -> Steps:
     if old:
         yield from d.key(pygame.K_RETURN)
         yield from d.key(old[0])
+
+
+def bind_pad(d: Driver, learn: bool) -> Steps:
+    """Open the pad binding; plug in the tour's virtual pad and step on its four panels (then Enter skips start
+    and back), or leave with Escape. The bindings are put back as they were: the tour leaves no trace."""
+    from game.bench.input_stamps import PAD_INSTANCE
+
+    before = dict(d.app.settings.bindings)
+    yield from d.key(pygame.K_RETURN)
+    yield from d.expect("PadBindingScreen")
+    if not learn:
+        yield from d.key(pygame.K_ESCAPE)
+        return
+    if not d.app.services.pads.pads:
+        d.post(pygame.JOYDEVICEADDED, device_index=0)
+        yield from d.frames(2)
+    d.snap("pad-binding-start")
+    for button in (3, 1, 0, 2):
+        d.post(pygame.JOYBUTTONDOWN, instance_id=PAD_INSTANCE, joy=0, button=button)
+        yield from d.frames(1)
+        d.post(pygame.JOYBUTTONUP, instance_id=PAD_INSTANCE, joy=0, button=button)
+        yield from d.frames(1)
+    d.snap("pad-binding-learned")
+    yield from d.key(pygame.K_RETURN)
+    if d.top_name == "PadBindingScreen":
+        raise TourError("pad binding: Enter after the four panels did not finish")
+    d.record.notes["pad_binding"] = {k: v for k, v in d.app.settings.bindings.items()}
+    d.app.settings.bindings = before
 
 
 def calibrate(d: Driver) -> Steps:
