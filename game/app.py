@@ -3,7 +3,8 @@
 Screens never loop themselves; the app takes the events (``game.sdl.pump``: each stamped as it reached
 the game), hands them to the top screen, updates it with the clock's time and draws it. Headless runs use a
 manual clock, so every frame's time is exact and runs are deterministic. A live app takes events on a thread
-of their own, pumps SDL while it waits for the GPU and for its frame cap, and turns pad input into
+of their own (so a blocking swap leaves none waiting), pumps SDL before the swap and while it waits for its
+frame cap, and turns pad input into
 ``ControlEvent``s: a screen that ``takes_controls`` gets them, the others get the menu keys they stand for.
 The app itself answers F12 (a screenshot into the user's data folder) and F3 (the frame-time overlay) on
 every screen.
@@ -166,8 +167,7 @@ class App:
                 self._draw_over(top)
                 if self.frame_hook is not None:
                     self.frame_hook(self, self.frames)
-                if self.live:
-                    self.window.ctx.wait_gpu(self.pump.pump)
+                self.pump.pump()  # what came while drawing is stamped now, not after the swap
                 self.window.swap()
                 self.frames += 1
             if self.step is not None:

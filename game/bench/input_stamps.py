@@ -80,9 +80,9 @@ def plan_presses(chart: Chart, windows: object, start_s: float, end_s: float, se
 class PressSource(threading.Thread):
     """Posts the planned presses into SDL's queue at their instants; ``true`` keeps when each was posted."""
 
-    def __init__(self, presses: list[Press], to_perf: object, source: str) -> None:
+    def __init__(self, presses: list[Press], to_perf: object, source: str, post: object) -> None:
         super().__init__(name="bench-presses", daemon=True)
-        self.presses, self.to_perf, self.source = presses, to_perf, source
+        self.presses, self.to_perf, self.source, self.post = presses, to_perf, source, post
         self.true: list[tuple[int, bool, float]] = []  # (panel, pressed, perf_counter when posted)
         self.stopped = threading.Event()
 
@@ -107,7 +107,7 @@ class PressSource(threading.Thread):
             else:
                 kind = pygame.JOYBUTTONDOWN if pressed else pygame.JOYBUTTONUP
                 event = pygame.event.Event(kind, instance_id=PAD_INSTANCE, joy=0, button=panel)
-            pygame.event.post(event)
+            self.post(event)  # through the app's pump: pygame's event calls never overlap
             self.true.append((panel, pressed, now))
 
 
@@ -162,7 +162,7 @@ def live_run(window: Window, song: Song, chart: Chart, source: str, fps: float, 
         presses = plan_presses(chart, screen.session.windows, first, end_s - 0.3)
         # Song time runs on perf_counter from the clock's start: map it once the play has started.
         t0_perf, t0_song = time.perf_counter(), clock.now()
-        presser = PressSource(presses, lambda s: t0_perf + (s - t0_song), source)
+        presser = PressSource(presses, lambda s: t0_perf + (s - t0_song), source, app.pump.post)
         presser.start()
         try:
             app.run()

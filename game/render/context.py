@@ -8,9 +8,8 @@ one GL context (tests do), each counting its own objects.
 
 from __future__ import annotations
 
-import time
 from collections import Counter
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -178,19 +177,6 @@ class RenderContext:
         """Clear the bound framebuffer's colour (to ``color``) and depth."""
         self.gl.glClearColor(*color)
         self.gl.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)
-
-    def wait_gpu(self, while_waiting: Callable[[], None], poll_s: float = 0.0002) -> None:
-        """Send the frame's commands and wait for the GPU to finish them, calling ``while_waiting`` meanwhile
-        (the event pump), so the swap that follows does not block with input waiting."""
-        gl = self.gl
-        gl.glFlush()
-        fence = gl.glFenceSync(GL.GL_SYNC_GPU_COMMANDS_COMPLETE, 0)
-        try:
-            while gl.glClientWaitSync(fence, 0, 0) == GL.GL_TIMEOUT_EXPIRED:
-                while_waiting()
-                time.sleep(poll_s)
-        finally:
-            gl.glDeleteSync(fence)
 
     def begin_frame(self) -> None:
         """Start counting GL calls for a new frame."""

@@ -38,8 +38,14 @@ class EventPump:
 
     def pump(self) -> None:
         """Let SDL read the devices (main thread only) and take what it queued."""
-        pygame.event.pump()
-        self._drain()
+        with self._lock:  # pygame's event calls never overlap (its event filter is not thread-safe)
+            pygame.event.pump()
+            self._take()
+
+    def post(self, event: pygame.event.Event) -> None:
+        """Post ``event`` into SDL's queue from any thread, never during another event call."""
+        with self._lock:
+            pygame.event.post(event)
 
     def take(self) -> list[pygame.event.Event]:
         """Every event taken so far, oldest first (pumping once more first)."""
@@ -87,13 +93,17 @@ class EventPump:
     def _drain(self) -> None:
         """Take everything queued (without pumping: safe off the main thread) and stamp it."""
         with self._lock:
-            events = pygame.event.get(pump=False)
-            if not events:
-                return
-            stamp = self.timer()
-            for event in events:
-                event.stamp = stamp
-            self._taken.extend(events)
+            self._take()
+
+    def _take(self) -> None:
+        """(Holding the lock.) Take what SDL queued and stamp it with the moment it was taken."""
+        events = pygame.event.get(pump=False)
+        if not events:
+            return
+        stamp = self.timer()
+        for event in events:
+            event.stamp = stamp
+        self._taken.extend(events)
 
     def inject(self, event: object) -> None:
         """Queue an event another thread stamped itself (an evdev pad's, with the kernel's time)."""
