@@ -174,7 +174,7 @@ def live_run(window: Window, song: Song, chart: Chart, source: str, fps: float, 
         # the silent song clock runs on perf_counter at rate 1: the same map the presses were aimed by
         true_events = [(panel, pressed, t0_song + (perf - t0_perf)) for panel, pressed, perf in presser.true]
         report = screen.session.report(0)
-        judgments = screen.session.judges[0].judgment.copy()
+        judgments = screen.play.snapshot.players[0].judgment.copy()
     steps = np.diff(frames)
     errors = _errors(judged, true_events)
     return {"source": source, "fps": fps, "presses": int(sum(1 for _, p, _ in true_events if p)),
@@ -215,7 +215,7 @@ def replay_judgments(song: Song, chart: Chart, true_events: list[tuple[int, bool
     while play.t < end_s:
         play.tick()
         manual.step()
-    return play.session.judges[0].judgment.copy(), play.session.report(0)
+    return play.snapshot.players[0].judgment.copy(), play.session.report(0)
 
 
 def input_section(window: Window, frame_rates: tuple[int, ...] = FRAME_RATES, seconds: float = 30.0,

@@ -92,7 +92,7 @@ def test_a_pad_plugged_in_mid_song_plays_and_pulling_it_out_lets_go(ctx, gl_wind
     presses = [e for e in setup.events if e.panel == note_panel]
     assert [e.pressed for e in presses] == [True, False]  # pressed on the pad, let go when it went
     assert abs(presses[0].t - first) <= 1 / 30.0 + 1e-9
-    assert screen.session.judges[0].judgment[0] != 0  # the first note was judged from the pad
+    assert screen.play.snapshot.players[0].judgment[0] != 0  # the first note was judged from the pad
     app.release()
 
 

@@ -135,7 +135,7 @@ def test_every_play_is_made_by_build_play() -> None:
                         builders.add(f"{path}:{func.name}")
     assert setups == ["game/plays.py:build_play"]
     assert builders == {"game/plays.py:live_play", "game/plays.py:replay_play", "game/commands/demo.py:run_play",
-                        "game/bench/soak.py:run_soak"}
+                        "game/bench/soak.py:run_soak", "game/bench/input_stamps.py:replay_judgments"}
 
 
 class Host:

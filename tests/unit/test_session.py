@@ -77,6 +77,7 @@ def test_perfect_run_is_100_percent_aaaa() -> None:
         "max_combo": 8,
         "failed": False,
         "timing_error_ms": {"mean": 0.0, "std": 0.0, "max_abs": 0.0},
+        "offsets_ms": [0.0] * 8,  # every timed hit (8 taps and heads), in order
     }
 
 
