@@ -12,6 +12,7 @@ a rejection. Every number comes through ``game.chart.fields`` (so ``game.numeric
 from __future__ import annotations
 
 import functools
+import os
 from collections import Counter
 from collections.abc import Callable
 from pathlib import Path
@@ -30,6 +31,7 @@ from game.chart.fields import (
 )
 from game.chart.notedata import ROWS_PER_BEAT, read_note_data
 from game.chart.notes import PANELS, NoteKind, NoteTrack
+from game.chart.ogg import vorbis_seconds
 from game.chart.reading import SimfileProblem, read_simfile
 from game.chart.scroll import ChartScroll
 from game.chart.song import Chart, Song
@@ -53,6 +55,11 @@ _DIFFICULTY_ALIASES = {
 _HITTABLE = (NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT)
 _KINDS = {"1": NoteKind.TAP, "M": NoteKind.MINE, "L": NoteKind.LIFT, "F": NoteKind.FAKE, "2": NoteKind.HOLD,
           "4": NoteKind.ROLL}
+_HITTABLE_KIND = np.zeros(8, dtype=bool)
+_HITTABLE_KIND[list(_HITTABLE)] = True
+_KIND_OF_CODE = np.zeros(256, dtype=np.int8)  # a note character's code point -> its NoteKind (0: dropped)
+for _char, _kind in _KINDS.items():
+    _KIND_OF_CODE[ord(_char)] = _kind
 # What StepMania changes as it reads note data (game.chart.notedata), each said in one warning line.
 _ADJUSTED = (
     (notedata.WIDE_ROWS, "row(s) wider than {cols} columns: their first {cols} characters are read"),
@@ -79,13 +86,15 @@ class SongLoadError(Exception):
 def load_song(folder: Path) -> Song:
     """Load the simfile in ``folder`` (.ssc preferred over .sm) into a :class:`Song`."""
     folder = Path(folder)
-    path, warnings = _pick_simfile(folder)
+    listing = _Listing(folder)
+    path, warnings = _pick_simfile(listing)
     try:
-        _inside_song(folder, path.name, "the simfile")
+        if path.name not in listing.plain:  # a plain file listed in the folder is inside it
+            _inside_song(folder, path.name, "the simfile")
         sim, encoding = read_simfile(path)
         if encoding != "utf-8":
             warnings.append(f"text decoded as {encoding}")
-        return _build_song(folder, path, sim, warnings)
+        return _build_song(listing, path, sim, warnings)
     except (_Problem, SimfileProblem) as problem:
         raise SongLoadError(f"{path}: {cut(str(problem))}") from None
 
@@ -99,27 +108,53 @@ class _Problem(Exception):
     """Internal: a problem with the simfile being loaded (wrapped into SongLoadError)."""
 
 
-def _pick_simfile(folder: Path) -> tuple[Path, list[str]]:
+class _Listing:
+    """A song folder's entries, listed once: the plain files (no links, so inside the folder), the rest by name."""
+
+    def __init__(self, folder: Path) -> None:
+        self.folder = folder
+        try:
+            with os.scandir(folder) as entries:
+                found = [(e.name, e.is_file(follow_symlinks=False), e.is_symlink()) for e in entries]
+        except OSError as exc:
+            raise SongLoadError(f"{folder}: cannot list folder ({exc.strerror or exc})") from None
+        self.names = sorted(name for name, _, _ in found)
+        self.plain = {name for name, plain, _ in found if plain}
+        self.links = {name for name, _, link in found if link}
+
+    def is_file(self, name: str) -> bool:
+        """Whether ``name`` (listed) is a file, a link to one counted."""
+        return name in self.plain or (name in self.links and (self.folder / name).is_file())
+
+    def song_files(self) -> list[Path]:
+        """The files inside the song folder (``_song_file``), by name."""
+        return [self.folder / name for name in self.names
+                if name in self.plain or (name in self.links and _song_file(self.folder, name) is not None)]
+
+
+def _pick_simfile(listing: _Listing) -> tuple[Path, list[str]]:
     """The folder's simfile: .ssc over .sm, the first by name if there are several."""
-    try:
-        files = sorted(p for p in folder.iterdir() if p.is_file() and not p.name.startswith("."))
-    except OSError as exc:
-        raise SongLoadError(f"{folder}: cannot list folder ({exc.strerror or exc})") from None
+    names = [name for name in listing.names if not name.startswith(".")]
     for suffix in SIMFILE_SUFFIXES:
-        found = [p for p in files if p.suffix.lower() == suffix]
+        found = [name for name in names if Path(name).suffix.lower() == suffix and listing.is_file(name)]
         if found:
-            extra = [f"several {suffix} files; using {found[0].name}"] if len(found) > 1 else []
-            return found[0], extra
-    raise SongLoadError(f"{folder}: no .ssc or .sm file")
+            extra = [f"several {suffix} files; using {found[0]}"] if len(found) > 1 else []
+            return listing.folder / found[0], extra
+    raise SongLoadError(f"{listing.folder}: no .ssc or .sm file")
 
 
-def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> Song:
+def _build_song(listing: _Listing, path: Path, sim: Simfile, warnings: list[str]) -> Song:
     """Charts first (they can reject the song), then metadata and the audio file."""
+    folder = listing.folder
     charts: list[Chart] = []
 
     @functools.cache
     def song_timing() -> TimingMap:  # built once, and only if some chart uses the song's timing
         return _timing(sim, "", warnings)
+
+    @functools.cache
+    def song_scroll() -> ChartScroll:  # the song's #SCROLLS/#SPEEDS, read (and warned about) once
+        return _scroll(sim, song_timing(), "", warnings)
 
     steps = [c for c in sim.charts if (c.stepstype or "").strip().lower() == "dance-single"]
     if not steps:
@@ -129,18 +164,21 @@ def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> 
         raise _Problem(f"{notes:,} notes in the dance-single charts; the limit is {MAX_NOTES:,} "
                        "(real charts have a few thousand)")
     for chart in steps:
-        built = _build_chart(sim, chart, song_timing, warnings)
+        built = _build_chart(sim, chart, song_timing, song_scroll, warnings)
         if built is not None:
             charts.append(built)
     if not charts:
         raise _Problem("no dance-single chart has any notes")
     charts.sort(key=lambda c: (DIFFICULTIES.index(c.difficulty), c.meter, c.description))
 
-    music_path = _resolve_music(folder, (sim.music or "").strip(), warnings)
+    music_path = _resolve_music(listing, (sim.music or "").strip(), warnings)
     length = max((float(c.notes.end_time.max()) for c in charts), default=0.0)
     if music_path is not None:
         try:
-            length = max(length, float(soundfile.info(native_path(music_path)).duration))
+            seconds = vorbis_seconds(music_path)
+            if seconds is None:
+                seconds = float(soundfile.info(native_path(music_path)).duration)
+            length = max(length, seconds)
         except (RuntimeError, OSError, ValueError) as exc:
             warnings.append(f"cannot read the length of {music_path.name} ({cut(str(exc), 120)})")
     stage = (sim.get("CAM2DANCESTAGE") or "").strip() or None
@@ -161,7 +199,7 @@ def _build_song(folder: Path, path: Path, sim: Simfile, warnings: list[str]) -> 
 
 
 def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], TimingMap],
-                 warnings: list[str]) -> Chart | None:
+                 song_scroll: Callable[[], ChartScroll], warnings: list[str]) -> Chart | None:
     """One dance-single chart, or None (with a warning) when it has no notes."""
     difficulty = _difficulty(chart.difficulty)
     description = (chart.description or chart.get("CHARTNAME") or "").strip()
@@ -185,7 +223,10 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
             owner = sim
         timing = song_timing()
     ssc = isinstance(sim, SSCSimfile)
-    scroll = _scroll(owner, timing, "" if owner is sim else f"{label}: ", warnings) if ssc else ChartScroll()
+    if not ssc:
+        scroll = ChartScroll()
+    else:
+        scroll = song_scroll() if owner is sim else _scroll(owner, timing, f"{label}: ", warnings)
     unsupported = [f"{tag} ignored (StepMania reads it from .ssc files only)" for tag in ("SPEEDS", "SCROLLS")
                    if not ssc and _changes(owner.get(tag))]
     if (owner.get("ATTACKS") or chart.get("ATTACKS") or "").strip():
@@ -201,7 +242,7 @@ def _build_chart(sim: Simfile, chart: SimfileChart, song_timing: Callable[[], Ti
         warnings.append(f"{label} has no notes; skipped")
         return None
     _check_note_times(track, label)
-    if not track.mask(*_HITTABLE).any():
+    if not _HITTABLE_KIND[track.kind].any():
         warnings.append(f"{label} has nothing to hit (every note is in a warp or a fake segment); skipped")
         return None
     unsupported += [f"{what} x{count}" for what, count in sorted(dropped.items())]
@@ -250,10 +291,10 @@ def _note_track(read: notedata.ReadNotes, timing: TimingMap, fakes: list[tuple[f
     dropped: Counter[str] = Counter()
     if read.adjusted[notedata.LONE_TAILS]:
         dropped["hold tail without head"] = read.adjusted[notedata.LONE_TAILS]
-    keysounds = sum(ch == "K" for ch in read.char)
+    keysounds = int((read.code == ord("K")).sum())
     if keysounds:
         dropped["keysound"] = keysounds
-    keep_kind = np.array([_KINDS.get(ch, 0) for ch in read.char], dtype=np.int8)
+    keep_kind = _KIND_OF_CODE[read.code]
     known = keep_kind != 0
     n = int(known.sum())
     beats = np.concatenate([read.row[known], read.tail_row[known]]) / ROWS_PER_BEAT
@@ -304,29 +345,21 @@ def _song_file(folder: Path, name: str) -> Path | None:
         return None
 
 
-def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
+def _resolve_music(listing: _Listing, name: str, warnings: list[str]) -> Path | None:
     """#MUSIC (matched case-insensitively, as on Windows), else the folder's only audio file; never outside.
 
     The warning that says why there is no music starts with "audio file" (see :func:`music_warning`)."""
-    try:
-        listing = sorted(p for p in folder.iterdir() if _song_file(folder, p.name) is not None)
-    except OSError:
-        listing = []
+    files = listing.song_files()
     why = "not found"
     if name:
         try:
-            inside(folder, name, "the song folder")
+            found = _named_file(listing, files, name)
         except PathRefused as refused:
             why = str(refused)
         else:
-            exact = _song_file(folder, name)
-            if exact is not None:
-                return exact
-            wanted = name.replace("\\", "/").rsplit("/", 1)[-1].lower()
-            for p in listing:
-                if p.name.lower() == wanted:
-                    return p
-    audio = [p for p in listing if p.suffix.lower() in AUDIO_SUFFIXES and not p.name.startswith(".")]
+            if found is not None:
+                return found
+    audio = [p for p in files if p.suffix.lower() in AUDIO_SUFFIXES and not p.name.startswith(".")]
     if len(audio) == 1:
         if name:
             warnings.append(f"#MUSIC {quoted(name)} {why}; using {audio[0].name}")
@@ -338,6 +371,19 @@ def _resolve_music(folder: Path, name: str, warnings: list[str]) -> Path | None:
     else:
         warnings.append("no audio file: #MUSIC is empty and the folder has none")
     return None
+
+
+def _named_file(listing: _Listing, files: list[Path], name: str) -> Path | None:
+    """The file a tag names (#MUSIC, #BANNER): itself, else the folder's file of its name in any case; None when
+    neither is there; PathRefused when the name leads outside the folder."""
+    if name in listing.plain:  # the common case: a plain file of the folder, inside it by being listed there
+        return listing.folder / name
+    inside(listing.folder, name, "the song folder")
+    exact = _song_file(listing.folder, name)
+    if exact is not None:
+        return exact
+    wanted = name.replace("\\", "/").rsplit("/", 1)[-1].lower()
+    return next((p for p in files if p.name.lower() == wanted), None)
 
 
 def _bpm_range(display: str | None, charts: list[Chart]) -> tuple[float, float]:

@@ -13,6 +13,11 @@
 * A later note on the same row and column replaces the earlier one (two lines that round to one row).
 
 Everything StepMania adjusts is counted in :attr:`ReadNotes.adjusted`, so the loader can say what it changed.
+
+Charts as editors write them (ASCII, every row exactly ``columns`` wide, no keysound index) are read in a few
+numpy passes over the whole text (:func:`_read_vectorised`); anything else, and any two lines that round to one
+row, takes the line-by-line reader, which is the rule above written out. Both give the same notes (a test holds
+the fast one to the other on random note data).
 """
 
 from __future__ import annotations
@@ -23,7 +28,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = ["ROWS_PER_BEAT", "NOTE_CHARS", "ReadNotes", "read_note_data"]
+__all__ = ["ROWS_PER_BEAT", "NOTE_CHARS", "ReadNotes", "read_lines", "read_note_data"]
 
 ROWS_PER_BEAT = 48  # StepMania's NoteTypes.h: the grid every note row is rounded to
 BEATS_PER_MEASURE = 4
@@ -41,16 +46,29 @@ LONE_TAILS = "lone tails"
 REPLACED = "notes replaced"
 
 
+_ZERO, _TAIL, _KEYSOUND, _BRACKET = (ord(c) for c in "03K[")
+_KNOWN = np.zeros(256, dtype=bool)
+_KNOWN[[ord(c) for c in NOTE_CHARS]] = True
+_HEAD = np.zeros(256, dtype=bool)
+_HEAD[[ord(c) for c in HEADS]] = True
+
+
 @dataclass
 class ReadNotes:
-    """The notes of a chart in file order: row (1/48 beat), column, character and, for holds, the tail's row."""
+    """The notes of a chart by row then column: row (1/48 beat), column, character (as its code point, ``code``;
+    ``char`` as strings) and, for holds, the tail's row."""
 
     row: np.ndarray  # int64
     column: np.ndarray  # int8
-    char: list[str]
+    code: np.ndarray  # uint8: the note character's code point (every known character is ASCII)
     tail_row: np.ndarray  # int64; == row for notes without a tail
     adjusted: Counter[str] = field(default_factory=Counter)
     short_row: tuple[str, int] | None = None  # the first row with too few columns, and its measure (1-based)
+
+    @property
+    def char(self) -> list[str]:
+        """The note characters, as strings."""
+        return [chr(c) for c in self.code.tolist()]
 
 
 def _rows(measure: np.ndarray, line: np.ndarray, lines: np.ndarray) -> np.ndarray:
@@ -63,6 +81,107 @@ def _rows(measure: np.ndarray, line: np.ndarray, lines: np.ndarray) -> np.ndarra
 
 def read_note_data(text: str, columns: int) -> ReadNotes:
     """The notes of ``text`` (one player's note data) on ``columns`` panels, read as StepMania reads them."""
+    if "//" in text:
+        text = _COMMENT.sub("", text)
+    fast = _read_vectorised(text, columns)
+    return fast if fast is not None else read_lines(text, columns)
+
+
+def _read_vectorised(text: str, columns: int) -> ReadNotes | None:
+    """The notes of comment-free ``text`` when it is ASCII and every row is exactly ``columns`` wide with no
+    keysound index; None for anything else (:func:`read_lines` reads it)."""
+    if not text.isascii() or "[" in text:
+        return None
+    a = np.frombuffer(text.encode("ascii"), dtype=np.uint8)
+    comma = a == 44
+    sep = comma | (a == 10)
+    content = ~(sep | (a == 32) | (a == 9) | (a == 13))
+    where = np.flatnonzero(content)
+    if not len(where):
+        empty = np.zeros(0, np.int64)
+        return _result(empty, empty, empty, empty, Counter())
+    segment = np.cumsum(sep)[where]  # which line (between two newlines or commas) each visible character is on
+    begins = _starts(segment)
+    first, last = where[begins], where[np.append(begins[1:], len(where)) - 1]
+    if ((last - first + 1) != columns).any():
+        return None  # a row wider or narrower than the chart, or one with a space inside
+    # Measures: the texts between commas, an empty one is no measure; a row's line counts rows of its measure.
+    commas_before = np.cumsum(comma)[first]
+    bounds = np.concatenate(([-1], np.flatnonzero(comma), [len(a)]))
+    measure_of_text = np.cumsum(np.diff(bounds) > 1) - 1
+    measure = measure_of_text[commas_before]
+    starts = _starts(commas_before)
+    sizes = np.diff(np.append(starts, len(first)))
+    line = np.arange(len(first)) - np.repeat(starts, sizes)
+    lines = np.repeat(sizes, sizes)
+    grid = a[first[:, None] + np.arange(columns)]
+    filled = grid != _ZERO
+    known = _KNOWN[grid]
+    adjusted: Counter[str] = Counter()
+    unknown = int((filled & ~known).sum())
+    if unknown:
+        adjusted[UNKNOWN] = unknown
+    r, cols = np.nonzero(filled & known)
+    rows = _rows(measure[r], line[r], lines[r])
+    _count_snapped(line[r], lines[r], adjusted)
+    codes = grid[r, cols]
+    keys = rows * columns + cols
+    if len(keys) > 1 and (np.diff(keys) <= 0).any():  # two lines on one row: the note-by-note placing
+        return _result(*_pair_holds(rows, cols, [chr(c) for c in codes.tolist()], adjusted), adjusted)
+    return _result(*_pair_unique(rows, cols.astype(np.int64), codes, adjusted), adjusted)
+
+
+def _starts(values: np.ndarray) -> np.ndarray:
+    """Where each run of equal values of a sorted array begins."""
+    return np.flatnonzero(np.concatenate(([True], values[1:] != values[:-1])))
+
+
+def _result(row: np.ndarray, col: np.ndarray, code: np.ndarray, tail: np.ndarray, adjusted: Counter[str],
+            short_row: tuple[str, int] | None = None) -> ReadNotes:
+    return ReadNotes(row.astype(np.int64), col.astype(np.int8), code.astype(np.uint8), tail.astype(np.int64),
+                     adjusted=adjusted, short_row=short_row)
+
+
+def _count_snapped(line: np.ndarray, lines: np.ndarray, adjusted: Counter[str]) -> None:
+    """Count the notes off the 1/48-beat grid (a measure whose row count does not divide 192)."""
+    snapped = int(((line * BEATS_PER_MEASURE * ROWS_PER_BEAT) % np.maximum(lines, 1) != 0).sum())
+    if snapped:
+        adjusted[SNAPPED] = snapped
+
+
+def _pair_unique(rows: np.ndarray, cols: np.ndarray, codes: np.ndarray, adjusted: Counter[str]
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """``_pair_holds`` for notes of which no two share a row and column (nothing is replaced), in numpy: each
+    ``3`` ends the nearest earlier note of its column other than a keysound or a tail, if that note is a head and
+    this is the first ``3`` to reach it."""
+    if not len(rows):
+        return rows, cols, codes, rows
+    order = np.lexsort((rows, cols))
+    r, c, ch = rows[order], cols[order], codes[order]
+    tail = ch == _TAIL
+    index = np.arange(len(r))
+    earlier = np.maximum.accumulate(np.where(~tail & (ch != _KEYSOUND), index, -1))
+    ends = np.flatnonzero(tail)
+    head = earlier[ends]
+    ok = (head >= 0) & (c[np.maximum(head, 0)] == c[ends]) & _HEAD[ch[np.maximum(head, 0)]]
+    heads, first = np.unique(head[ok], return_index=True)  # tails come in order: the first one reaching a head
+    if len(ends) - len(heads):
+        adjusted[LONE_TAILS] = len(ends) - len(heads)
+    tail_row = r.copy()
+    tail_row[heads] = r[ends[ok][first]]
+    ended = np.zeros(len(r), dtype=bool)
+    ended[heads] = True
+    open_heads = _HEAD[ch] & ~ended
+    if open_heads.any():
+        adjusted[LONE_HEADS] = int(open_heads.sum())
+    keep = np.flatnonzero(~tail & ~open_heads)
+    out = keep[np.lexsort((c[keep], r[keep]))]
+    return r[out], c[out], ch[out], tail_row[out]
+
+
+def read_lines(text: str, columns: int) -> ReadNotes:
+    """:func:`read_note_data` line by line, character by character, for comment-free ``text``: the rule as
+    written in the module's doc."""
     adjusted: Counter[str] = Counter()
     short_row: tuple[str, int] | None = None
     where_m: list[int] = []
@@ -70,7 +189,7 @@ def read_note_data(text: str, columns: int) -> ReadNotes:
     where_n: list[int] = []
     cols: list[int] = []
     chars: list[str] = []
-    measures = [m for m in _COMMENT.sub("", text).split(",") if m]
+    measures = [m for m in text.split(",") if m]
     for m, measure in enumerate(measures):
         lines = [s for s in (raw.strip(" \t\r\n") for raw in measure.split("\n")) if s]
         n = len(lines)
@@ -100,16 +219,13 @@ def read_note_data(text: str, columns: int) -> ReadNotes:
                 short_row = (line, m + 1)
     m_a, l_a, n_a = (np.array(v, dtype=np.int64) for v in (where_m, where_l, where_n))
     rows = _rows(m_a, l_a, n_a)
-    off_grid = (l_a * BEATS_PER_MEASURE * ROWS_PER_BEAT) % np.maximum(n_a, 1) != 0
-    snapped = int(off_grid.sum())
-    if snapped:
-        adjusted[SNAPPED] = snapped
+    _count_snapped(l_a, n_a, adjusted)
     notes = _pair_holds(rows, np.array(cols, dtype=np.int64), chars, adjusted)
-    return ReadNotes(*notes, adjusted=adjusted, short_row=short_row)
+    return _result(*notes, adjusted, short_row)
 
 
 def _pair_holds(rows: np.ndarray, cols: np.ndarray, chars: list[str], adjusted: Counter[str]
-                ) -> tuple[np.ndarray, np.ndarray, list[str], np.ndarray]:
+                ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """Place the notes column by column as StepMania's NoteData does: replace on one row, end holds at their
     ``3`` (``NoteData::IsHoldNoteAtRow``), drop the heads left open."""
     placed: list[dict[int, list]] = [{} for _ in range(int(cols.max()) + 1 if len(cols) else 0)]
@@ -139,8 +255,9 @@ def _pair_holds(rows: np.ndarray, cols: np.ndarray, chars: list[str], adjusted: 
             out_char.append(ch)
             out_tail.append(tail)
     order = np.lexsort((np.array(out_col, dtype=np.int64), np.array(out_row, dtype=np.int64)))
+    codes = np.array([ord(c) for c in out_char], dtype=np.int64)
     return (np.array(out_row, dtype=np.int64)[order], np.array(out_col, dtype=np.int8)[order],
-            [out_char[i] for i in order.tolist()], np.array(out_tail, dtype=np.int64)[order])
+            codes[order] if len(codes) else np.zeros(0, np.uint8), np.array(out_tail, dtype=np.int64)[order])
 
 
 def _note_before(column: dict[int, list], row: int) -> int | None:

@@ -18,7 +18,9 @@ from simfile.sm import SMSimfile
 from simfile.ssc import SSCSimfile
 from simfile.types import Simfile
 
-__all__ = ["SimfileProblem", "read_simfile", "MAX_SIMFILE_BYTES", "MAX_SEPARATORS", "MAX_LINE_WORK"]
+from game.chart.msd import parse_parameters
+
+__all__ = ["SimfileProblem", "read_simfile", "parse_simfile", "MAX_SIMFILE_BYTES", "MAX_SEPARATORS", "MAX_LINE_WORK"]
 
 # StepMania's order (simfile.ENCODINGS), then latin-1, which decodes any byte string.
 ENCODINGS = ("utf-8", "cp1252", "cp932", "cp949", "latin-1")
@@ -48,10 +50,19 @@ def read_simfile(path: Path) -> tuple[Simfile, str]:
     text, encoding = _decode(raw)
     kind = SSCSimfile if path.suffix.lower() == ".ssc" else SMSimfile
     try:
-        return kind(string=text, strict=False), encoding
+        return parse_simfile(text, kind), encoding
     # e.g. "expected at least 6 chart components"; msdparser's lexer asserts on a file ending in a backslash
     except (ValueError, KeyError, IndexError, AssertionError) as exc:
         raise SimfileProblem(f"cannot parse simfile ({exc})") from None
+
+
+def parse_simfile(text: str, kind: type[SSCSimfile] | type[SMSimfile]) -> Simfile:
+    """``kind(string=text, strict=False)``, its parameters read by ``game.chart.msd`` (linear, msdparser's result).
+
+    simfile 2.1's ``_parse`` (what its constructor runs on msdparser's output) builds the object from them."""
+    sim = kind()
+    sim._parse(parse_parameters(text))  # noqa: SLF001 - simfile's own parse step, fed our (equal) parameters
+    return sim
 
 
 def _read_bounded(path: Path) -> bytes:
@@ -77,11 +88,14 @@ def _check_parser_work(raw: bytes) -> None:
     if separators > MAX_SEPARATORS:
         raise SimfileProblem(f"{separators:,} tags and separators ('#', ':', ';'); the limit is "
                              f"{MAX_SEPARATORS:,} (real simfiles have a few thousand)")
-    for match in re.finditer(rb"[^\r\n]{%d,}" % _LONG_LINE, raw):
-        line = match.group()
+    if len(raw) < _LONG_LINE or separators * len(raw) <= MAX_LINE_WORK:
+        return  # no line can be over the budget
+    for line in raw.splitlines():
+        if len(line) < _LONG_LINE:
+            continue
         count = line.count(b"#") + line.count(b":") + line.count(b";")
         if count * len(line) > MAX_LINE_WORK:
-            row = raw.count(b"\n", 0, match.start()) + 1
+            row = raw.count(b"\n", 0, raw.find(line)) + 1
             raise SimfileProblem(f"line {row} has {count:,} tags and separators in {len(line):,} characters; "
                                  "the parser's time grows with the square of such a line (split it into lines)")
 
