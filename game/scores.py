@@ -17,8 +17,6 @@ from datetime import UTC, datetime
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from game.atomic import clean_stale_temps, write_text_atomic
 from game.chart.song import Chart, Song
 from game.input.events import PanelEvent
@@ -93,12 +91,7 @@ def _key_hash(key: str) -> str:
 
 def notes_hash(chart: Chart) -> str:
     """Hex SHA-1 of a chart's notes (times, beats, panels, kinds): it changes whenever the steps change."""
-    h = hashlib.sha1()
-    n = chart.notes
-    for array, dtype in ((n.time, np.float64), (n.end_time, np.float64), (n.beat, np.float64),
-                         (n.end_beat, np.float64), (n.panel, np.int8), (n.kind, np.int8)):
-        h.update(np.ascontiguousarray(array, dtype).tobytes())
-    return h.hexdigest()
+    return chart.digest
 
 
 def chart_key(song: Song, chart: Chart) -> str:

@@ -195,6 +195,7 @@ def _build_song(listing: _Listing, path: Path, sim: Simfile, warnings: list[str]
         stage=stage,
         charts=tuple(charts),
         warnings=tuple(warnings),
+        banner=_banner(listing, (sim.banner or "").strip()),
     )
 
 
@@ -371,6 +372,16 @@ def _resolve_music(listing: _Listing, name: str, warnings: list[str]) -> Path | 
     else:
         warnings.append("no audio file: #MUSIC is empty and the folder has none")
     return None
+
+
+def _banner(listing: _Listing, name: str) -> Path | None:
+    """#BANNER when it names a file inside the song folder (an image checked when it is drawn), else None."""
+    if not name:
+        return None
+    try:
+        return _named_file(listing, listing.song_files(), name)
+    except PathRefused:
+        return None
 
 
 def _named_file(listing: _Listing, files: list[Path], name: str) -> Path | None:

@@ -6,6 +6,7 @@ indexes these arrays and never walks the timing again.
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from enum import IntEnum
 
@@ -60,3 +61,40 @@ class NoteTrack:
     def judged_count(self) -> int:
         """Notes that score a tap judgment (taps, holds, rolls and lifts)."""
         return int(self.mask(NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT).sum())
+
+
+def notes_digest(track: NoteTrack) -> str:
+    """Hex SHA-1 of a chart's notes (times, beats, panels, kinds): it changes whenever the steps change."""
+    h = hashlib.sha1()
+    for array, dtype in ((track.time, np.float64), (track.end_time, np.float64), (track.beat, np.float64),
+                         (track.end_beat, np.float64), (track.panel, np.int8), (track.kind, np.int8)):
+        h.update(np.ascontiguousarray(array, dtype).tobytes())
+    return h.hexdigest()
+
+
+_JUDGED = np.zeros(8, dtype=bool)
+_JUDGED[[NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT]] = True
+
+
+@dataclass(frozen=True)
+class NoteCounts:
+    """What the song wheel says of a chart: its notes, those judged (``steps``), rows of two or more judged
+    notes (``jumps``), and the notes of each other kind."""
+
+    notes: int
+    steps: int
+    jumps: int
+    holds: int
+    rolls: int
+    mines: int
+    lifts: int
+    fakes: int
+
+    @staticmethod
+    def of(track: NoteTrack) -> NoteCounts:
+        per_kind = np.bincount(track.kind.astype(np.int64), minlength=8) if len(track) else np.zeros(8, np.int64)
+        judged = _JUDGED[track.kind]
+        rows = np.bincount(track.row[judged]) if judged.any() else np.zeros(0, np.int64)
+        return NoteCounts(len(track), int(judged.sum()), int((rows >= 2).sum()), int(per_kind[NoteKind.HOLD]),
+                          int(per_kind[NoteKind.ROLL]), int(per_kind[NoteKind.MINE]), int(per_kind[NoteKind.LIFT]),
+                          int(per_kind[NoteKind.FAKE]))

@@ -1,0 +1,112 @@
+"""The song cache: one sqlite file in the user's data folder holding what the song list needs of each song folder.
+
+A row is one song folder (its path's bytes), the songs folder it was found under, its stamp (what must be
+unchanged for the row to hold: see ``game.chart.library``) and its record (the wheel's fields and each chart's
+counts, or why the song is broken), both JSON text. The file records the schema and the loader's version: a
+cache written by another version is emptied and filled again. Every write is one transaction (WAL journal), so a
+kill mid-write leaves the rows of the last finished one. A file sqlite cannot read is set aside beside itself and
+a new cache is built, said in one line.
+"""
+
+from __future__ import annotations
+
+import os
+import sqlite3
+import threading
+from collections.abc import Iterable
+from pathlib import Path
+
+from game.messages import cut
+from game.names import printable
+
+__all__ = ["CACHE_FILE", "SCHEMA", "CacheRow", "SongCache"]
+
+CACHE_FILE = "song_cache.sqlite3"
+SCHEMA = 1
+_SIDE_FILES = ("-wal", "-shm", "-journal")
+CacheRow = tuple[bytes, bytes, str, str]  # folder key, root key, stamp JSON, record JSON
+
+
+class SongCache:
+    """An open song cache; every method is safe from any one thread at a time (a lock serialises them)."""
+
+    def __init__(self, path: Path, connection: sqlite3.Connection) -> None:
+        self.path = path
+        self._db = connection
+        self._lock = threading.Lock()
+
+    @staticmethod
+    def open(path: Path, version: str, warnings: list[str]) -> SongCache | None:
+        """The cache at ``path`` for loader ``version``; a damaged file is set aside and a new one made (one line
+        in ``warnings``); None (with one line) when no cache can be written there."""
+        try:
+            return SongCache(path, _connect(path, version))
+        except sqlite3.Error as exc:
+            problem = _problem(exc)
+        aside = path.with_name(path.name + ".corrupt")
+        try:
+            os.replace(path, aside)
+            for suffix in _SIDE_FILES:
+                side = path.with_name(path.name + suffix)
+                if side.exists():
+                    os.replace(side, aside.with_name(aside.name + suffix))
+            cache = SongCache(path, _connect(path, version))
+        except (OSError, sqlite3.Error) as exc:
+            warnings.append(f"{printable(path)}: cannot use the song cache ({problem}; {_problem(exc)}); songs are "
+                            "read from their files at every start")
+            return None
+        warnings.append(f"{printable(path)}: the song cache could not be read ({problem}); set aside as "
+                        f"{printable(aside.name)}, built again")
+        return cache
+
+    def rows(self) -> dict[bytes, tuple[bytes, str, str]]:
+        """Every row: folder key -> (root key, stamp, record)."""
+        with self._lock:
+            return {key: (root, stamp, record)
+                    for key, root, stamp, record in self._db.execute("SELECT key, root, stamp, record FROM songs")}
+
+    def put(self, rows: Iterable[CacheRow]) -> None:
+        """Add or replace rows, in one transaction."""
+        with self._lock, self._db:
+            self._db.executemany("INSERT OR REPLACE INTO songs (key, root, stamp, record) VALUES (?, ?, ?, ?)",
+                                 list(rows))
+
+    def delete(self, keys: Iterable[bytes]) -> None:
+        """Drop the rows of these folders, in one transaction."""
+        with self._lock, self._db:
+            self._db.executemany("DELETE FROM songs WHERE key = ?", [(key,) for key in keys])
+
+    def close(self) -> None:
+        with self._lock:
+            self._db.close()
+
+
+def _connect(path: Path, version: str) -> sqlite3.Connection:
+    """Open (or create) the cache and check it; emptied when written by another schema or loader version."""
+    path.parent.mkdir(parents=True, exist_ok=True)
+    db = sqlite3.connect(path, timeout=5.0, check_same_thread=False, isolation_level="DEFERRED")
+    try:
+        db.execute("PRAGMA journal_mode=WAL")
+        db.execute("PRAGMA synchronous=NORMAL")
+        check = db.execute("PRAGMA quick_check").fetchone()
+        if check is None or check[0] != "ok":
+            raise sqlite3.DatabaseError(f"integrity check: {check[0] if check else 'no answer'}")
+        with db:
+            db.execute("CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT NOT NULL)")
+            db.execute("CREATE TABLE IF NOT EXISTS songs (key BLOB PRIMARY KEY, root BLOB NOT NULL, "
+                       "stamp TEXT NOT NULL, record TEXT NOT NULL)")
+            db.execute("SELECT key, root, stamp, record FROM songs LIMIT 1").fetchall()  # the columns are there
+            meta = dict(db.execute("SELECT name, value FROM meta"))
+            wanted = {"schema": str(SCHEMA), "loader": version}
+            if meta != wanted:
+                db.execute("DELETE FROM songs")
+                db.execute("DELETE FROM meta")
+                db.executemany("INSERT INTO meta (name, value) VALUES (?, ?)", wanted.items())
+    except BaseException:
+        db.close()
+        raise
+    return db
+
+
+def _problem(exc: BaseException) -> str:
+    return cut(f"{type(exc).__name__}: {exc}", 160)
