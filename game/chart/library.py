@@ -12,20 +12,23 @@ folders no longer found under a scanned songs folder are dropped.
 
 from __future__ import annotations
 
-import functools
+import contextlib
+import gc
 import json
 import os
+import selectors
+import subprocess
+import sys
 import threading
 import time
+from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
-from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
 from dataclasses import astuple, dataclass
-from multiprocessing import get_context
 from pathlib import Path
 from typing import Any
 
 from game.chart.loader import SIMFILE_SUFFIXES, SongLoadError, load_song, music_warning
-from game.chart.notes import NoteCounts
+from game.chart.notes import NOTE_COUNT_FIELDS
 from game.chart.song import BrokenSong, Chart, Song
 from game.chart.song_cache import SongCache
 from game.messages import cut
@@ -54,19 +57,24 @@ class ScanProgress:
 
 @dataclass(frozen=True)
 class _Found:
-    """A song folder found by the walk: its pack, the folder's mtime, and its file names when it was listed."""
+    """A song folder found by the walk (its path as a str): its pack, the folder's mtime, and its file names when
+    it was listed."""
 
-    folder: Path
+    path: str
     root: Path
     pack: str
     mtime: int
     names: tuple[str, ...] | None  # None: known to the cache and unchanged, so not listed
 
+    @property
+    def key(self) -> bytes:
+        return os.fsencode(self.path)
+
 
 class LibraryScan:
     """One scan of the songs folders ``roots``, run at once (``run``) or in a background thread (``start``);
     its songs are handed over in batches, each ``(library_key, song)`` (``take``). ``cache_path`` None: no cache.
-    ``workers``: processes reading songs (None: as many as there are cores, from ``PARALLEL_FROM`` songs on; 0:
+    ``workers``: processes reading songs (None: as many as there are idle cores, from ``PARALLEL_FROM`` songs on; 0:
     read in this process)."""
 
     def __init__(self, roots: Iterable[Path], cache_path: Path | None = None, workers: int | None = None,
@@ -128,18 +136,20 @@ class LibraryScan:
     def _scan(self) -> None:
         cache = SongCache.open(self.cache_path, self.version, self.warnings) if self.cache_path else None
         try:
-            rows = _cached_rows(cache, self.warnings)
-            found = list(_walk(self.roots, {key: stamp[0] for key, (_, stamp, _) in rows.items()}))
-            with self._lock:
-                self._progress = _replace(self._progress, found=len(found))
-            hits, misses = [], []
-            for item in found:
-                row = rows.get(_key(item.folder))
-                if row is not None and _stamp(item.folder, item.mtime, row[1]) == row[1]:
-                    hits.append((item, row[2]))
-                else:
-                    misses.append(item if item.names is not None else _relisted(item))
-            self._hand_over([(item, record) for item, record in hits], cached=True)
+            with _gc_paused():  # tens of thousands of objects that all live on: collections would only rescan them
+                rows = _cached_rows(cache, self.warnings)
+                found = list(_walk(self.roots, {key: mtime for key, (_, mtime, _) in rows.items()}))
+                with self._lock:
+                    self._progress = _replace(self._progress, found=len(found))
+                hits, misses = [], []
+                for item in found:
+                    row = rows.get(item.key)
+                    record = _still_holds(item, row[1], row[2]) if row is not None else None
+                    if record is not None:
+                        hits.append((item, record))
+                    else:
+                        misses.append(item if item.names is not None else _relisted(item))
+                self._hand_over(hits, cached=True)
             with self._lock:
                 self._progress = _replace(self._progress, walking=False, to_read=len(misses))
             self._read(misses, cache)
@@ -169,39 +179,26 @@ class LibraryScan:
 
     def _read_all(self, misses: list[_Found]) -> Iterator[list[tuple[_Found, tuple[list, dict]]]]:
         """Each read song with its (stamp, record), a few at a time, in worker processes when there are many."""
-        workers = self.workers if self.workers is not None else (os.cpu_count() or 1)
+        workers = self.workers if self.workers is not None else idle_cores()
         if workers < 2 or len(misses) < (PARALLEL_FROM if self.workers is None else 2):
             for item in misses:
-                yield [(item, read_folder(item.folder, item.mtime, item.names or ()))]
+                yield [(item, read_folder(item.path, item.names or ()))]
             return
-        chunks = [misses[i:i + CHUNK] for i in range(0, len(misses), CHUNK)]
-        with ProcessPoolExecutor(max_workers=min(workers, len(chunks)), mp_context=get_context("spawn")) as pool:
-            futures: dict[Future, list[_Found]] = {
-                pool.submit(read_folders, [(str(i.folder), i.mtime, i.names or ()) for i in chunk]): chunk
-                for chunk in chunks}
-            while futures:
-                done, _ = wait(futures, return_when=FIRST_COMPLETED)
-                for future in done:
-                    chunk = futures.pop(future)
-                    try:
-                        read = future.result()
-                    except Exception:  # noqa: BLE001 - a worker that died (killed, out of memory): read them here
-                        read = [read_folder(i.folder, i.mtime, i.names or ()) for i in chunk]
-                    yield list(zip(chunk, read, strict=True))
+        yield from _read_in_workers(misses, workers)
 
     def _store(self, pending: Sequence[tuple[_Found, tuple[list, dict]]], cache: SongCache | None) -> None:
         if cache is None:
             return
         try:
-            cache.put([(_key(item.folder), _key(item.root), json.dumps(stamp), json.dumps(record))
-                       for item, (stamp, record) in pending])
+            cache.put([(item.key, _key(item.root), item.mtime, json.dumps([files, record]))
+                       for item, (files, record) in pending])
         except Exception as exc:  # noqa: BLE001 - a full disk or a locked file must not stop the scan
             self.warnings.append(f"{cache.path}: cannot write the song cache ({cut(str(exc), 120)})")
 
     def _prune(self, cache: SongCache, rows: dict[bytes, tuple[bytes, Any, Any]], found: list[_Found]) -> None:
         """Drop the rows of folders no longer found under the songs folders scanned now."""
         roots = {_key(root) for root in self.roots}
-        seen = {_key(item.folder) for item in found}
+        seen = {item.key for item in found}
         gone = [key for key, (root, _, _) in rows.items() if root in roots and key not in seen]
         if gone:
             try:
@@ -212,7 +209,7 @@ class LibraryScan:
     def _hand_over(self, items: list[tuple[_Found, dict]], cached: bool) -> None:
         songs, broken = [], []
         for item, record in items:
-            song = song_from_record(item.folder, record)
+            song = song_from_record(Path(item.path), record)
             if isinstance(song, BrokenSong):
                 broken.append(song)
             else:
@@ -241,18 +238,81 @@ def scan_songs(dirs: Iterable[Path], cache_path: Path | None = None, workers: in
     return scan.results()
 
 
-# -- reading one folder (in a worker process or here) ---------------------------------------------------------
+# -- reading folders (in worker processes or here) -------------------------------------------------------------
 
 
-def read_folders(jobs: list[tuple[str, int, tuple[str, ...]]]) -> list[tuple[list, dict]]:
-    """``read_folder`` for each ``(folder, mtime, names)``: what a worker process runs."""
-    return [read_folder(Path(folder), mtime, names) for folder, mtime, names in jobs]
+def idle_cores() -> int:
+    """The cores not busy now (the count less the last minute's load average, rounded; at least 1): on a machine
+    other programs keep busy, worker processes only take turns with them, so songs are read here."""
+    cores = os.cpu_count() or 1
+    try:
+        load = os.getloadavg()[0]
+    except (OSError, AttributeError):
+        load = 0.0
+    return max(1, min(cores, int(cores - load + 0.5)))
 
 
-def read_folder(folder: Path, mtime: int, names: Iterable[str]) -> tuple[list, dict]:
-    """The stamp (taken before the simfile is read) and record of one song folder; never raises."""
-    simfiles = sorted(name for name in names if _is_simfile_name(name))
-    stamp = _stamp_of(folder, mtime, simfiles)
+def _read_in_workers(misses: list[_Found], count: int) -> Iterator[list[tuple[_Found, tuple[list, dict]]]]:
+    """``read_folder`` of every song in ``count`` worker processes (``game.chart.scan_worker``), a chunk at a
+    time each; a chunk whose worker died (killed, out of memory) is read here."""
+    chunks = deque(misses[i:i + CHUNK] for i in range(0, len(misses), CHUNK))
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
+        [str(Path(__file__).resolve().parents[2]), *filter(None, [os.environ.get("PYTHONPATH")])])}
+    procs = [subprocess.Popen([sys.executable, "-m", "game.chart.scan_worker"], stdin=subprocess.PIPE,
+                              stdout=subprocess.PIPE, text=True, env=env)
+             for _ in range(min(count, len(chunks)))]
+    busy: dict[subprocess.Popen, list[_Found]] = {}
+    selector = selectors.DefaultSelector()
+
+    def send(proc: subprocess.Popen) -> None:
+        chunk = chunks.popleft()
+        busy[proc] = chunk
+        with contextlib.suppress(OSError):  # a worker that is gone answers nothing, read below
+            proc.stdin.write(json.dumps([[i.path, list(i.names or ())] for i in chunk]) + "\n")
+            proc.stdin.flush()
+
+    try:
+        for proc in procs:
+            selector.register(proc.stdout, selectors.EVENT_READ, proc)
+            send(proc)
+        while busy:
+            for key, _ in selector.select():
+                proc = key.data
+                chunk = busy.pop(proc)
+                try:
+                    read = [(list(files), dict(record)) for files, record in json.loads(proc.stdout.readline())]
+                    if len(read) != len(chunk):
+                        raise ValueError("an answer of another length")
+                    alive = True
+                except (TypeError, ValueError):  # the worker died, or said something else: no more work for it
+                    selector.unregister(proc.stdout)
+                    read, alive = [read_folder(i.path, i.names or ()) for i in chunk], False
+                yield list(zip(chunk, read, strict=True))
+                if chunks and alive:
+                    send(proc)
+            if not busy:  # every worker left with work still to do: the rest here
+                while chunks:
+                    chunk = chunks.popleft()
+                    yield [(i, read_folder(i.path, i.names or ())) for i in chunk]
+    finally:
+        selector.close()
+        for proc in procs:
+            with contextlib.suppress(OSError):
+                proc.stdin.close()
+        for proc in procs:
+            try:
+                proc.wait(timeout=5)
+            except subprocess.TimeoutExpired:
+                proc.kill()
+                proc.wait()
+            proc.stdout.close()
+
+
+def read_folder(path: str, names: Iterable[str]) -> tuple[list, dict]:
+    """The stamp of the files (the simfiles', taken before they are read, and the audio file's) and the record of
+    one song folder; never raises."""
+    folder = Path(path)
+    stamp = _files_stamp(path, sorted(name for name in names if _is_simfile_name(name)))
     try:
         song = load_song(folder)
     except SongLoadError as exc:
@@ -262,7 +322,7 @@ def read_folder(folder: Path, mtime: int, names: Iterable[str]) -> tuple[list, d
     if song.music_path is None:
         return stamp, {"broken": f"{song.simfile_path}: {music_warning(song)}"}
     music = _relative(folder, song.music_path)
-    stamp[1] += _stamp_of(folder, mtime, [music] if music is not None else [])[1]
+    stamp += _files_stamp(path, [music] if music is not None else [])
     return stamp, song_record(song)
 
 
@@ -283,22 +343,39 @@ def song_from_record(folder: Path, record: dict) -> Song | BrokenSong:
     if "broken" in record:
         return BrokenSong(folder, str(record["broken"]))
     try:
-        simfile = folder / record["simfile"]
-        listed = _ListedSong(folder, simfile)
-        charts = tuple(Chart(str(difficulty), int(meter), str(description), unsupported=tuple(map(str, unsupported)),
-                             counts=NoteCounts(*map(int, counts)), digest=str(digest),
-                             source=functools.partial(listed.chart, i, str(digest)))
-                       for i, (difficulty, meter, description, unsupported, counts, digest)
-                       in enumerate(record["charts"]))
-        return Song(title=str(record["title"]), artist=str(record["artist"]), folder=folder, simfile_path=simfile,
-                    music_path=None if record["music"] is None else folder / record["music"],
-                    bpm_range=(float(record["bpm"][0]), float(record["bpm"][1])), length_s=float(record["length"]),
-                    sample_start=float(record["sample"][0]), sample_length=float(record["sample"][1]),
-                    stage=None if record["stage"] is None else str(record["stage"]), charts=charts,
-                    warnings=tuple(map(str, record["warnings"])),
-                    banner=None if record["banner"] is None else folder / record["banner"])
+        listed = _ListedSong(folder, folder / record["simfile"])
+        charts = tuple(_listed_chart(entry, listed, i) for i, entry in enumerate(record["charts"]))
+        bpm, sample = record["bpm"], record["sample"]
+        return Song.listed(
+            title=_text(record["title"]), artist=_text(record["artist"]), folder=folder, simfile_path=listed.simfile,
+            music_path=None if record["music"] is None else folder / _text(record["music"]),
+            bpm_range=(_float(bpm[0]), _float(bpm[1])), length_s=_float(record["length"]),
+            sample_start=_float(sample[0]), sample_length=_float(sample[1]),
+            stage=None if record["stage"] is None else _text(record["stage"]), charts=charts,
+            warnings=tuple(map(_text, record["warnings"])),
+            banner=None if record["banner"] is None else folder / _text(record["banner"]))
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         return BrokenSong(folder, f"{folder}: the song cache's record does not hold together ({cut(str(exc), 80)})")
+
+
+def _listed_chart(entry: list, listed: _ListedSong, index: int) -> Chart:
+    difficulty, meter, description, unsupported, counts, digest = entry
+    if type(meter) is not int or len(counts) != len(NOTE_COUNT_FIELDS) or any(type(c) is not int for c in counts):
+        raise ValueError(f"chart {index + 1}: its meter or counts are not whole numbers")
+    return Chart.listed(_text(difficulty), meter, _text(description), tuple(map(_text, unsupported)), tuple(counts),
+                        _text(digest), listed, index)
+
+
+def _text(value: Any) -> str:
+    if type(value) is not str:
+        raise TypeError(f"{value!r:.40} is not text")
+    return value
+
+
+def _float(value: Any) -> float:
+    if type(value) is not float and type(value) is not int:
+        raise TypeError(f"{value!r:.40} is not a number")
+    return float(value)
 
 
 class _ListedSong:
@@ -325,66 +402,66 @@ class _ListedSong:
 # -- the walk and the stamps ------------------------------------------------------------------------------------
 
 
-def _walk(roots: Iterable[Path], known: dict[bytes, Any]) -> Iterator[_Found]:
+def _walk(roots: Iterable[Path], known: dict[bytes, int]) -> Iterator[_Found]:
     """Every song folder under ``roots`` once (the first way it is reached): ``root`` itself, its children and
     grandchildren that hold a simfile; a song folder's own subfolders are not searched. A folder the cache knows
     whose mtime is unchanged is a song folder still, so it is not listed."""
-    seen: set[Path] = set()
+    seen: set[str] = set()
     for root in roots:
         root = Path(root)
-        top = _listing(root)
+        top = _listing(os.fspath(root))
         if top is None:
             continue
         try:
-            base = root.resolve()
+            base = os.fspath(root.resolve())
         except (OSError, RuntimeError):
             continue
+        start = len(os.fspath(root))
         for found, linked in _song_folders(root, top, known):
-            where = found.folder.resolve() if linked else base / found.folder.relative_to(root)
+            where = os.path.realpath(found.path) if linked else base + found.path[start:]
             if where not in seen:
                 seen.add(where)
                 yield found
 
 
-def _song_folders(root: Path, top: list[os.DirEntry], known: dict[bytes, Any]) -> Iterator[tuple[_Found, bool]]:
+def _song_folders(root: Path, top: list[os.DirEntry], known: dict[bytes, int]) -> Iterator[tuple[_Found, bool]]:
     """The song folders of one songs folder (its packs as ``pack_of`` names them), each with whether a link led
     there."""
     if _has_simfile(top):
-        yield _Found(root, root, "", _mtime(root), _names(top)), False
+        path = os.fspath(root)
+        yield _Found(path, root, "", _mtime(path), _names(top)), False
         return
     for child in _dirs(top):
         found = _song_at(root, child, "", known)
         if found is not None:
             yield found, child.is_symlink()
             continue
-        for song in _dirs(_listing(Path(child.path)) or []):
+        for song in _dirs(_listing(child.path) or []):
             found = _song_at(root, song, child.name, known)
             if found is not None:
                 yield found, child.is_symlink() or song.is_symlink()
 
 
-def _song_at(root: Path, entry: os.DirEntry, pack: str, known: dict[bytes, Any]) -> _Found | None:
+def _song_at(root: Path, entry: os.DirEntry, pack: str, known: dict[bytes, int]) -> _Found | None:
     """The song folder at ``entry``, or None (no simfile in it, or unreadable)."""
-    folder = Path(entry.path)
     try:
         mtime = entry.stat().st_mtime_ns
     except OSError:
         return None
-    if known.get(_key(folder)) == mtime:
-        return _Found(folder, root, pack, mtime, None)
-    listing = _listing(folder)
+    if known.get(os.fsencode(entry.path)) == mtime:
+        return _Found(entry.path, root, pack, mtime, None)
+    listing = _listing(entry.path)
     if listing is None or not _has_simfile(listing):
         return None
-    return _Found(folder, root, pack, mtime, _names(listing))
+    return _Found(entry.path, root, pack, mtime, _names(listing))
 
 
 def _relisted(item: _Found) -> _Found:
     """A known folder whose stamp no longer holds, listed now to be read."""
-    listing = _listing(item.folder) or []
-    return _Found(item.folder, item.root, item.pack, item.mtime, _names(listing))
+    return _Found(item.path, item.root, item.pack, item.mtime, _names(_listing(item.path) or []))
 
 
-def _listing(folder: Path) -> list[os.DirEntry] | None:
+def _listing(folder: str) -> list[os.DirEntry] | None:
     """The folder's entries by name; None when it cannot be listed."""
     try:
         with os.scandir(folder) as entries:
@@ -424,51 +501,48 @@ def _names(entries: list[os.DirEntry]) -> tuple[str, ...]:
     return tuple(e.name for e in entries)
 
 
-def _mtime(folder: Path) -> int:
+def _mtime(path: str) -> int:
     try:
-        return os.stat(folder).st_mtime_ns
+        return os.stat(path).st_mtime_ns
     except OSError:
         return -1
 
 
-def _stamp_of(folder: Path, mtime: int, names: Iterable[str]) -> list:
-    """``[folder mtime, [[name, size, mtime], ...]]`` (-1s for a file that is not there)."""
+def _files_stamp(path: str, names: Iterable[str]) -> list:
+    """``[[name, size, mtime], ...]`` of files in folder ``path`` (-1s for one that is not there)."""
     files = []
     for name in names:
         try:
-            st = os.stat(folder / name)
+            st = os.stat(os.path.join(path, name))
             files.append([name, st.st_size, st.st_mtime_ns])
         except OSError:
             files.append([name, -1, -1])
-    return [mtime, files]
+    return files
 
 
-def _stamp(folder: Path, mtime: int, cached: list) -> list | None:
-    """The stamp of ``folder`` now, for the files a cached stamp names (None when that stamp is not one)."""
-    try:
-        return _stamp_of(folder, mtime, [str(name) for name, _, _ in cached[1]])
-    except (TypeError, ValueError, IndexError):
+def _still_holds(item: _Found, mtime: int, data: str) -> dict | None:
+    """The cached record of ``item`` when its row's stamp still holds (folder mtime, then each file's size and
+    mtime), else None (so the song is read again)."""
+    if mtime != item.mtime:
         return None
+    try:
+        files, record = json.loads(data)
+        if not isinstance(record, dict) or _files_stamp(item.path, [name for name, _, _ in files]) != files:
+            return None
+    except (TypeError, ValueError):
+        return None
+    return record
 
 
-def _cached_rows(cache: SongCache | None, warnings: list[str]) -> dict[bytes, tuple[bytes, list, dict]]:
-    """The cache's rows with their JSON read; a row that does not read is left out (so read again)."""
+def _cached_rows(cache: SongCache | None, warnings: list[str]) -> dict[bytes, tuple[bytes, int, str]]:
+    """The cache's rows (their data is read only for the folders found); none when it cannot be read."""
     if cache is None:
         return {}
     try:
-        raw = cache.rows()
+        return cache.rows()
     except Exception as exc:  # noqa: BLE001 - sqlite reading a page damaged since the check
         warnings.append(f"{cache.path}: cannot read the song cache ({cut(str(exc), 120)}); reading every song")
         return {}
-    rows = {}
-    for key, (root, stamp, record) in raw.items():
-        try:
-            stamp_v, record_v = json.loads(stamp), json.loads(record)
-        except (TypeError, ValueError):
-            continue
-        if isinstance(stamp_v, list) and len(stamp_v) == 2 and isinstance(record_v, dict):
-            rows[key] = (root, stamp_v, record_v)
-    return rows
 
 
 def _key(path: Path) -> bytes:
@@ -484,6 +558,18 @@ def _relative(folder: Path, path: Path | None) -> str | None:
         return str(path.relative_to(folder))
     except ValueError:
         return None
+
+
+@contextlib.contextmanager
+def _gc_paused() -> Iterator[None]:
+    """The cyclic garbage collector off for a while (reference counting still frees what is dropped)."""
+    enabled = gc.isenabled()
+    gc.disable()
+    try:
+        yield
+    finally:
+        if enabled:
+            gc.enable()
 
 
 def _replace(progress: ScanProgress, **changes: Any) -> ScanProgress:

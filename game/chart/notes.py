@@ -72,6 +72,7 @@ def notes_digest(track: NoteTrack) -> str:
     return h.hexdigest()
 
 
+NOTE_COUNT_FIELDS = ("notes", "steps", "jumps", "holds", "rolls", "mines", "lifts", "fakes")
 _JUDGED = np.zeros(8, dtype=bool)
 _JUDGED[[NoteKind.TAP, NoteKind.HOLD, NoteKind.ROLL, NoteKind.LIFT]] = True
 

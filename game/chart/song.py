@@ -2,13 +2,21 @@
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 from game.chart.notes import NoteCounts, NoteTrack, notes_digest
 from game.chart.scroll import ChartScroll
 from game.names import printable
+
+
+class ChartSource(Protocol):
+    """Where a listed chart reads its notes from: ``chart(index, digest)`` is the song's chart ``index`` as read
+    now, or SongLoadError when that chart's notes no longer have this digest."""
+
+    def chart(self, index: int, digest: str) -> Chart: ...
 
 
 class Chart:
@@ -19,25 +27,32 @@ class Chart:
     ``unsupported`` lists note types that were dropped, e.g. ``["lift x3"]``. ``scroll`` holds the chart's
     #SCROLLS and #SPEEDS (.ssc), which move the arrows but not the judging.
 
-    A chart listed from the song cache has only what the song wheel shows (``counts``, ``digest``): its notes,
-    timing and scroll are read from the simfile by ``source`` when first asked for (``load``), which raises
-    ``SongLoadError`` when the file no longer holds this chart. Charts compare by identity.
+    A chart listed from the song cache (:meth:`listed`) has only what the song wheel shows (``counts``,
+    ``digest``): its notes, timing and scroll are read from the simfile by its source when first asked for
+    (``load``), which raises ``SongLoadError`` when the file no longer holds this chart. Charts compare by identity.
     """
 
-    def __init__(self, difficulty: str, meter: int, description: str, notes: NoteTrack | None = None,
-                 timing: object = None, unsupported: tuple[str, ...] = (), scroll: ChartScroll | None = None, *,
-                 counts: NoteCounts | None = None, digest: str | None = None,
-                 source: Callable[[], Chart] | None = None) -> None:
-        if notes is None and source is None:
-            raise ValueError("a chart needs its notes or a source to read them from")
+    def __init__(self, difficulty: str, meter: int, description: str, notes: NoteTrack,
+                 timing: object = None, unsupported: tuple[str, ...] = (), scroll: ChartScroll | None = None) -> None:
         self.difficulty = difficulty  # Beginner, Easy, Medium, Hard, Challenge, Edit
         self.meter = meter
         self.description = description
         self.unsupported = tuple(unsupported)
-        self._body = None if notes is None else (notes, timing, scroll if scroll is not None else ChartScroll())
-        self._counts = counts
-        self._digest = digest
-        self._source = source
+        self._body = (notes, timing, scroll if scroll is not None else ChartScroll())
+        self._counts: NoteCounts | Sequence[int] | None = None
+        self._digest: str | None = None
+        self._source: ChartSource | None = None
+        self._index = 0
+
+    @classmethod
+    def listed(cls, difficulty: str, meter: int, description: str, unsupported: tuple[str, ...],
+               counts: Sequence[int], digest: str, source: ChartSource, index: int) -> Chart:
+        """A chart as the song cache lists it (the caller checked the fields): ``counts`` are NoteCounts' fields
+        in order; the notes come from ``source.chart(index, digest)`` when first needed."""
+        chart = cls.__new__(cls)
+        chart.__dict__.update(difficulty=difficulty, meter=meter, description=description, unsupported=unsupported,
+                              _body=None, _counts=counts, _digest=digest, _source=source, _index=index)
+        return chart
 
     def __repr__(self) -> str:
         return f"Chart({self.difficulty} {self.meter}, {self.counts.notes} notes{'' if self.loaded else ', listed'})"
@@ -50,7 +65,7 @@ class Chart:
     def load(self) -> Chart:
         """Read the notes now if they are not in memory (SongLoadError, one line, when the simfile changed)."""
         if self._body is None:
-            full = self._source()  # type: ignore[misc]
+            full = self._source.chart(self._index, self._digest)  # type: ignore[union-attr, arg-type]
             self._body = (full.notes, full.timing, full.scroll)
         return self
 
@@ -69,8 +84,8 @@ class Chart:
     @property
     def counts(self) -> NoteCounts:
         """How many notes of each kind (from the cache, or counted from the notes)."""
-        if self._counts is None:
-            self._counts = NoteCounts.of(self.notes)
+        if not isinstance(self._counts, NoteCounts):
+            self._counts = NoteCounts.of(self.notes) if self._counts is None else NoteCounts(*self._counts)
         return self._counts
 
     @property
@@ -110,6 +125,14 @@ class Song:
         object.__setattr__(self, "artist", printable(self.artist))
         object.__setattr__(self, "warnings", tuple(printable(w) for w in self.warnings))
         object.__setattr__(self, "display_name", printable(self.folder.name))
+
+    @classmethod
+    def listed(cls, **fields: object) -> Song:
+        """A song as the song cache lists it: every field given, the text already printable (it was made so when
+        the song was read), so only the folder's shown name is made here."""
+        song = cls.__new__(cls)
+        song.__dict__.update(fields, display_name=printable(fields["folder"].name))  # type: ignore[attr-defined]
+        return song
 
     @property
     def name(self) -> str:

@@ -1,11 +1,11 @@
 """The song cache: one sqlite file in the user's data folder holding what the song list needs of each song folder.
 
-A row is one song folder (its path's bytes), the songs folder it was found under, its stamp (what must be
-unchanged for the row to hold: see ``game.chart.library``) and its record (the wheel's fields and each chart's
-counts, or why the song is broken), both JSON text. The file records the schema and the loader's version: a
-cache written by another version is emptied and filled again. Every write is one transaction (WAL journal), so a
-kill mid-write leaves the rows of the last finished one. A file sqlite cannot read is set aside beside itself and
-a new cache is built, said in one line.
+A row is one song folder (its path's bytes), the songs folder it was found under, the folder's mtime and its
+data: the JSON text of the stamp of its files (what must be unchanged for the row to hold: see
+``game.chart.library``) and of its record (the wheel's fields and each chart's counts, or why the song is
+broken). The file records the schema and the loader's version: a cache written by another version is emptied and
+filled again. Every write is one transaction (WAL journal), so a kill mid-write leaves the rows of the last
+finished one. A file sqlite cannot read is set aside beside itself and a new cache is built, said in one line.
 """
 
 from __future__ import annotations
@@ -22,9 +22,9 @@ from game.names import printable
 __all__ = ["CACHE_FILE", "SCHEMA", "CacheRow", "SongCache"]
 
 CACHE_FILE = "song_cache.sqlite3"
-SCHEMA = 1
+SCHEMA = 2
 _SIDE_FILES = ("-wal", "-shm", "-journal")
-CacheRow = tuple[bytes, bytes, str, str]  # folder key, root key, stamp JSON, record JSON
+CacheRow = tuple[bytes, bytes, int, str]  # folder key, root key, folder mtime (ns), data JSON
 
 
 class SongCache:
@@ -59,16 +59,16 @@ class SongCache:
                         f"{printable(aside.name)}, built again")
         return cache
 
-    def rows(self) -> dict[bytes, tuple[bytes, str, str]]:
-        """Every row: folder key -> (root key, stamp, record)."""
+    def rows(self) -> dict[bytes, tuple[bytes, int, str]]:
+        """Every row: folder key -> (root key, folder mtime, data)."""
         with self._lock:
-            return {key: (root, stamp, record)
-                    for key, root, stamp, record in self._db.execute("SELECT key, root, stamp, record FROM songs")}
+            return {key: (root, mtime, data)
+                    for key, root, mtime, data in self._db.execute("SELECT key, root, mtime, data FROM songs")}
 
     def put(self, rows: Iterable[CacheRow]) -> None:
         """Add or replace rows, in one transaction."""
         with self._lock, self._db:
-            self._db.executemany("INSERT OR REPLACE INTO songs (key, root, stamp, record) VALUES (?, ?, ?, ?)",
+            self._db.executemany("INSERT OR REPLACE INTO songs (key, root, mtime, data) VALUES (?, ?, ?, ?)",
                                  list(rows))
 
     def delete(self, keys: Iterable[bytes]) -> None:
@@ -93,13 +93,14 @@ def _connect(path: Path, version: str) -> sqlite3.Connection:
             raise sqlite3.DatabaseError(f"integrity check: {check[0] if check else 'no answer'}")
         with db:
             db.execute("CREATE TABLE IF NOT EXISTS meta (name TEXT PRIMARY KEY, value TEXT NOT NULL)")
-            db.execute("CREATE TABLE IF NOT EXISTS songs (key BLOB PRIMARY KEY, root BLOB NOT NULL, "
-                       "stamp TEXT NOT NULL, record TEXT NOT NULL)")
-            db.execute("SELECT key, root, stamp, record FROM songs LIMIT 1").fetchall()  # the columns are there
             meta = dict(db.execute("SELECT name, value FROM meta"))
             wanted = {"schema": str(SCHEMA), "loader": version}
             if meta != wanted:
-                db.execute("DELETE FROM songs")
+                db.execute("DROP TABLE IF EXISTS songs")
+            db.execute("CREATE TABLE IF NOT EXISTS songs (key BLOB PRIMARY KEY, root BLOB NOT NULL, "
+                       "mtime INTEGER NOT NULL, data TEXT NOT NULL)")
+            db.execute("SELECT key, root, mtime, data FROM songs LIMIT 1").fetchall()  # the columns are there
+            if meta != wanted:
                 db.execute("DELETE FROM meta")
                 db.executemany("INSERT INTO meta (name, value) VALUES (?, ?)", wanted.items())
     except BaseException:
