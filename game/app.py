@@ -130,6 +130,7 @@ class App:
     def run(self, max_frames: int | None = None) -> int:
         """Run until the stack empties, the window closes or ``max_frames`` pass; returns frames drawn."""
         while self.running and self.stack and (max_frames is None or self.frames < max_frames):
+            self.services.poll_songs()  # songs a background scan found since the last frame
             now = self.clock.now()
             for event in self.window.events():
                 if event.type == pygame.QUIT:

@@ -33,7 +33,8 @@ from game.chart.song import BrokenSong, Chart, Song
 from game.chart.song_cache import SongCache
 from game.messages import cut
 
-__all__ = ["LOADER_VERSION", "LibraryScan", "ScanProgress", "find_song", "library_key", "pack_of", "scan_songs"]
+__all__ = ["LOADER_VERSION", "LibraryScan", "ScanProgress", "find_song", "library_key", "pack_of", "read_song",
+           "scan_songs"]
 
 LOADER_VERSION = "1"  # raise it when the loader reads songs differently: every cached song is read again
 PARALLEL_FROM = 96  # songs to read at which worker processes pay for their start (~0.5 s each)
@@ -238,6 +239,25 @@ def scan_songs(dirs: Iterable[Path], cache_path: Path | None = None, workers: in
     return scan.results()
 
 
+def read_song(folder: Path, roots: Sequence[Path], cache_path: Path | None, warnings: list[str]) -> Song | BrokenSong:
+    """Read one song folder now (a song written while the game runs, or one that changed since it was listed),
+    its cache row written, under the songs folder of ``roots`` it is in; cache problems go to ``warnings``."""
+    folder = Path(folder)
+    root = next((Path(r) for r in roots if _pack_under(Path(r), folder) is not None), folder)
+    item = _Found(os.fspath(folder), root, pack_of(folder, roots), _mtime(os.fspath(folder)),
+                  _names(_listing(os.fspath(folder)) or []))
+    files, record = read_folder(item.path, item.names or ())
+    cache = SongCache.open(cache_path, LOADER_VERSION, warnings) if cache_path is not None else None
+    if cache is not None:
+        try:
+            cache.put([(item.key, _key(item.root), item.mtime, json.dumps([files, record]))])
+        except Exception as exc:  # noqa: BLE001
+            warnings.append(f"{cache.path}: cannot write the song cache ({cut(str(exc), 120)})")
+        finally:
+            cache.close()
+    return song_from_record(folder, record)
+
+
 # -- reading folders (in worker processes or here) -------------------------------------------------------------
 
 
@@ -345,6 +365,8 @@ def song_from_record(folder: Path, record: dict) -> Song | BrokenSong:
     try:
         listed = _ListedSong(folder, folder / record["simfile"])
         charts = tuple(_listed_chart(entry, listed, i) for i, entry in enumerate(record["charts"]))
+        if not charts:
+            raise ValueError("no charts")
         bpm, sample = record["bpm"], record["sample"]
         return Song.listed(
             title=_text(record["title"]), artist=_text(record["artist"]), folder=folder, simfile_path=listed.simfile,

@@ -21,8 +21,9 @@ def songs_dirs(extra: list[Path]) -> list[Path]:
     return [BUNDLED_SONGS, *extra]
 
 
-def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Services:
-    """Read settings and scan songs; problems become warnings, never tracebacks."""
+def load_services(args: argparse.Namespace, dirs: UserDirs | None = None, background: bool = False) -> Services:
+    """Read settings and scan songs (``background``: in a thread, the song list filling as the game runs);
+    problems become warnings, never tracebacks."""
     from game.atomic import clean_stale_temps
     from game.config import load_settings
 
@@ -35,7 +36,7 @@ def load_services(args: argparse.Namespace, dirs: UserDirs | None = None) -> Ser
     for d in args.songs_dir:
         if not d.is_dir():
             services.warn(f"{d}: songs folder not found")
-    services.load_songs(songs_dirs(args.songs_dir))
+    services.load_songs(songs_dirs(args.songs_dir), background=background)
     return services
 
 
@@ -71,7 +72,7 @@ def cmd_songs(args: argparse.Namespace) -> int:
         for chart in song.charts:
             charts += 1
             extra = f"  [unsupported: {', '.join(chart.unsupported)}]" if chart.unsupported else ""
-            print(f"    {chart.difficulty:<10} {chart.meter:>2}  {len(chart.notes)} notes{extra}")
+            print(f"    {chart.difficulty:<10} {chart.meter:>2}  {chart.counts.notes} notes{extra}")
         for warning in song.warnings:
             print(f"    warning: {warning}")
     for broken in services.broken:
@@ -94,7 +95,7 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
     from game.screens.title import TitleScreen
 
     headless = args.headless or os.environ.get("SDL_VIDEODRIVER") == "offscreen"
-    services = load_services(args)
+    services = load_services(args, background=True)  # the title screen is up while the songs are read
     if not solo:
         from game.input.tracker.stereo import probe_cameras
 

@@ -3,7 +3,6 @@ broken songs with their reason."""
 
 from __future__ import annotations
 
-import bisect
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -15,6 +14,7 @@ from game.names import printable
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.score_table import draw_score_table
+from game.screens.song_scan import draw_scan
 
 if TYPE_CHECKING:
     from game.app import App
@@ -45,6 +45,7 @@ class SongSelectScreen:
         self.index = 0
         self.chart_index = 0
         self.two_players = False
+        self._shown: tuple[int, Song | None] = (-1, None)  # (services.generation, the song at index) last frame
 
     def on_enter(self, app: App) -> None:
         self.app = app
@@ -57,13 +58,16 @@ class SongSelectScreen:
         return self.app.services.songs if self.app else []
 
     def _move(self, delta: int) -> None:
+        self._keep_place()
         if self.songs:
             self.index = (self.index + delta) % len(self.songs)
             self.chart_index = min(self.chart_index, len(self.songs[self.index].charts) - 1)
+            self._shown = (self._shown[0], self.songs[self.index])
 
     def handle(self, event: object) -> None:
         if getattr(event, "type", None) != pygame.KEYDOWN or self.app is None:
             return
+        self._keep_place()
         key = event.key
         if key == pygame.K_ESCAPE:
             self.app.pop()
@@ -116,24 +120,47 @@ class SongSelectScreen:
 
     def add_song(self, simfile: Path) -> None:
         """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
-        from game.chart.library import library_key, pack_of, scan_songs
-
         services = self.app.services
-        folder = simfile.parent.resolve()
-        songs, broken = scan_songs([folder])
-        services.songs[:] = [s for s in services.songs if s.folder.resolve() != folder]
-        services.broken[:] = [b for b in services.broken if b.folder.resolve() != folder]
-        if not songs:
-            services.broken.extend(broken)
-            self.app.notify(broken[0].reason if broken else f"{printable(folder)}: no song was written")
+        folder = simfile.parent
+        index = services.read_song(folder)
+        if index is None:
+            broken = next((b for b in services.broken if b.folder == folder), None)
+            self.app.notify(broken.reason if broken else f"{printable(folder)}: no song was written")
+            self._keep_place()
             return
-        song = songs[0]
-        roots = services.song_roots
-        keys = [library_key(s, pack_of(s.folder, roots)) for s in services.songs]
-        self.index = bisect.bisect_right(keys, library_key(song, pack_of(song.folder, roots)))
-        services.songs.insert(self.index, song)
-        self.chart_index = 0
+        self.index, self.chart_index = index, 0
+        song = services.songs[index]
+        self._shown = (services.generation, song)
         self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {printable(song.folder)}")
+
+    def _keep_place(self) -> None:
+        """After the song list changed (a background scan adding songs, a song read again): stay on the song that
+        was highlighted, wherever it now is."""
+        songs = self.songs
+        generation = self.app.services.generation if self.app else 0
+        if generation != self._shown[0]:
+            current = self._shown[1]
+            if current is not None:
+                self.index = next((i for i, song in enumerate(songs) if song is current), min(self.index,
+                                                                                               len(songs) - 1))
+            self.index = max(0, min(self.index, len(songs) - 1))
+            if songs:
+                self.chart_index = max(0, min(self.chart_index, len(songs[self.index].charts) - 1))
+        self._shown = (generation, songs[self.index] if songs else None)
+
+    def _loaded(self, song: Song, chart: Chart) -> bool:
+        """Read the chart's notes now (a listed chart's come from its simfile); a simfile that broke or changed
+        since it was listed is one line, and the song is read again (listed anew, or among the broken)."""
+        from game.chart.loader import SongLoadError
+
+        try:
+            chart.load()
+            return True
+        except SongLoadError as exc:
+            self.app.notify(str(exc))
+        self.app.services.read_song(song.folder)
+        self._keep_place()
+        return False
 
     def best_scores(self, song: Song, chart: Chart) -> list[ScoreEntry]:
         """The chart's score table, best first."""
@@ -148,6 +175,8 @@ class SongSelectScreen:
         if not best:
             self.app.notify(f"no scores yet for {song.title} ({chart.difficulty}): no replay to watch")
             return
+        if not self._loaded(song, chart):
+            return
         watch_replay(self.app, song, chart, best[0], self.stage_for(song), self.stages.dirs)
 
     def stage_for(self, song: Song) -> str | None:
@@ -156,11 +185,14 @@ class SongSelectScreen:
 
     def _start(self) -> None:
         song = self.songs[self.index]
-        start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1,
-                        self.stage_for(song), self.stages.dirs)
+        chart = song.charts[self.chart_index]
+        if self._loaded(song, chart):
+            start_live_play(self.app, song, chart, 2 if self.two_players else 1, self.stage_for(song),
+                            self.stages.dirs)
 
     def update(self, now: float) -> None:
-        pass
+        if self.app is not None:
+            self._keep_place()
 
     def draw(self, frame: Frame) -> None:
         ui.clear(frame, ui.BACKGROUND)
@@ -179,9 +211,10 @@ class SongSelectScreen:
                 ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.5, row_h * 0.9, ui.HIGHLIGHT)
             text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT, max_width=w * 0.47)
             text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM, max_width=w * 0.47)
+        scanning = draw_scan(frame, self.app.services, w * 0.05, h * 0.1, w * 0.5) if self.app else False
         if songs:
             self._draw_details(frame, songs[self.index])
-        else:
+        elif not scanning:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
         self._draw_broken(frame)
@@ -205,7 +238,7 @@ class SongSelectScreen:
                 ui.rect(frame, x - w * 0.01, y - h * 0.008, w * 0.38, h * 0.058, ui.HIGHLIGHT)
             text.draw(chart.difficulty, x, y, int(h * 0.04), color, max_width=w * 0.24)
             text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color, max_width=w * 0.035)
-            text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM,
+            text.draw(f"{chart.counts.notes} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM,
                       max_width=column - w * 0.29)
         name = self.stage_for(song)
         title = self.stages.title(name)

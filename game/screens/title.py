@@ -9,6 +9,7 @@ import pygame
 
 from game.screens import ui
 from game.screens.base import Frame
+from game.screens.song_scan import draw_scan
 
 if TYPE_CHECKING:
     from game.app import App
@@ -58,3 +59,5 @@ class TitleScreen:
         if int(self.t * 2) % 2 == 0:
             frame.text.draw("Press Enter", w / 2, h * 0.78, int(h * 0.05), ui.TEXT, anchor="center")
         frame.text.draw("O options   Esc quits", w / 2, h * 0.92, int(h * 0.03), ui.DIM, anchor="center")
+        if self.app is not None:
+            draw_scan(frame, self.app.services, w * 0.2, h * 0.84, w * 0.6)
