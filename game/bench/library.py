@@ -160,7 +160,7 @@ def _child(root: Path, cache: Path, mode: str) -> dict[str, Any]:
 
 def _hostile(tmp: Path) -> dict[str, Any]:
     """A simfile of 49,000 empty tags (just under the separator budget) against a bundled one, read in full."""
-    from game.chart.loader import SongLoadError, load_song
+    from game.chart.loader import load_song
 
     normal = sorted(p for p in GENERATED_SONGS.iterdir() if p.is_dir())[0]
     folder = tmp / "hostile"
@@ -173,10 +173,7 @@ def _hostile(tmp: Path) -> dict[str, Any]:
         best = float("inf")
         for _ in range(5):
             t = time.perf_counter()
-            try:
-                load_song(where)
-            except SongLoadError:
-                pass
+            load_song(where)
             best = min(best, time.perf_counter() - t)
         times[name] = best * 1e3
     return times

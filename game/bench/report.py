@@ -70,6 +70,35 @@ def _skipped_or_failed(section: Any) -> str:
     return f"failed: {_error_or(section)}" if _error_or(section) else "not run"
 
 
+LIBRARY_TARGETS = {"warm_s": 2.0, "warm_ms_per_song": 0.2, "cold_ms_per_song": 5.0, "rss_mb": 300.0,
+                   "chart_load_ms": 50.0}  # issue 19's targets (warm start and memory for 10,000 songs)
+
+
+def _library(results: dict[str, Any]) -> list[str]:
+    """Big song libraries: cold scan, warm start (the song cache), one song changed, memory; against the targets."""
+    out = ["", "## Song library", "", "Libraries of bundled-song copies and generated charts (game.bench.library), "
+           "each figure in a fresh process: `cold` reads every song into a new cache, `warm` lists them from it, "
+           "`change` after one simfile was edited; `rss_mb` with the warm list in hand; `chart_load_ms` reads a "
+           "listed ~1,000-note chart's notes for play. `load_avg` is the machine's load when measured (other "
+           "programs share its cores).", ""]
+    section = results.get("library")
+    if not isinstance(section, list):
+        return out + [_skipped_or_failed(section)]
+    out += _table(section, ("songs", "cold_s", "cold_ms_per_song", "warm_s", "warm_ms_per_song", "change_s",
+                            "rss_mb", "chart_load_ms", "cpus", "load_avg"))
+    for record in section:
+        checks = [(key, record.get(key), limit) for key, limit in LIBRARY_TARGETS.items()
+                  if key not in ("warm_s", "rss_mb") or record.get("songs", 0) >= 10_000]
+        out += ["", f"{record['songs']:,} songs: " + ", ".join(
+            f"{key} {_fmt(value)} (target <= {limit:g}: {'met' if value is not None and value <= limit else 'NOT met'})"
+            for key, value, limit in checks)]
+        hostile = record.get("hostile")
+        if hostile:
+            out += ["", f"A simfile of 16,000 empty tags reads in {hostile['hostile_ms']:.1f} ms, a bundled one in "
+                    f"{hostile['normal_ms']:.1f} ms."]
+    return out
+
+
 def _reliability(results: dict[str, Any]) -> list[str]:
     """The soak (one play after another, what grows) and the fuzz campaigns (cases and failures per loader)."""
     out = ["", "## Reliability", "", "### Soak", "",
@@ -183,6 +212,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
                 f"{c['p99_abs_ms']:.3f} ms, mean {c['mean_ms']:.3f} ms, monotonic {c['monotonic']}"]
     else:
         out += [_skipped_or_failed(timing)]
+    out += _library(results)
     out += _reliability(results)
     if plots:
         out += ["", "## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots]

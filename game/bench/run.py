@@ -47,8 +47,9 @@ class BenchConfig:
     soak_play_cap_s: float | None = None  # each play cut here (None: whole songs)
     soak_fps: float = 10.0
     fuzz_cases: int | None = None  # per fuzz target; None: the test suite's counts (game.bench.fuzz.CASES)
+    library_sizes: tuple[int, ...] = (1000, 10000)  # song folders of each library the library section builds
     sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "sky", "frames",
-                                               "target", "timing", "loading", "soak", "fuzz"))
+                                               "target", "timing", "loading", "library", "soak", "fuzz"))
 
 
 QUICK = BenchConfig(
@@ -56,7 +57,9 @@ QUICK = BenchConfig(
     stage=SweepConfig(sizes=(1024, 2048), filters=("none", "gauss3", "pcss"), mask_size=(128, 72),
                       frame_size=(320, 180), frames=2),
     frame_size=(480, 270), frames=2, target_frames=3, judgment_charts=2, dynamic_sizes=(1024,),
-    stages=("simple", "stonehenge"), soak_song_s=60.0, soak_play_cap_s=20.0, soak_fps=4.0, fuzz_cases=200)
+    stages=("simple", "stonehenge"), soak_song_s=60.0, soak_play_cap_s=20.0, soak_fps=4.0, fuzz_cases=200,
+    library_sizes=(300,))
+GL_FREE_SECTIONS = frozenset({"library"})  # run without a GL context when only these are asked for
 
 
 def _section(results: dict, name: str, log: Callable[[str], None], work: Callable[[], Any]) -> None:
@@ -84,6 +87,8 @@ def _stage_descriptors(names: tuple[str, ...]) -> list:
 
 def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[str, Any]:
     """Run the configured sections; returns the results (see bench.md for what each holds)."""
+    if set(config.sections) <= GL_FREE_SECTIONS:
+        return _run_gl_free(config, log)
     from game.render.window import Window
 
     window = Window.create(size=(64, 64), title="cam2dance bench", headless=True, vsync=False)
@@ -91,6 +96,27 @@ def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[s
         return _run(window, config, log)
     finally:
         window.close()
+
+
+def _meta(config: BenchConfig, renderer: dict, gl_version: list, notes: list[str]) -> dict[str, Any]:
+    return {"date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "renderer": renderer,
+            "gl_version": gl_version, "python": platform.python_version(), "machine": platform.machine(),
+            "processor": platform.processor(), "config": asdict(config), "notes": notes}
+
+
+def _library(config: BenchConfig, log: Callable[[str], None]) -> list[dict]:
+    from game.bench.library import library_bench
+
+    return library_bench(config.library_sizes, log)
+
+
+def _run_gl_free(config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
+    """The GL-free sections alone, with no window (the library section)."""
+    results: dict[str, Any] = {"meta": _meta(config, {"renderer": "none (GL-free sections only)", "vendor": "-",
+                                                      "version": "-"}, [], [])}
+    if "library" in config.sections:
+        _section(results, "library", log, lambda: _library(config, log))
+    return results
 
 
 def _soak(window: Window, config: BenchConfig) -> dict[str, Any]:
@@ -124,11 +150,8 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
 
     ctx = window.ctx
     has_stonehenge = (BUNDLED_STAGES / f"{STONEHENGE}.toml").exists()
-    results: dict[str, Any] = {"meta": {
-        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "renderer": ctx.info,
-        "gl_version": list(ctx.version), "python": platform.python_version(), "machine": platform.machine(),
-        "processor": platform.processor(), "config": asdict(config),
-        "notes": [] if has_stonehenge else [f"{STONEHENGE}: assets/stages/{STONEHENGE}.toml is missing; skipped"]}}
+    results: dict[str, Any] = {"meta": _meta(config, ctx.info, list(ctx.version), [] if has_stonehenge else [
+        f"{STONEHENGE}: assets/stages/{STONEHENGE}.toml is missing; skipped"])}
     timer = FrameTimer(ctx, gpu=config.gpu_timers)
     chart = bench_chart()
     sections = set(config.sections)
@@ -176,6 +199,7 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
         "timing": lambda: {"judgment": judgment_error(limit=config.judgment_charts),
                            "audio_clock": audio_clock(config.clock_s)},
         "loading": lambda: [stage_loading(ctx, d, config.frame_size) for d in descriptors],
+        "library": lambda: _library(config, log),
         "soak": lambda: _soak(window, config),
         "fuzz": lambda: _fuzz(config, log, ctx),
     }

@@ -23,18 +23,33 @@ from msdparser import MSDParameter
 
 __all__ = ["parse_parameters", "parameter_components"]
 
-_TOKEN = re.compile(r"[^\\/:;#]+|[#:;]|\\.|//[^\r\n]*|/", re.DOTALL)
+# A whole ``#KEY:VALUE;`` with nothing special inside (most tags), else one token.
+_TOKEN = re.compile(r"(#([^\\/:;#]*):([^\\/:;#]*);)|([^\\/:;#]+|[#:;]|\\.|//[^\r\n]*|/)", re.DOTALL)
 
 
 def parameter_components(text: str) -> Iterator[tuple[str, ...]]:
     """Each parameter of ``text`` as its tuple of components (key first)."""
     tokens = _TOKEN.findall(text)
-    if sum(map(len, tokens)) != len(text):  # only a lone backslash at the very end matches nothing
-        raise AssertionError(f"no regex matches {text[-1:]!r}")
+    if sum(len(whole) + len(token) for whole, _, _, token in tokens) != len(text):
+        raise AssertionError(f"no regex matches {text[-1:]!r}")  # only a lone backslash at the very end
     parts: list[str] | None = None  # the pieces of the current component; None outside a parameter
     done: list[str] = []  # the finished components of the current parameter
     last_text = ""
-    for token in tokens:
+    for whole, key, value, token in tokens:
+        if whole:  # '#', the key's text, ':', the value's text, ';'
+            if parts is None or last_text[-1:] in ("\r", "\n"):
+                if parts is not None:
+                    done.append("".join(parts))
+                    yield tuple(done)
+                yield key, value
+            else:  # the '#' is text of the parameter it is in; ':' and ';' then end that one
+                parts.append("#" + key)
+                done.append("".join(parts))
+                yield (*done, value)
+                last_text = "#"
+            done, parts = [], None
+            last_text = value or key or last_text
+            continue
         first = token[0]
         if first == "#":
             if parts is None or last_text[-1:] in ("\r", "\n"):

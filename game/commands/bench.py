@@ -16,8 +16,8 @@ from game.cli_args import Integer, Size, input_file, output_dir, say
 from game.stages.effect_params import FILTERS  # GL-free: the CLI builds its parser before GL's platform is chosen
 
 # game.bench.run's sections, written out: this module must not import OpenGL (a unit test keeps them equal)
-SECTIONS = ("shadow", "bias", "shading", "dynamic_update", "sky", "frames", "target", "timing", "loading", "soak",
-            "fuzz")
+SECTIONS = ("shadow", "bias", "shading", "dynamic_update", "sky", "frames", "target", "timing", "loading", "library",
+            "soak", "fuzz")
 
 
 def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -29,10 +29,13 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--size", type=Size(), default=None, help="frame size WxH of the frame sections")
     p.add_argument("--section", action="append", default=None, choices=SECTIONS,
                    help="run only this section (repeatable): shadow, bias, shading, dynamic_update, sky, frames, "
-                        "target, timing, loading, soak, fuzz")
+                        "target, timing, loading, library (big song libraries: cold scan, warm start, memory; "
+                        "no GL), soak, fuzz")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
     p.add_argument("--map-size", type=Integer(16, 16384), default=None,
                    help="shadow map size of the frame sections' stages")
+    p.add_argument("--library-size", action="append", type=Integer(10, 200_000), default=None, metavar="SONGS",
+                   help="song folders of a library the library section builds (repeatable; default 1000 and 10000)")
     p.add_argument("--from-json", action="append", type=input_file, default=None, metavar="BENCH_JSON",
                    help="run nothing: write the report and plots of earlier runs' bench.json files (repeatable; "
                         "sections merge, the first file's machine is named)")
@@ -50,6 +53,8 @@ def config_from_args(args: argparse.Namespace) -> Any:
         changes.update(frame_size=args.size, target_size=args.size)
     if args.section:
         changes["sections"] = tuple(args.section)
+    if getattr(args, "library_size", None):
+        changes["library_sizes"] = tuple(args.library_size)
     params = {k: v for k, v in (("filter", args.filter), ("map_size", args.map_size)) if v is not None}
     if params:
         changes["stage_params"] = params
