@@ -5,8 +5,10 @@ Half the song folders are copies of the bundled songs (their audio linked, not c
 varied length (30 s to 4 min), BPM changes, stops and densities; packs of 100. Each figure of a size is measured in
 a fresh process, as a game start is: ``cold`` reads every song into a new cache (worker processes, as the game
 does), ``warm`` lists them all from the cache, ``change`` lists them after one simfile was edited; ``rss_mb`` is
-the warm process's resident memory with the list in hand. ``chart_load_ms`` is a listed 1,000-note chart's notes
-read for play; ``hostile`` is a simfile of 49,000 empty tags against a normal one.
+the warm process's resident memory with the list in hand. ``chart_load_ms`` is what a listed ~1,000-note chart reads
+for play (its simfile in full, every chart of it: the median of five reads; ``chart_first_load_ms`` the first one,
+through ``Chart.load``); ``hostile`` is a simfile of 16,000 empty tags (48,000 separators, under the parser's
+budget of 50,000) against a bundled one.
 """
 
 from __future__ import annotations
@@ -116,6 +118,7 @@ def measure(root: Path, cache: Path, mode: str) -> dict[str, Any]:
     """Scan ``root`` through ``cache`` in this process and time it (what the child process runs)."""
     start = time.perf_counter()
     from game.chart.library import LibraryScan
+    from game.chart.loader import load_song
 
     imported = time.perf_counter()
     scan = LibraryScan([root], cache)
@@ -126,12 +129,22 @@ def measure(root: Path, cache: Path, mode: str) -> dict[str, Any]:
                            "scan_s": listed - imported, "cached": scan.progress.cached, "read": scan.progress.read,
                            "rss_mb": _rss_mb(), "warnings": scan.warnings}
     if mode == "warm":
-        chart = min((c for s in songs for c in s.charts), key=lambda c: abs(c.counts.notes - 1000))
+        song, chart = min(((s, c) for s in songs for c in s.charts), key=lambda sc: abs(sc[1].counts.notes - 1000))
         t = time.perf_counter()
         chart.load()
-        out["chart_load_ms"] = (time.perf_counter() - t) * 1e3
-        out["chart_notes"] = len(chart.notes)
+        out["chart_first_load_ms"] = (time.perf_counter() - t) * 1e3
+        out["chart_notes"], out["song_notes"] = len(chart.notes), sum(c.counts.notes for c in song.charts)
+        out["chart_load_ms"] = _median_ms(lambda: load_song(song.folder), 5)  # what chart.load reads
     return out
+
+
+def _median_ms(work, times: int) -> float:
+    spent = []
+    for _ in range(times):
+        t = time.perf_counter()
+        work()
+        spent.append(time.perf_counter() - t)
+    return sorted(spent)[len(spent) // 2] * 1e3
 
 
 def _rss_mb() -> float:
@@ -159,7 +172,7 @@ def _child(root: Path, cache: Path, mode: str) -> dict[str, Any]:
 
 
 def _hostile(tmp: Path) -> dict[str, Any]:
-    """A simfile of 49,000 empty tags (just under the separator budget) against a bundled one, read in full."""
+    """A bundled simfile plus 16,000 empty tags (48,000 separators, under the budget) against it, read in full."""
     from game.chart.loader import load_song
 
     normal = sorted(p for p in GENERATED_SONGS.iterdir() if p.is_dir())[0]
@@ -204,7 +217,8 @@ def library_bench(sizes: tuple[int, ...], log=print) -> list[dict[str, Any]]:
                 "change_s": round(change["scan_s"], 3), "change_read": change["read"],
                 "rss_mb": round(warm["rss_mb"], 1), "cold_rss_mb": round(cold["rss_mb"], 1),
                 "import_s": round(warm["import_s"], 3), "chart_load_ms": round(warm["chart_load_ms"], 2),
-                "chart_notes": warm["chart_notes"], "cpus": os.cpu_count(), "load_avg": _load_avg()})
+                "chart_first_load_ms": round(warm["chart_first_load_ms"], 2), "chart_notes": warm["chart_notes"],
+                "song_notes": warm["song_notes"], "cpus": os.cpu_count(), "load_avg": _load_avg()})
             log(f"bench: library {n:,}: cold {records[-1]['cold_ms_per_song']} ms/song, warm {records[-1]['warm_s']} s,"
                 f" change {records[-1]['change_s']} s, {records[-1]['rss_mb']} MB")
             shutil.rmtree(root, ignore_errors=True)

@@ -78,14 +78,15 @@ def _library(results: dict[str, Any]) -> list[str]:
     """Big song libraries: cold scan, warm start (the song cache), one song changed, memory; against the targets."""
     out = ["", "## Song library", "", "Libraries of bundled-song copies and generated charts (game.bench.library), "
            "each figure in a fresh process: `cold` reads every song into a new cache, `warm` lists them from it, "
-           "`change` after one simfile was edited; `rss_mb` with the warm list in hand; `chart_load_ms` reads a "
-           "listed ~1,000-note chart's notes for play. `load_avg` is the machine's load when measured (other "
-           "programs share its cores).", ""]
+           "`change` after one simfile was edited; `rss_mb` with the warm list in hand; `chart_load_ms` is the "
+           "median of five reads of the simfile of a listed ~1,000-note chart (all its charts: `song_notes` "
+           "notes), what playing it reads; `chart_first_load_ms` the first, through `Chart.load`. `load_avg` is "
+           "the machine's load when measured (other programs share its 2 cores).", ""]
     section = results.get("library")
     if not isinstance(section, list):
         return out + [_skipped_or_failed(section)]
     out += _table(section, ("songs", "cold_s", "cold_ms_per_song", "warm_s", "warm_ms_per_song", "change_s",
-                            "rss_mb", "chart_load_ms", "cpus", "load_avg"))
+                            "rss_mb", "chart_load_ms", "chart_first_load_ms", "song_notes", "load_avg"))
     for record in section:
         checks = [(key, record.get(key), limit) for key, limit in LIBRARY_TARGETS.items()
                   if key not in ("warm_s", "rss_mb") or record.get("songs", 0) >= 10_000]

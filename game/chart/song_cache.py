@@ -5,7 +5,8 @@ data: the JSON text of the stamp of its files (what must be unchanged for the ro
 ``game.chart.library``) and of its record (the wheel's fields and each chart's counts, or why the song is
 broken). The file records the schema and the loader's version: a cache written by another version is emptied and
 filled again. Every write is one transaction (WAL journal), so a kill mid-write leaves the rows of the last
-finished one. A file sqlite cannot read is set aside beside itself and a new cache is built, said in one line.
+finished one. A file sqlite cannot read is renamed ``song_cache.sqlite3.corrupt-<time>`` (never deleted) and a
+new cache is built, said in one line.
 """
 
 from __future__ import annotations
@@ -14,6 +15,7 @@ import os
 import sqlite3
 import threading
 from collections.abc import Iterable
+from datetime import UTC, datetime
 from pathlib import Path
 
 from game.messages import cut
@@ -43,7 +45,8 @@ class SongCache:
             return SongCache(path, _connect(path, version))
         except sqlite3.Error as exc:
             problem = _problem(exc)
-        aside = path.with_name(path.name + ".corrupt")
+        stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%f")
+        aside = path.with_name(f"{path.name}.corrupt-{stamp}")  # kept, never deleted (as the scores and settings)
         try:
             os.replace(path, aside)
             for suffix in _SIDE_FILES:

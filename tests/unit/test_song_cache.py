@@ -141,7 +141,8 @@ def test_a_damaged_cache_is_set_aside_in_one_line_and_built_again(tmp_path: Path
     scan = _scan(songs, cache)
     assert len(scan.warnings) == 1 and "\n" not in scan.warnings[0], scan.warnings
     assert str(cache) in scan.warnings[0] and "set aside" in scan.warnings[0]
-    assert (tmp_path / f"{CACHE_FILE}.corrupt").read_bytes() == damage
+    [aside] = tmp_path.glob(f"{CACHE_FILE}.corrupt-*")
+    assert aside.read_bytes() == damage and aside.name in scan.warnings[0]
     assert scan.progress.read == 4 and len(scan.results()[0]) == 4
     again = _scan(songs, cache)
     assert again.progress.cached == 4 and not again.warnings
