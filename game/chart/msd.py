@@ -19,9 +19,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterator
 
-from msdparser import MSDParameter
-
-__all__ = ["parse_parameters", "parameter_components"]
+__all__ = ["Parameter", "parse_parameters", "parameter_components"]
 
 # A whole ``#KEY:VALUE;`` with nothing special inside (most tags), else one token.
 _TOKEN = re.compile(r"(#([^\\/:;#]*):([^\\/:;#]*);)|([^\\/:;#]+|[#:;]|\\.|//[^\r\n]*|/)", re.DOTALL)
@@ -30,8 +28,9 @@ _TOKEN = re.compile(r"(#([^\\/:;#]*):([^\\/:;#]*);)|([^\\/:;#]+|[#:;]|\\.|//[^\r
 def parameter_components(text: str) -> Iterator[tuple[str, ...]]:
     """Each parameter of ``text`` as its tuple of components (key first)."""
     tokens = _TOKEN.findall(text)
-    if sum(len(whole) + len(token) for whole, _, _, token in tokens) != len(text):
-        raise AssertionError(f"no regex matches {text[-1:]!r}")  # only a lone backslash at the very end
+    # Only a lone backslash at the very end matches nothing (every other character starts some token).
+    if text.endswith("\\") and sum(len(whole) + len(token) for whole, _, _, token in tokens) != len(text):
+        raise AssertionError(f"no regex matches {text[-1:]!r}")
     parts: list[str] | None = None  # the pieces of the current component; None outside a parameter
     done: list[str] = []  # the finished components of the current parameter
     last_text = ""
@@ -89,6 +88,24 @@ def parameter_components(text: str) -> Iterator[tuple[str, ...]]:
         yield tuple(done)
 
 
-def parse_parameters(text: str) -> Iterator[MSDParameter]:
-    """``parameter_components`` as msdparser's ``MSDParameter`` objects (what ``simfile`` parses from)."""
-    return (MSDParameter(components) for components in parameter_components(text))
+class Parameter(tuple):
+    """One parameter's components, read as msdparser's ``MSDParameter`` is (``key``, ``value``, ``components``)."""
+
+    __slots__ = ()
+
+    @property
+    def components(self) -> tuple[str, ...]:
+        return self
+
+    @property
+    def key(self) -> str:
+        return self[0]
+
+    @property
+    def value(self) -> str | None:
+        return self[1] if len(self) > 1 else None
+
+
+def parse_parameters(text: str) -> Iterator[Parameter]:
+    """``parameter_components`` as parameters ``simfile`` parses from (msdparser's ``MSDParameter`` interface)."""
+    return map(Parameter, parameter_components(text))
