@@ -104,6 +104,11 @@ class Services:
             self.generation += 1
         return bool(pairs or broken)
 
+    def stop_scan(self) -> None:
+        """End a background scan early (the game quits): what it read so far is in the cache."""
+        if self.scan is not None:
+            self.scan.stop()
+
     def put_song(self, found: Song | BrokenSong) -> int | None:
         """Put a song read again (or anew) in the lists, in place of what was listed from its folder; its index
         in ``songs``, or None when it is broken."""

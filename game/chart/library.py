@@ -91,6 +91,7 @@ class LibraryScan:
         self._progress = ScanProgress()
         self._thread: threading.Thread | None = None
         self._done = threading.Event()
+        self._stop = threading.Event()
 
     # -- the caller's side --------------------------------------------------------------------------------------
 
@@ -103,6 +104,11 @@ class LibraryScan:
     def wait(self, timeout: float | None = None) -> bool:
         """Block until the scan is over (True) or ``timeout`` passes (False)."""
         return self._done.wait(timeout)
+
+    def stop(self, timeout: float = 5.0) -> bool:
+        """Ask the scan to end after the song it is reading (what was read is in the cache) and wait for it."""
+        self._stop.set()
+        return self.wait(timeout) if self._thread is not None else True
 
     @property
     def progress(self) -> ScanProgress:
@@ -171,12 +177,18 @@ class LibraryScan:
                 self._hand_over([(item, record) for item, (_, record) in pending], cached=False)
                 pending.clear()
 
-        for batch in self._read_all(misses):
-            pending.extend(batch)
-            if time.monotonic() - last >= BATCH_S:
-                flush()
-                last = time.monotonic()
-        flush()
+        batches = self._read_all(misses)
+        try:
+            for batch in batches:
+                pending.extend(batch)
+                if time.monotonic() - last >= BATCH_S:
+                    flush()
+                    last = time.monotonic()
+                if self._stop.is_set():
+                    break
+        finally:
+            batches.close()  # worker processes told to end
+            flush()
 
     def _read_all(self, misses: list[_Found]) -> Iterator[list[tuple[_Found, tuple[list, dict]]]]:
         """Each read song with its (stamp, record), a few at a time, in worker processes when there are many."""

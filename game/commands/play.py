@@ -124,6 +124,7 @@ def cmd_play(args: argparse.Namespace, solo: bool = False) -> int:
     try:
         app.run(max_frames=max_frames)
     finally:
+        services.stop_scan()
         app.release()
         services.music.close()
         window.close()

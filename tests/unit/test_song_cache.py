@@ -252,3 +252,17 @@ def test_services_fill_the_song_list_in_the_background(tmp_path: Path) -> None:
     assert services.scan is None and services.generation >= 1
     assert [s.title for s in services.songs] == [f"Song {i}" for i in range(6)]
     assert (tmp_path / "data" / CACHE_FILE).is_file()
+
+
+def test_a_background_scan_stopped_early_keeps_what_it_read(tmp_path: Path) -> None:
+    from game.bench.library import build_library
+
+    songs, cache = tmp_path / "Songs", tmp_path / CACHE_FILE
+    build_library(songs, 200)
+    scan = LibraryScan([songs], cache, workers=0).start()
+    while scan.progress.read == 0:
+        time.sleep(0.005)
+    assert scan.stop() and scan.progress.finished
+    read = scan.progress.read
+    assert 0 < read < 200 and len(_rows(cache)) == read
+    assert _scan(songs, cache).progress.read == 200 - read
