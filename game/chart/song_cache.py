@@ -40,10 +40,15 @@ class SongCache:
     @staticmethod
     def open(path: Path, version: str, warnings: list[str]) -> SongCache | None:
         """The cache at ``path`` for loader ``version``; a damaged file is set aside and a new one made (one line
-        in ``warnings``); None (with one line) when no cache can be written there."""
+        in ``warnings``); None (with one line) when no cache can be used there (no folder, no permission, the
+        file locked by another game)."""
         try:
             return SongCache(path, _connect(path, version))
+        except OSError as exc:
+            return _without(path, exc.strerror or str(exc), warnings)
         except sqlite3.Error as exc:
+            if not _damaged(exc):
+                return _without(path, _problem(exc), warnings)
             problem = _problem(exc)
         stamp = datetime.now(UTC).strftime("%Y%m%dT%H%M%S%f")
         aside = path.with_name(f"{path.name}.corrupt-{stamp}")  # kept, never deleted (as the scores and settings)
@@ -55,9 +60,7 @@ class SongCache:
                     os.replace(side, aside.with_name(aside.name + suffix))
             cache = SongCache(path, _connect(path, version))
         except (OSError, sqlite3.Error) as exc:
-            warnings.append(f"{printable(path)}: cannot use the song cache ({problem}; {_problem(exc)}); songs are "
-                            "read from their files at every start")
-            return None
+            return _without(path, f"{problem}; {_problem(exc)}", warnings)
         warnings.append(f"{printable(path)}: the song cache could not be read ({problem}); set aside as "
                         f"{printable(aside.name)}, built again")
         return cache
@@ -110,6 +113,23 @@ def _connect(path: Path, version: str) -> sqlite3.Connection:
         db.close()
         raise
     return db
+
+
+# sqlite errors that say nothing of the file's contents: the file is left alone (and no cache used this time).
+_NOT_DAMAGE = ("SQLITE_BUSY", "SQLITE_LOCKED", "SQLITE_CANTOPEN", "SQLITE_READONLY", "SQLITE_PERM", "SQLITE_IOERR",
+               "SQLITE_FULL", "SQLITE_AUTH", "SQLITE_NOMEM", "SQLITE_INTERRUPT")
+
+
+def _damaged(exc: sqlite3.Error) -> bool:
+    """Whether an error opening the cache means its file cannot be used as a cache (not sqlite, damaged pages,
+    another layout), rather than that it could not be reached now."""
+    name = getattr(exc, "sqlite_errorname", "") or ""
+    return not name.startswith(_NOT_DAMAGE)
+
+
+def _without(path: Path, problem: str, warnings: list[str]) -> None:
+    warnings.append(f"{printable(path)}: cannot use the song cache ({problem}); songs are read from their files "
+                    "this time")
 
 
 def _problem(exc: BaseException) -> str:

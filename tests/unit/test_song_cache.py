@@ -266,3 +266,30 @@ def test_a_background_scan_stopped_early_keeps_what_it_read(tmp_path: Path) -> N
     read = scan.progress.read
     assert 0 < read < 200 and len(_rows(cache)) == read
     assert _scan(songs, cache).progress.read == 200 - read
+
+
+def test_a_cache_that_cannot_be_written_is_one_line_and_the_songs_still_list(tmp_path: Path) -> None:
+    songs = _library(tmp_path)
+    (tmp_path / "a file").write_text("in the way")
+    scan = _scan(songs, tmp_path / "a file" / CACHE_FILE)
+    assert len(scan.warnings) == 1 and "cannot use the song cache" in scan.warnings[0]
+    assert len(scan.results()[0]) == 4 and (tmp_path / "a file").read_text() == "in the way"
+
+
+def test_a_cache_locked_by_another_game_is_left_alone(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    from game.chart import song_cache
+
+    songs, cache = _library(tmp_path), tmp_path / CACHE_FILE
+    _scan(songs, cache)
+    before = cache.read_bytes()
+
+    def busy(path: Path, version: str) -> sqlite3.Connection:
+        error = sqlite3.OperationalError("database is locked")
+        error.sqlite_errorname = "SQLITE_BUSY"
+        raise error
+
+    monkeypatch.setattr(song_cache, "_connect", busy)
+    scan = _scan(songs, cache)
+    assert len(scan.warnings) == 1 and "database is locked" in scan.warnings[0]
+    assert cache.read_bytes() == before and not list(tmp_path.glob("*.corrupt-*"))
+    assert len(scan.results()[0]) == 4
