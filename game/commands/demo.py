@@ -58,6 +58,7 @@ def judged_as_recorded(settings: Any, played: dict[str, Any], path: Path) -> Any
 def cmd_demo(args: argparse.Namespace) -> int:
     """Play one chart by script; print a summary and write the report. Exit 2 on bad input."""
     from game.chart.library import find_song
+    from game.chart.loader import SongLoadError
     from game.config import Settings
     from game.input.autoplay import AutoplaySource
     from game.input.replay import ReplayError, ReplayHeader, ReplayRecorder, ReplaySource, load_replay, mismatch
@@ -84,6 +85,11 @@ def cmd_demo(args: argparse.Namespace) -> int:
     if chart is None:
         names = ", ".join(c.difficulty for c in song.charts)
         say(f"demo: {quoted(song.title, 80)} has no {quoted(printable(difficulty), 40)} chart (it has: {names})")
+        return 2
+    try:
+        chart.load()  # a listed chart reads its notes now
+    except SongLoadError as exc:
+        say(f"demo: {exc}")
         return 2
     if replay is not None:
         differs = mismatch(replay.header, song, chart)
