@@ -23,7 +23,7 @@ import threading
 import time
 from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
-from dataclasses import astuple, dataclass
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -365,8 +365,8 @@ def song_record(song: Song) -> dict:
             "music": _relative(folder, song.music_path), "banner": _relative(folder, song.banner),
             "bpm": list(song.bpm_range), "length": song.length_s, "sample": [song.sample_start, song.sample_length],
             "stage": song.stage, "warnings": list(song.warnings),
-            "charts": [[c.difficulty, c.meter, c.description, list(c.unsupported), list(astuple(c.counts)),
-                        c.digest] for c in song.charts]}
+            "charts": [[c.difficulty, c.meter, c.description, list(c.unsupported),
+                        [getattr(c.counts, name) for name in NOTE_COUNT_FIELDS], c.digest] for c in song.charts]}
 
 
 def song_from_record(folder: Path, record: dict) -> Song | BrokenSong:

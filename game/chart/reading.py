@@ -113,6 +113,11 @@ def _decode(raw: bytes) -> tuple[str, str]:
 
 def _ends_with_semicolon(text: bytes) -> bool:
     """Whether the last non-blank, non-comment line of ``text`` ends with ';'."""
+    if len(text) > 4096:  # the last lines decide: look at the end first (a cut first line only matters when every
+        tail = text[-4096:]  # line after it is blank or a comment, and then the whole text is looked at)
+        lines = tail.splitlines()[1:]
+        if any(line.split(b"//", 1)[0].strip() for line in lines):
+            text = b"\n".join(lines)
     for line in reversed(text.splitlines()):
         line = line.split(b"//", 1)[0].strip()
         if line:

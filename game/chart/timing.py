@@ -283,7 +283,8 @@ class TimingMap:
         # (2.75 + 160/48 = 6.0833333333333334) must not swallow the note written at its end (292/48)
         raw_idx = np.searchsorted(self._beat, b + BOUNDARY_EPS, side="right") - 1
         idx = np.maximum(raw_idx, 0)
-        ends_pause_here = np.isin(self._tag[idx], _PAUSE_ENDS) & (np.abs(self._beat[idx] - b) <= BOUNDARY_EPS)
+        tag = self._tag[idx]
+        ends_pause_here = ((tag == _STOP_END) | (tag == _DELAY_END)) & (np.abs(self._beat[idx] - b) <= BOUNDARY_EPS)
         explicit = self._warped[idx] & (raw_idx >= 0) & ~ends_pause_here
         implicit = np.zeros(b.shape, dtype=bool)
         if len(self._back_starts):
