@@ -7,7 +7,9 @@ or renamed, and the size and mtime of its simfiles and audio file) is listed fro
 opened; the others are read in full (``load_song``: the notes are counted and hashed for the wheel and the score
 book), in worker processes when there are many, and their records written to the cache in one transaction every
 quarter second. A listed chart reads its notes from the simfile when first played (``Chart.load``). Rows of
-folders no longer found under a scanned songs folder are dropped.
+folders no longer found under a scanned songs folder are dropped. The walk and the stamps are in
+``game.chart.song_walk``, the records in ``game.chart.song_records``, the worker processes in
+``game.chart.scan_worker``.
 """
 
 from __future__ import annotations
@@ -16,21 +18,19 @@ import contextlib
 import gc
 import json
 import os
-import selectors
-import subprocess
-import sys
 import threading
 import time
-from collections import deque
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from game.chart.loader import SIMFILE_SUFFIXES, SongLoadError, load_song, music_warning
-from game.chart.notes import NOTE_COUNT_FIELDS
-from game.chart.song import BrokenSong, Chart, Song
+from game.chart.loader import load_song
+from game.chart.scan_worker import idle_cores, read_in_workers
+from game.chart.song import BrokenSong, Song
 from game.chart.song_cache import SongCache
+from game.chart.song_records import read_folder, song_from_record
+from game.chart.song_walk import Found, listing, mtime_of, names_of, relisted, still_holds, walk
 from game.messages import cut
 
 __all__ = ["LOADER_VERSION", "LibraryScan", "ScanProgress", "find_song", "library_key", "pack_of", "read_song",
@@ -38,7 +38,6 @@ __all__ = ["LOADER_VERSION", "LibraryScan", "ScanProgress", "find_song", "librar
 
 LOADER_VERSION = "1"  # raise it when the loader reads songs differently: every cached song is read again
 PARALLEL_FROM = 96  # songs to read at which worker processes pay for their start (~0.5 s each)
-CHUNK = 24  # songs a worker reads per task
 BATCH_S = 0.25  # songs are handed over, and written to the cache, this often
 SongKey = tuple[str, str, str]
 
@@ -54,22 +53,6 @@ class ScanProgress:
     read: int = 0
     walking: bool = True
     finished: bool = False
-
-
-@dataclass(frozen=True)
-class _Found:
-    """A song folder found by the walk (its path as a str): its pack, the folder's mtime, and its file names when
-    it was listed."""
-
-    path: str
-    root: Path
-    pack: str
-    mtime: int
-    names: tuple[str, ...] | None  # None: known to the cache and unchanged, so not listed
-
-    @property
-    def key(self) -> bytes:
-        return os.fsencode(self.path)
 
 
 class LibraryScan:
@@ -145,17 +128,17 @@ class LibraryScan:
         try:
             with _gc_paused():  # tens of thousands of objects that all live on: collections would only rescan them
                 rows = _cached_rows(cache, self.warnings)
-                found = list(_walk(self.roots, {key: mtime for key, (_, mtime, _) in rows.items()}))
+                found = list(walk(self.roots, {key: mtime for key, (_, mtime, _) in rows.items()}))
                 with self._lock:
                     self._progress = _replace(self._progress, found=len(found))
                 hits, misses = [], []
                 for item in found:
                     row = rows.get(item.key)
-                    record = _still_holds(item, row[1], row[2]) if row is not None else None
+                    record = still_holds(item, row[1], row[2]) if row is not None else None
                     if record is not None:
                         hits.append((item, record))
                     else:
-                        misses.append(item if item.names is not None else _relisted(item))
+                        misses.append(item if item.names is not None else relisted(item))
                 self._hand_over(hits, cached=True)
             with self._lock:
                 self._progress = _replace(self._progress, walking=False, to_read=len(misses))
@@ -166,9 +149,9 @@ class LibraryScan:
             if cache is not None:
                 cache.close()
 
-    def _read(self, misses: list[_Found], cache: SongCache | None) -> None:
+    def _read(self, misses: list[Found], cache: SongCache | None) -> None:
         """Read the songs the cache cannot list, in batches, writing each batch to the cache."""
-        pending: list[tuple[_Found, tuple[list, dict]]] = []
+        pending: list[tuple[Found, tuple[list, dict]]] = []
         last = time.monotonic()
 
         def flush() -> None:
@@ -190,16 +173,16 @@ class LibraryScan:
             batches.close()  # worker processes told to end
             flush()
 
-    def _read_all(self, misses: list[_Found]) -> Iterator[list[tuple[_Found, tuple[list, dict]]]]:
+    def _read_all(self, misses: list[Found]) -> Iterator[list[tuple[Found, tuple[list, dict]]]]:
         """Each read song with its (stamp, record), a few at a time, in worker processes when there are many."""
         workers = self.workers if self.workers is not None else idle_cores()
         if workers < 2 or len(misses) < (PARALLEL_FROM if self.workers is None else 2):
             for item in misses:
-                yield [(item, read_folder(item.path, item.names or ()))]
+                yield [(item, read_folder(item.path, item.names or (), load_song))]
             return
-        yield from _read_in_workers(misses, workers)
+        yield from read_in_workers(misses, workers)
 
-    def _store(self, pending: Sequence[tuple[_Found, tuple[list, dict]]], cache: SongCache | None) -> None:
+    def _store(self, pending: Sequence[tuple[Found, tuple[list, dict]]], cache: SongCache | None) -> None:
         if cache is None:
             return
         try:
@@ -208,7 +191,7 @@ class LibraryScan:
         except Exception as exc:  # noqa: BLE001 - a full disk or a locked file must not stop the scan
             self.warnings.append(f"{cache.path}: cannot write the song cache ({cut(str(exc), 120)})")
 
-    def _prune(self, cache: SongCache, rows: dict[bytes, tuple[bytes, Any, Any]], found: list[_Found]) -> None:
+    def _prune(self, cache: SongCache, rows: dict[bytes, tuple[bytes, Any, Any]], found: list[Found]) -> None:
         """Drop the rows of folders no longer found under the songs folders scanned now."""
         roots = {_key(root) for root in self.roots}
         seen = {item.key for item in found}
@@ -219,7 +202,7 @@ class LibraryScan:
             except Exception as exc:  # noqa: BLE001
                 self.warnings.append(f"{cache.path}: cannot write the song cache ({cut(str(exc), 120)})")
 
-    def _hand_over(self, items: list[tuple[_Found, dict]], cached: bool) -> None:
+    def _hand_over(self, items: list[tuple[Found, dict]], cached: bool) -> None:
         songs, broken = [], []
         for item, record in items:
             song = song_from_record(Path(item.path), record)
@@ -256,9 +239,9 @@ def read_song(folder: Path, roots: Sequence[Path], cache_path: Path | None, warn
     its cache row written, under the songs folder of ``roots`` it is in; cache problems go to ``warnings``."""
     folder = Path(folder)
     root = next((Path(r) for r in roots if _pack_under(Path(r), folder) is not None), folder)
-    item = _Found(os.fspath(folder), root, pack_of(folder, roots), _mtime(os.fspath(folder)),
-                  _names(_listing(os.fspath(folder)) or []))
-    files, record = read_folder(item.path, item.names or ())
+    item = Found(os.fspath(folder), root, pack_of(folder, roots), mtime_of(os.fspath(folder)),
+                 names_of(listing(os.fspath(folder)) or []))
+    files, record = read_folder(item.path, item.names or (), load_song)
     cache = SongCache.open(cache_path, LOADER_VERSION, warnings) if cache_path is not None else None
     if cache is not None:
         try:
@@ -268,304 +251,6 @@ def read_song(folder: Path, roots: Sequence[Path], cache_path: Path | None, warn
         finally:
             cache.close()
     return song_from_record(folder, record)
-
-
-# -- reading folders (in worker processes or here) -------------------------------------------------------------
-
-
-def idle_cores() -> int:
-    """The cores not busy now (the count less the last minute's load average, rounded; at least 1): on a machine
-    other programs keep busy, worker processes only take turns with them, so songs are read here."""
-    cores = os.cpu_count() or 1
-    try:
-        load = os.getloadavg()[0]
-    except (OSError, AttributeError):
-        load = 0.0
-    return max(1, min(cores, int(cores - load + 0.5)))
-
-
-def _read_in_workers(misses: list[_Found], count: int) -> Iterator[list[tuple[_Found, tuple[list, dict]]]]:
-    """``read_folder`` of every song in ``count`` worker processes (``game.chart.scan_worker``), a chunk at a
-    time each; a chunk whose worker died (killed, out of memory) is read here."""
-    chunks = deque(misses[i:i + CHUNK] for i in range(0, len(misses), CHUNK))
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join(
-        [str(Path(__file__).resolve().parents[2]), *filter(None, [os.environ.get("PYTHONPATH")])])}
-    procs = [subprocess.Popen([sys.executable, "-m", "game.chart.scan_worker"], stdin=subprocess.PIPE,
-                              stdout=subprocess.PIPE, text=True, env=env)
-             for _ in range(min(count, len(chunks)))]
-    busy: dict[subprocess.Popen, list[_Found]] = {}
-    selector = selectors.DefaultSelector()
-
-    def send(proc: subprocess.Popen) -> None:
-        chunk = chunks.popleft()
-        busy[proc] = chunk
-        with contextlib.suppress(OSError):  # a worker that is gone answers nothing, read below
-            proc.stdin.write(json.dumps([[i.path, list(i.names or ())] for i in chunk]) + "\n")
-            proc.stdin.flush()
-
-    try:
-        for proc in procs:
-            selector.register(proc.stdout, selectors.EVENT_READ, proc)
-            send(proc)
-        while busy:
-            for key, _ in selector.select():
-                proc = key.data
-                chunk = busy.pop(proc)
-                try:
-                    read = [(list(files), dict(record)) for files, record in json.loads(proc.stdout.readline())]
-                    if len(read) != len(chunk):
-                        raise ValueError("an answer of another length")
-                    alive = True
-                except (TypeError, ValueError):  # the worker died, or said something else: no more work for it
-                    selector.unregister(proc.stdout)
-                    read, alive = [read_folder(i.path, i.names or ()) for i in chunk], False
-                yield list(zip(chunk, read, strict=True))
-                if chunks and alive:
-                    send(proc)
-            if not busy:  # every worker left with work still to do: the rest here
-                while chunks:
-                    chunk = chunks.popleft()
-                    yield [(i, read_folder(i.path, i.names or ())) for i in chunk]
-    finally:
-        selector.close()
-        for proc in procs:
-            with contextlib.suppress(OSError):
-                proc.stdin.close()
-        for proc in procs:
-            try:
-                proc.wait(timeout=5)
-            except subprocess.TimeoutExpired:
-                proc.kill()
-                proc.wait()
-            proc.stdout.close()
-
-
-def read_folder(path: str, names: Iterable[str]) -> tuple[list, dict]:
-    """The stamp of the files (the simfiles', taken before they are read, and the audio file's) and the record of
-    one song folder; never raises."""
-    folder = Path(path)
-    stamp = _files_stamp(path, sorted(name for name in names if _is_simfile_name(name)))
-    try:
-        song = load_song(folder)
-    except SongLoadError as exc:
-        return stamp, {"broken": str(exc)}
-    except Exception as exc:  # noqa: BLE001 - a bug or an OS oddity must not take the whole library down
-        return stamp, {"broken": f"{folder}: unexpected error: {cut(f'{type(exc).__name__}: {exc}')}"}
-    if song.music_path is None:
-        return stamp, {"broken": f"{song.simfile_path}: {music_warning(song)}"}
-    music = _relative(folder, song.music_path)
-    stamp += _files_stamp(path, [music] if music is not None else [])
-    return stamp, song_record(song)
-
-
-def song_record(song: Song) -> dict:
-    """What the cache keeps of a song: the wheel's fields and each chart's counts and digest (JSON types)."""
-    folder = song.folder
-    return {"title": song.title, "artist": song.artist, "simfile": _relative(folder, song.simfile_path),
-            "music": _relative(folder, song.music_path), "banner": _relative(folder, song.banner),
-            "bpm": list(song.bpm_range), "length": song.length_s, "sample": [song.sample_start, song.sample_length],
-            "stage": song.stage, "warnings": list(song.warnings),
-            "charts": [[c.difficulty, c.meter, c.description, list(c.unsupported),
-                        [getattr(c.counts, name) for name in NOTE_COUNT_FIELDS], c.digest] for c in song.charts]}
-
-
-def song_from_record(folder: Path, record: dict) -> Song | BrokenSong:
-    """The song a record lists, its charts read from the simfile when first played; a record that does not
-    hold together is a BrokenSong saying so."""
-    if "broken" in record:
-        return BrokenSong(folder, str(record["broken"]))
-    try:
-        listed = _ListedSong(folder, folder / record["simfile"])
-        charts = tuple(_listed_chart(entry, listed, i) for i, entry in enumerate(record["charts"]))
-        if not charts:
-            raise ValueError("no charts")
-        bpm, sample = record["bpm"], record["sample"]
-        return Song.listed(
-            title=_text(record["title"]), artist=_text(record["artist"]), folder=folder, simfile_path=listed.simfile,
-            music_path=None if record["music"] is None else folder / _text(record["music"]),
-            bpm_range=(_float(bpm[0]), _float(bpm[1])), length_s=_float(record["length"]),
-            sample_start=_float(sample[0]), sample_length=_float(sample[1]),
-            stage=None if record["stage"] is None else _text(record["stage"]), charts=charts,
-            warnings=tuple(map(_text, record["warnings"])),
-            banner=None if record["banner"] is None else folder / _text(record["banner"]))
-    except (KeyError, TypeError, ValueError, IndexError) as exc:
-        return BrokenSong(folder, f"{folder}: the song cache's record does not hold together ({cut(str(exc), 80)})")
-
-
-def _listed_chart(entry: list, listed: _ListedSong, index: int) -> Chart:
-    difficulty, meter, description, unsupported, counts, digest = entry
-    if type(meter) is not int or len(counts) != len(NOTE_COUNT_FIELDS) or any(type(c) is not int for c in counts):
-        raise ValueError(f"chart {index + 1}: its meter or counts are not whole numbers")
-    return Chart.listed(_text(difficulty), meter, _text(description), tuple(map(_text, unsupported)), tuple(counts),
-                        _text(digest), listed, index)
-
-
-def _text(value: Any) -> str:
-    if type(value) is not str:
-        raise TypeError(f"{value!r:.40} is not text")
-    return value
-
-
-def _float(value: Any) -> float:
-    if type(value) is not float and type(value) is not int:
-        raise TypeError(f"{value!r:.40} is not a number")
-    return float(value)
-
-
-class _ListedSong:
-    """The simfile of a listed song, read in full when one of its charts is first played (then kept)."""
-
-    def __init__(self, folder: Path, simfile: Path) -> None:
-        self.folder = folder
-        self.simfile = simfile
-        self._song: Song | None = None
-        self._lock = threading.Lock()
-
-    def chart(self, index: int, digest: str) -> Chart:
-        """Chart ``index`` of the song as read now; SongLoadError when it is not the chart that was listed."""
-        with self._lock:
-            if self._song is None:
-                self._song = load_song(self.folder)
-        charts = self._song.charts
-        if index < len(charts) and charts[index].digest == digest:
-            return charts[index]
-        raise SongLoadError(f"{self.simfile}: the steps changed since the song list was read; the song is read "
-                            "again")
-
-
-# -- the walk and the stamps ------------------------------------------------------------------------------------
-
-
-def _walk(roots: Iterable[Path], known: dict[bytes, int]) -> Iterator[_Found]:
-    """Every song folder under ``roots`` once (the first way it is reached): ``root`` itself, its children and
-    grandchildren that hold a simfile; a song folder's own subfolders are not searched. A folder the cache knows
-    whose mtime is unchanged is a song folder still, so it is not listed."""
-    seen: set[str] = set()
-    for root in roots:
-        root = Path(root)
-        top = _listing(os.fspath(root))
-        if top is None:
-            continue
-        try:
-            base = os.fspath(root.resolve())
-        except (OSError, RuntimeError):
-            continue
-        start = len(os.fspath(root))
-        for found, linked in _song_folders(root, top, known):
-            where = os.path.realpath(found.path) if linked else base + found.path[start:]
-            if where not in seen:
-                seen.add(where)
-                yield found
-
-
-def _song_folders(root: Path, top: list[os.DirEntry], known: dict[bytes, int]) -> Iterator[tuple[_Found, bool]]:
-    """The song folders of one songs folder (its packs as ``pack_of`` names them), each with whether a link led
-    there."""
-    if _has_simfile(top):
-        path = os.fspath(root)
-        yield _Found(path, root, "", _mtime(path), _names(top)), False
-        return
-    for child in _dirs(top):
-        found = _song_at(root, child, "", known)
-        if found is not None:
-            yield found, child.is_symlink()
-            continue
-        for song in _dirs(_listing(child.path) or []):
-            found = _song_at(root, song, child.name, known)
-            if found is not None:
-                yield found, child.is_symlink() or song.is_symlink()
-
-
-def _song_at(root: Path, entry: os.DirEntry, pack: str, known: dict[bytes, int]) -> _Found | None:
-    """The song folder at ``entry``, or None (no simfile in it, or unreadable)."""
-    try:
-        mtime = entry.stat().st_mtime_ns
-    except OSError:
-        return None
-    if known.get(os.fsencode(entry.path)) == mtime:
-        return _Found(entry.path, root, pack, mtime, None)
-    listing = _listing(entry.path)
-    if listing is None or not _has_simfile(listing):
-        return None
-    return _Found(entry.path, root, pack, mtime, _names(listing))
-
-
-def _relisted(item: _Found) -> _Found:
-    """A known folder whose stamp no longer holds, listed now to be read."""
-    return _Found(item.path, item.root, item.pack, item.mtime, _names(_listing(item.path) or []))
-
-
-def _listing(folder: str) -> list[os.DirEntry] | None:
-    """The folder's entries by name; None when it cannot be listed."""
-    try:
-        with os.scandir(folder) as entries:
-            return sorted(entries, key=lambda e: e.name)
-    except OSError:
-        return None
-
-
-def _dirs(entries: list[os.DirEntry]) -> list[os.DirEntry]:
-    """Visible subfolders."""
-    out = []
-    for e in entries:
-        try:
-            if not e.name.startswith(".") and e.is_dir():
-                out.append(e)
-        except OSError:
-            continue
-    return out
-
-
-def _has_simfile(entries: list[os.DirEntry]) -> bool:
-    """Whether a listing directly holds a .ssc or .sm file (hidden files do not count)."""
-    for e in entries:
-        try:
-            if _is_simfile_name(e.name) and e.is_file():
-                return True
-        except OSError:
-            continue
-    return False
-
-
-def _is_simfile_name(name: str) -> bool:
-    return not name.startswith(".") and os.path.splitext(name)[1].lower() in SIMFILE_SUFFIXES
-
-
-def _names(entries: list[os.DirEntry]) -> tuple[str, ...]:
-    return tuple(e.name for e in entries)
-
-
-def _mtime(path: str) -> int:
-    try:
-        return os.stat(path).st_mtime_ns
-    except OSError:
-        return -1
-
-
-def _files_stamp(path: str, names: Iterable[str]) -> list:
-    """``[[name, size, mtime], ...]`` of files in folder ``path`` (-1s for one that is not there)."""
-    files = []
-    for name in names:
-        try:
-            st = os.stat(os.path.join(path, name))
-            files.append([name, st.st_size, st.st_mtime_ns])
-        except OSError:
-            files.append([name, -1, -1])
-    return files
-
-
-def _still_holds(item: _Found, mtime: int, data: str) -> dict | None:
-    """The cached record of ``item`` when its row's stamp still holds (folder mtime, then each file's size and
-    mtime), else None (so the song is read again)."""
-    if mtime != item.mtime:
-        return None
-    try:
-        files, record = json.loads(data)
-        if not isinstance(record, dict) or _files_stamp(item.path, [name for name, _, _ in files]) != files:
-            return None
-    except (TypeError, ValueError):
-        return None
-    return record
 
 
 def _cached_rows(cache: SongCache | None, warnings: list[str]) -> dict[bytes, tuple[bytes, int, str]]:
@@ -582,16 +267,6 @@ def _cached_rows(cache: SongCache | None, warnings: list[str]) -> dict[bytes, tu
 def _key(path: Path) -> bytes:
     """A path as the cache keys it: its real bytes."""
     return os.fsencode(path)
-
-
-def _relative(folder: Path, path: Path | None) -> str | None:
-    """``path`` as a name under ``folder`` (None when it is None or elsewhere)."""
-    if path is None:
-        return None
-    try:
-        return str(path.relative_to(folder))
-    except ValueError:
-        return None
 
 
 @contextlib.contextmanager
