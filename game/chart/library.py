@@ -271,12 +271,15 @@ def _key(path: Path) -> bytes:
 
 @contextlib.contextmanager
 def _gc_paused() -> Iterator[None]:
-    """The cyclic garbage collector off for a while (reference counting still frees what is dropped)."""
+    """The cyclic garbage collector off while the list is built (reference counting still frees what is dropped),
+    then what lives on frozen (``gc.freeze``: the song list lives as long as the game, and a collection that
+    walked its hundreds of thousands of objects would take ~0.4 s, at once or in the middle of a play)."""
     enabled = gc.isenabled()
     gc.disable()
     try:
         yield
     finally:
+        gc.freeze()
         if enabled:
             gc.enable()
 

@@ -71,10 +71,11 @@ def song_from_record(folder: Path, record: dict) -> Song | BrokenSong:
 
 def _listed_chart(entry: list, listed: _ListedSong, index: int) -> Chart:
     difficulty, meter, description, unsupported, counts, digest = entry
-    if type(meter) is not int or len(counts) != len(NOTE_COUNT_FIELDS) or any(type(c) is not int for c in counts):
+    counts = tuple(map(int, counts))  # TypeError or ValueError for what is not a number
+    if type(meter) is not int or len(counts) != len(NOTE_COUNT_FIELDS):
         raise ValueError(f"chart {index + 1}: its meter or counts are not whole numbers")
-    return Chart.listed(_text(difficulty), meter, _text(description), tuple(map(_text, unsupported)), tuple(counts),
-                        _text(digest), listed, index)
+    return Chart.listed(_text(difficulty), meter, _text(description),
+                        tuple(map(_text, unsupported)) if unsupported else (), counts, _text(digest), listed, index)
 
 
 def _text(value: Any) -> str:
