@@ -313,6 +313,9 @@ def _note_track(read: notedata.ReadNotes, timing: TimingMap, fakes: list[tuple[f
     time, end_time = times[:n][keep], times[n:][keep]
     beat_a, end_beat = beats[:n][keep], beats[n:][keep]
     panel_a, kinds = read.column[known][keep], kinds[keep]
+    if len(time) < 2 or (time[1:] >= time[:-1]).all():  # the notes come by (beat, panel): sorted already
+        step = np.concatenate(([0], beat_a[1:] != beat_a[:-1]))
+        return NoteTrack(time, beat_a, end_time, end_beat, panel_a, kinds, np.cumsum(step).astype(np.int32)), dropped
     order = np.lexsort((panel_a, beat_a, time))
     rows = np.unique(beat_a[order], return_inverse=True)[1].astype(np.int32)
     track = NoteTrack(time[order], beat_a[order], end_time[order], end_beat[order], panel_a[order],

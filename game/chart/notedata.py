@@ -151,12 +151,12 @@ def _count_snapped(line: np.ndarray, lines: np.ndarray, adjusted: Counter[str]) 
 
 def _pair_unique(rows: np.ndarray, cols: np.ndarray, codes: np.ndarray, adjusted: Counter[str]
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """``_pair_holds`` for notes of which no two share a row and column (nothing is replaced), in numpy: each
-    ``3`` ends the nearest earlier note of its column other than a keysound or a tail, if that note is a head and
-    this is the first ``3`` to reach it."""
+    """``_pair_holds`` for notes in (row, column) order of which no two share both (nothing is replaced), in
+    numpy: each ``3`` ends the nearest earlier note of its column other than a keysound or a tail, if that note is
+    a head and this is the first ``3`` to reach it."""
     if not len(rows):
         return rows, cols, codes, rows
-    order = np.lexsort((rows, cols))
+    order = np.argsort(cols, kind="stable")  # by column, then row (the notes come by row)
     r, c, ch = rows[order], cols[order], codes[order]
     tail = ch == _TAIL
     index = np.arange(len(r))
@@ -164,19 +164,22 @@ def _pair_unique(rows: np.ndarray, cols: np.ndarray, codes: np.ndarray, adjusted
     ends = np.flatnonzero(tail)
     head = earlier[ends]
     ok = (head >= 0) & (c[np.maximum(head, 0)] == c[ends]) & _HEAD[ch[np.maximum(head, 0)]]
-    heads, first = np.unique(head[ok], return_index=True)  # tails come in order: the first one reaching a head
+    reached, reaching = head[ok], ends[ok]  # both in order: the first tail to reach a head starts its run
+    first = _starts(reached) if len(reached) else reached
+    heads = reached[first]
     if len(ends) - len(heads):
         adjusted[LONE_TAILS] = len(ends) - len(heads)
     tail_row = r.copy()
-    tail_row[heads] = r[ends[ok][first]]
+    tail_row[heads] = r[reaching[first]]
     ended = np.zeros(len(r), dtype=bool)
     ended[heads] = True
     open_heads = _HEAD[ch] & ~ended
     if open_heads.any():
         adjusted[LONE_HEADS] = int(open_heads.sum())
-    keep = np.flatnonzero(~tail & ~open_heads)
-    out = keep[np.lexsort((c[keep], r[keep]))]
-    return r[out], c[out], ch[out], tail_row[out]
+    in_file = np.empty_like(tail_row)
+    in_file[order] = tail_row  # back to (row, column) order
+    keep = np.sort(order[~tail & ~open_heads])
+    return rows[keep], cols[keep], codes[keep], in_file[keep]
 
 
 def read_lines(text: str, columns: int) -> ReadNotes:
