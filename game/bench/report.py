@@ -135,6 +135,9 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
            f"Run {meta['date']} on **{meta['renderer']['renderer']}** ({meta['renderer']['vendor']}, "
            f"OpenGL {meta['renderer']['version']}), Python {meta['python']}, {meta['machine']}.", ""]
     out += [f"- note: {note}" for note in meta["notes"]]
+    if meta.get("gl_version") == []:  # a run of the GL-free sections alone: only what they measured
+        return "\n".join(out + _library(results) + ["", "Section seconds: " + ", ".join(
+            f"{k} {v}" for k, v in results.get("seconds", {}).items()), ""])
     out += ["", "Times: `cpu_ms` = the draw calls' return (Python + driver), `frame_ms` = with glFinish, "
             "`gpu_ms` = GL_TIME_ELAPSED (only with --gpu-timers). Medians.", ""]
     target = results.get("target")
