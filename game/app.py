@@ -154,6 +154,7 @@ class App:
     def _loop(self, max_frames: int | None) -> None:
         next_frame = self.pump.timer()
         while self.running and self.stack and (max_frames is None or self.frames < max_frames):
+            self.services.poll_songs()  # songs a background scan found since the last frame
             now = self.clock.now()
             for event in self.pump.take():
                 self._dispatch(event)

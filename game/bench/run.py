@@ -50,8 +50,10 @@ class BenchConfig:
     input_size: tuple[int, int] = (640, 360)  # the bench window's size when ``input`` runs (its render load)
     input_fps: tuple[int, ...] = (10, 30, 60, 144)
     input_seconds: float = 30.0  # of song past the first note, per source and frame rate
+    library_sizes: tuple[int, ...] = (1000, 10000)  # song folders of each library the library section builds
     sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "sky", "frames",
-                                               "target", "timing", "loading", "input", "soak", "fuzz"))
+                                               "target", "timing", "loading", "library", "input", "soak",
+                                               "fuzz"))
 
 
 QUICK = BenchConfig(
@@ -60,7 +62,8 @@ QUICK = BenchConfig(
                       frame_size=(320, 180), frames=2),
     frame_size=(480, 270), frames=2, target_frames=3, judgment_charts=2, dynamic_sizes=(1024,),
     stages=("simple", "stonehenge"), soak_song_s=60.0, soak_play_cap_s=20.0, soak_fps=4.0, fuzz_cases=200,
-    input_seconds=8.0)
+    input_seconds=8.0, library_sizes=(300,))
+GL_FREE_SECTIONS = frozenset({"library"})  # run without a GL context when only these are asked for
 
 
 def _section(results: dict, name: str, log: Callable[[str], None], work: Callable[[], Any]) -> None:
@@ -88,6 +91,8 @@ def _stage_descriptors(names: tuple[str, ...]) -> list:
 
 def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[str, Any]:
     """Run the configured sections; returns the results (see bench.md for what each holds)."""
+    if set(config.sections) <= GL_FREE_SECTIONS:
+        return _run_gl_free(config, log)
     from game.render.window import Window
 
     # The frame sections draw offscreen; the input section plays in the window, so it is sized for a real load.
@@ -97,6 +102,27 @@ def run_bench(config: BenchConfig, log: Callable[[str], None] = print) -> dict[s
         return _run(window, config, log)
     finally:
         window.close()
+
+
+def _meta(config: BenchConfig, renderer: dict, gl_version: list, notes: list[str]) -> dict[str, Any]:
+    return {"date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "renderer": renderer,
+            "gl_version": gl_version, "python": platform.python_version(), "machine": platform.machine(),
+            "processor": platform.processor(), "config": asdict(config), "notes": notes}
+
+
+def _library(config: BenchConfig, log: Callable[[str], None]) -> list[dict]:
+    from game.bench.library import library_bench
+
+    return library_bench(config.library_sizes, log)
+
+
+def _run_gl_free(config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
+    """The GL-free sections alone, with no window (the library section)."""
+    results: dict[str, Any] = {"meta": _meta(config, {"renderer": "none (GL-free sections only)", "vendor": "-",
+                                                      "version": "-"}, [], [])}
+    if "library" in config.sections:
+        _section(results, "library", log, lambda: _library(config, log))
+    return results
 
 
 def _soak(window: Window, config: BenchConfig) -> dict[str, Any]:
@@ -139,11 +165,8 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
 
     ctx = window.ctx
     has_stonehenge = (BUNDLED_STAGES / f"{STONEHENGE}.toml").exists()
-    results: dict[str, Any] = {"meta": {
-        "date": datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"), "renderer": ctx.info,
-        "gl_version": list(ctx.version), "python": platform.python_version(), "machine": platform.machine(),
-        "processor": platform.processor(), "config": asdict(config),
-        "notes": [] if has_stonehenge else [f"{STONEHENGE}: assets/stages/{STONEHENGE}.toml is missing; skipped"]}}
+    results: dict[str, Any] = {"meta": _meta(config, ctx.info, list(ctx.version), [] if has_stonehenge else [
+        f"{STONEHENGE}: assets/stages/{STONEHENGE}.toml is missing; skipped"])}
     timer = FrameTimer(ctx, gpu=config.gpu_timers)
     chart = bench_chart()
     sections = set(config.sections)
@@ -192,6 +215,7 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
                            "audio_clock": audio_clock(config.clock_s)},
         "loading": lambda: [stage_loading(ctx, d, config.frame_size) for d in descriptors],
         "input": lambda: _input(window, config, results),
+        "library": lambda: _library(config, log),
         "soak": lambda: _soak(window, config),
         "fuzz": lambda: _fuzz(config, log, ctx),
     }
