@@ -80,16 +80,26 @@ def light_view_projection(light: SpotLight) -> np.ndarray:
     return perspective(fov, 1.0, light.near, light.far) @ look_at(light.position, light.target)
 
 
+def lens_shifted(proj: np.ndarray, shift_x: float, zoom: float = 1.0) -> np.ndarray:
+    """``proj`` with the picture scaled by ``zoom`` about the frame's centre, then moved sideways by ``shift_x``
+    in normalised device x (a lens shift: the perspective is the same)."""
+    out = np.array(proj, np.float64)
+    out[:2] *= zoom
+    out[0] += shift_x * out[3]
+    return out
+
+
 def stage_view(descriptor: StageDescriptor, light: SpotLight, t: float, size: tuple[int, int],
-               cull_back_faces: bool = True) -> SceneView:
-    """The stage camera's view at song time ``t`` for a ``size`` viewport, lit by ``light``."""
+               cull_back_faces: bool = True, players: int = 1) -> SceneView:
+    """The stage camera's view at song time ``t`` for a ``size`` viewport, lit by ``light``, framed for
+    ``players`` players (``CameraDesc.lens``: where the camera's target appears across the frame)."""
     camera = descriptor.camera
     position, target = camera.pose(t)
     width, height = int(size[0]), int(size[1])
-    return SceneView(view=look_at(position, target), proj=perspective(camera.fov, width / max(height, 1),
-                                                                      camera.near, camera.far),
-                     camera_position=position, size=(width, height), time=float(t), light=light,
-                     cull_back_faces=cull_back_faces)
+    aspect = width / max(height, 1)
+    proj = lens_shifted(perspective(camera.fov, aspect, camera.near, camera.far), *camera.lens(players, aspect))
+    return SceneView(view=look_at(position, target), proj=proj, camera_position=position, size=(width, height),
+                     time=float(t), light=light, cull_back_faces=cull_back_faces)
 
 
 class StageRenderer:
@@ -172,9 +182,10 @@ class StageRenderer:
 
     # ---- per frame -------------------------------------------------------------------------------------
 
-    def scene_view(self, t: float, size: tuple[int, int]) -> SceneView:
-        """Camera matrices at song time ``t`` (a pure function of ``t``) for a ``size`` viewport."""
-        return stage_view(self.descriptor, self.light, t, size, self.back_face_culling)
+    def scene_view(self, t: float, size: tuple[int, int], players: int = 1) -> SceneView:
+        """Camera matrices at song time ``t`` (a pure function of ``t``) for a ``size`` viewport, framed for
+        ``players`` players."""
+        return stage_view(self.descriptor, self.light, t, size, self.back_face_culling, players)
 
     def visible_items(self, items: Sequence[DrawItem], view: SceneView) -> list[DrawItem]:
         """``items`` minus those whose world AABB lies outside the camera's frustum (order kept).
@@ -201,16 +212,18 @@ class StageRenderer:
         self.last_culled = [item.name for item, out in zip(items, outside, strict=True) if out]
         return [item for item, out in zip(items, outside, strict=True) if not out]
 
-    def render(self, t: float, size: tuple[int, int], extra_items: Sequence[DrawItem] = ()) -> list[str]:
+    def render(self, t: float, size: tuple[int, int], extra_items: Sequence[DrawItem] = (),
+               players: int = 1) -> list[str]:
         """Draw the frame at song time ``t`` into the bound framebuffer; returns (and keeps) the passes run.
 
-        The caller binds the target and its viewport; ``size`` gives the aspect ratio. Afterwards depth
-        test and culling are off and blending on, ready for the 2D track and HUD.
+        The caller binds the target and its viewport; ``size`` gives the aspect ratio; ``players`` (1 or 2)
+        frames the picture so the dancer stands clear of that many arrow lanes (``CameraDesc.screen_x``).
+        Afterwards depth test and culling are off and blending on, ready for the 2D track and HUD.
         """
         if self.effect is None:
             raise RuntimeError(f"stage {self.descriptor.name!r}: render after release")
         ctx = self.ctx
-        view = self.scene_view(t, size)
+        view = self.scene_view(t, size, players)
         ctx.depth_mask(True)
         ctx.gl.glClearColor(*CLEAR_COLOR)
         ctx.gl.glClear(GL.GL_COLOR_BUFFER_BIT | GL.GL_DEPTH_BUFFER_BIT)

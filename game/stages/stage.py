@@ -35,6 +35,7 @@ _NAME = re.compile(r"^[a-z0-9][a-z0-9_-]*$")
 _FILE_NAME = re.compile(r"^\S+\.[A-Za-z][A-Za-z0-9]{0,4}$")
 Vec3 = tuple[float, float, float]
 STAGE_READ_LIMIT = 4 << 20  # bytes: a stage file is a few kB
+FRAMED_ASPECT = 16 / 9  # the frame shape stages frame their dancer for (CameraDesc.screen_x)
 
 
 class StageError(Exception):
@@ -87,7 +88,14 @@ class CameraKey:
 
 @dataclass(frozen=True)
 class CameraDesc:
-    """The camera: fixed, orbiting the target about the vertical axis, or following a path of keys."""
+    """The camera: fixed, orbiting the target about the vertical axis, or following a path of keys.
+
+    ``screen_x`` is where across the frame's width the camera's target appears, for one player and for two
+    (0.5: centred). The picture is shifted sideways (a lens shift: the perspective is unchanged), so a stage can
+    keep its dancer clear of the arrow lanes: right of the one player's lane, between the two players' lanes.
+    Two players' lanes close in on a frame narrower than ``FRAMED_ASPECT``: there the picture also zooms out by
+    the ratio of the aspects (see ``lens``).
+    """
 
     position: Vec3 = (0.0, 2.0, 6.0)
     target: Vec3 = (0.0, 1.0, 0.0)
@@ -97,6 +105,23 @@ class CameraDesc:
     orbit_deg_per_s: float = 0.0
     path: tuple[CameraKey, ...] = ()
     loop: bool = False
+    screen_x: tuple[float, float] = (0.5, 0.5)
+
+    def lens(self, players: int = 1, aspect: float = FRAMED_ASPECT) -> tuple[float, float]:
+        """(sideways shift in normalised device x (-1..1 spans the frame), zoom (1: the stage's fov; below 1
+        the picture shrinks about the frame's centre)) for ``players`` players on a frame of ``aspect``."""
+        two = players > 1
+        zoom = min(1.0, aspect / FRAMED_ASPECT) if two else 1.0
+        return 2.0 * self.screen_x[1 if two else 0] - 1.0, zoom
+
+    def cycle(self) -> tuple[float, float]:
+        """(start, length) in song seconds of one full camera motion: a looping path's period, an orbit's
+        turn, an open path's keys (it then holds still); (0, 0) for a fixed camera."""
+        if self.path:
+            return self.path[0].t, self.path[-1].t - self.path[0].t
+        if self.orbit_deg_per_s:
+            return 0.0, 360.0 / abs(self.orbit_deg_per_s)
+        return 0.0, 0.0
 
     def pose(self, t: float) -> tuple[np.ndarray, np.ndarray]:
         """(position, target) at song time ``t``; a pure function of ``t``."""
@@ -221,10 +246,11 @@ class _Parser:
         except NumberError as exc:
             raise self.fail(f"{where} {exc}") from None
 
-    def vector(self, value: Any, where: str, n: int = 3, lo: float = -math.inf) -> tuple[float, ...]:
+    def vector(self, value: Any, where: str, n: int = 3, lo: float = -math.inf,
+               hi: float = math.inf) -> tuple[float, ...]:
         if not isinstance(value, list) or len(value) != n:
             raise self.fail(f"{where} must be a list of {n} numbers, got {quoted(value)}")
-        return tuple(self.number(v, where, lo) for v in value)
+        return tuple(self.number(v, where, lo, hi) for v in value)
 
     def color(self, value: Any, where: str) -> Vec3:
         """RGB 0..1 (light colours may exceed 1 for intensity; only negatives are refused)."""
@@ -360,6 +386,8 @@ class _Parser:
             orbit_deg_per_s=self.number(t.get("orbit_deg_per_s", 0.0), "camera.orbit_deg_per_s", -3600, 3600),
             path=self.path_keys(t["path"]) if "path" in t else (),
             loop=self.flag(t.get("loop", False), "camera.loop"),
+            screen_x=self.vector(t.get("screen_x", list(d.screen_x)), "camera.screen_x (one player, two)", n=2,
+                                 lo=0.0, hi=1.0),
         )
         if camera.loop and camera.path and (camera.path[0].position, camera.path[0].target) != (
                 camera.path[-1].position, camera.path[-1].target):

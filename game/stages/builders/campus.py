@@ -4,7 +4,7 @@
 lecture theatre (east), an office tower (west), a round lecture hall and a gabled teaching block (south),
 and trees (three seeded variants, shared meshes placed by nodes). ``campus_ground.glb`` holds the flat
 things drawn without outlines: the ground, lawns and paths. The dancer stands on the round plaza at the
-origin. Units are metres, y up, x east, z south.
+origin, on the plaza's top (``PLAZA_TOP``). Units are metres, y up, x east, z south.
 """
 
 from __future__ import annotations
@@ -39,6 +39,7 @@ ROOF_GREY = (0.36, 0.38, 0.44, 1.0)
 SLATE = (0.30, 0.32, 0.40, 1.0)
 COPPER = (0.38, 0.66, 0.58, 1.0)
 WHITE = (0.94, 0.92, 0.86, 1.0)
+PLAZA_TOP = 0.07  # the round plaza's top (m), above the paths' (0.04) and lawns' (0.05): the dancer stands there
 
 
 def _block(footprint: list[tuple[float, float]], height: float, bay: float = 3.0) -> tuple[Surface, Surface]:
@@ -130,7 +131,10 @@ def ground_parts() -> dict[str, Surface]:
     paths = [box((2.0, 0.08, 40.0), (0.0, 0.0, 0.0)), box((44.0, 0.08, 2.0), (0.0, 0.0, 0.0)),
              box((26.0, 0.08, 3.0), (0.0, 0.0, -21.5)), box((3.0, 0.08, 22.0), (-20.5, 0.0, 0.0)),
              box((3.0, 0.08, 22.0), (20.5, 0.0, 0.0)), box((3.0, 0.08, 12.0), (0.0, 0.0, 24.0))]
-    plaza = cylinder(4.5, 0.1, 40, (0.0, -0.03, 0.0))
+    # the round plaza: a low dais over the paths and lawns (its top at PLAZA_TOP), flat on top: a smooth
+    # cylinder's shared rim normals shaded its top in a dark crescent
+    ring = [(4.5 * math.cos(a), 4.5 * math.sin(a)) for a in np.arange(40) * (2 * math.pi / 40)]
+    plaza = merge([walls(ring, PLAZA_TOP - 0.1, PLAZA_TOP, 1.0, 1.0), cap(ring, PLAZA_TOP)])
     return {"ground": ground, "lawns": merge(lawns), "paths": merge([*paths, plaza])}
 
 
