@@ -1,5 +1,9 @@
 """The ``stages`` and ``render`` commands: list the stages, or render one frame of a stage to a PNG.
 
+``stages --composition`` measures how each stage frames its dancer along its camera's path
+(``game.render.composition``: size, lanes, occlusion, light), danced by every bundled chart, against the
+arrow lanes of the track view for one and two players, and prints a table and any rule it breaks.
+
 ``render`` runs offscreen (SDL offscreen + EGL) whatever the environment, into a 4x multisampled
 framebuffer that is resolved and read back. Bad stages, models or effect parameters print one line
 naming the file or the effect and exit with status 2; no GL at all exits with 1.
@@ -38,9 +42,60 @@ def stage_dirs(args: argparse.Namespace) -> list[Path]:
     return [BUNDLED_STAGES, *(getattr(args, "stages_dir", None) or [])]
 
 
+def lane_spans(size: tuple[int, int], players: int) -> list[tuple[float, float]]:
+    """The pixel spans across the width of the arrow lanes the track view draws for ``players`` players."""
+    from types import SimpleNamespace
+
+    from game.screens.track_view import TrackLayout
+
+    frame = SimpleNamespace(width=size[0], height=size[1])  # the layout reads only the frame's size
+    layouts = [TrackLayout(frame, player, players) for player in range(players)]
+    return [(layout.left, layout.left + layout.width) for layout in layouts]
+
+
+def bundled_motions() -> list:
+    """A DancerMotion for every chart of the bundled songs."""
+    from game.chart.library import scan_songs
+    from game.dancer.motion import DancerMotion
+    from game.paths import BUNDLED_SONGS
+
+    songs, _ = scan_songs([BUNDLED_SONGS])
+    return [DancerMotion.from_chart(chart) for song in songs for chart in song.charts]
+
+
+COMPOSITION_COLUMNS = (("min_height_1p", "height 1P", "{:.2f}"), ("min_height_2p", "height 2P", "{:.2f}"),
+                       ("min_clearance_1p", "lanes 1P px", "{:.0f}"), ("min_clearance_2p", "lanes 2P px", "{:.0f}"),
+                       ("max_occluded", "occluded", "{:.2f}"), ("max_mat_occluded", "mat occluded", "{:.2f}"),
+                       ("min_lit", "lit", "{:.2f}"), ("max_facing_deg", "turned deg", "{:.0f}"),
+                       ("max_light_side_deg", "light side deg", "{:.0f}"), ("mat_above_m", "mat above m", "{:.3f}"))
+
+
+def cmd_composition(args: argparse.Namespace, stages: list[StageDescriptor]) -> int:
+    """Print the composition table of ``stages`` at ``args.size``, then the rules they break; 1 if any."""
+    from game.render.composition import compose
+
+    size = tuple(args.size)
+    motions = bundled_motions()
+    lanes = {players: lane_spans(size, players) for players in (1, 2)}
+    print(f"| stage ({size[0]}x{size[1]}) | " + " | ".join(title for _, title, _ in COMPOSITION_COLUMNS) + " |")
+    print("|---" * (len(COMPOSITION_COLUMNS) + 1) + "|")
+    problems = []
+    for stage in stages:
+        composition = compose(stage, motions, size, lanes)
+        figures = composition.figures()
+        print(f"| {stage.name} | " + " | ".join(form.format(figures[key]) for key, _, form in COMPOSITION_COLUMNS)
+              + " |")
+        problems += composition.problems()
+    for line in problems:
+        print(f"BAD {line}")
+    return 1 if problems else 0
+
+
 def cmd_stages(args: argparse.Namespace) -> int:
     """Print each stage with its effect and model statistics, then the broken ones with their reason."""
     stages, broken = scan_stages(stage_dirs(args))
+    if getattr(args, "composition", False):
+        return cmd_composition(args, stages)
     usable = 0
     for stage in stages:
         try:
@@ -135,7 +190,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     """The ``stages`` and ``render`` sub-commands."""
     from game.cli_args import Integer, Number, Size, output_file, stages_args
 
-    stages_args(sub.add_parser("stages", help="list stages, their effect and model statistics"))
+    p = sub.add_parser("stages", help="list stages, their effect and model statistics")
+    stages_args(p)
+    p.add_argument("--composition", action="store_true",
+                   help="measure how each stage frames its dancer along its camera path, against the arrow lanes")
+    p.add_argument("--size", type=Size(), default=DEFAULT_RENDER_SIZE, help="frame size WxH for --composition")
     p = sub.add_parser("render", help="render one frame of a stage offscreen to a PNG")
     stages_args(p)
     p.add_argument("--stage", required=True, help="stage name (see the stages command)")

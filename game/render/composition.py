@@ -36,6 +36,13 @@ if TYPE_CHECKING:
 
 Lanes = Mapping[int, Sequence[tuple[float, float]]]  # players -> the lanes' pixel intervals across the width
 LIT_SPOT = 0.5  # the cone factor a lit point needs (1 inside the inner cone, 0 outside the outer)
+# What a stage must give its dancer at every sampled time (``problems``):
+MIN_HEIGHT = 0.25  # of the frame's height, times the lens's zoom (below 1 for two players on narrow frames)
+MIN_CLEARANCE_PX = 4.0  # between the box around body and mat and every lane
+MAX_OCCLUDED = 0.05  # of the body's samples hidden by the stage
+MIN_LIT = 0.9  # of the body's samples lit
+MAX_FACING_DEG = 60.0  # the dancer turned from the camera at most this much
+MAX_LIGHT_SIDE_DEG = 90.0  # the camera on the lit side
 RAY_EPS = 0.02  # metres: a ray ends (or starts) this far before its point, off the surface it starts on
 SAMPLE_EVERY = 23  # every k-th body vertex is an occlusion and light sample (about 130 of ~3000)
 
@@ -47,6 +54,7 @@ class Composition:
     stage: str
     size: tuple[int, int]
     times: np.ndarray
+    zoom: dict[int, float]  # players -> the lens's zoom on this frame (CameraDesc.lens)
     height: dict[int, np.ndarray]  # players -> the body's projected height / the frame's (least over motions)
     boxes: dict[int, np.ndarray]  # players -> (T, 4) x0, y0, x1, y1 pixels (y down) around body and mat
     clearance: dict[int, np.ndarray]  # players -> pixels from the box to the nearest lane (< 0: under one)
@@ -76,6 +84,35 @@ class Composition:
             out[f"inside_{players}p"] = float(self.inside(players).mean())
         return out
 
+    def problems(self) -> list[str]:
+        """What breaks the rules above, one line each naming the stage, the layout and the worst time."""
+        out = []
+
+        def check(bad: np.ndarray, what: str, values: np.ndarray, unit: str = "", low: bool = True) -> None:
+            if bad.any():
+                k = int(np.argmin(values) if low else np.argmax(values))
+                out.append(f"{self.stage} {self.size[0]}x{self.size[1]}: {what} ({values[k]:.3g}{unit} at "
+                           f"t = {self.times[k]:.1f} s; {int(bad.sum())} of {len(bad)} times)")
+
+        for players, box in self.boxes.items():
+            least = MIN_HEIGHT * self.zoom[players]
+            check(self.height[players] < least, f"{players}P dancer under {least:.3g} of the frame's height",
+                  self.height[players])
+            outside = np.maximum.reduce([-box[:, 0], -box[:, 1], box[:, 2] - self.size[0], box[:, 3] - self.size[1]])
+            check(~self.inside(players), f"{players}P dancer or mat out of the frame", outside, " px", low=False)
+            check(self.clearance[players] < MIN_CLEARANCE_PX, f"{players}P dancer or mat under a lane",
+                  self.clearance[players], " px clear")
+        check(self.occluded > MAX_OCCLUDED, "dancer hidden by the stage", self.occluded, low=False)
+        check(self.mat_occluded > 0, "mat's panels hidden by the stage", self.mat_occluded, low=False)
+        check(self.lit < MIN_LIT, "dancer in shadow or outside the light's cone", self.lit)
+        check(self.facing_deg > MAX_FACING_DEG, "dancer turned away from the camera", self.facing_deg, " deg",
+              low=False)
+        check(self.light_side_deg > MAX_LIGHT_SIDE_DEG, "camera on the dancer's unlit side", self.light_side_deg,
+              " deg", low=False)
+        if self.mat_above < 0:
+            out.append(f"{self.stage}: the mat is buried {-self.mat_above:.3f} m under the stage's surface")
+        return out
+
 
 class Body:
     """The figure's vertices in its joints' frames, skinned by a batch of poses (as ``DancerFigure`` does)."""
@@ -83,12 +120,16 @@ class Body:
     def __init__(self) -> None:
         parts = body_parts()
         self.rest = np.concatenate([part[0] for _, _, part in parts]).astype(np.float64)
-        self.joint = np.concatenate([np.full(len(part[0]), joint_index(j)) for j, _, part in parts])
+        joint = np.concatenate([np.full(len(part[0]), joint_index(j)) for j, _, part in parts])
+        self.runs = [(int(j), np.flatnonzero(joint == j)) for j in np.unique(joint)]
 
     def posed(self, world: np.ndarray, placement: np.ndarray) -> np.ndarray:
         """(T, V, 3) stage positions for joint matrices ``world`` (T, J, 4, 4) under ``placement``."""
-        m = placement[None, None] @ world[:, self.joint]  # (T, V, 4, 4)
-        return np.einsum("tvij,vj->tvi", m[..., :3, :3], self.rest) + m[..., :3, 3]
+        m = placement @ world
+        out = np.empty((len(world), len(self.rest), 3))
+        for j, index in self.runs:
+            out[:, index] = self.rest[index] @ m[:, j, :3, :3].transpose(0, 2, 1) + m[:, j, None, :3, 3]
+        return out
 
 
 def mat_samples(placement: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -106,9 +147,14 @@ def _apply(m: np.ndarray, points: np.ndarray) -> np.ndarray:
 
 
 def project(view_proj: np.ndarray, points: np.ndarray, size: tuple[int, int]) -> tuple[np.ndarray, np.ndarray]:
-    """(pixels (…, 2), x right and y down, clip w (…)) of world ``points`` (…, 3)."""
-    clip = points @ view_proj[:3, :3].T + view_proj[:3, 3]
-    w = points @ view_proj[3, :3] + view_proj[3, 3]
+    """(pixels (…, 2), x right and y down, clip w (…)) of world ``points`` (…, 3) through ``view_proj`` (4, 4),
+    or one matrix per leading index of ``points`` ((T, 4, 4) for points (T, N, 3))."""
+    view_proj = np.asarray(view_proj, np.float64)
+    if view_proj.ndim == 3:
+        clip = points @ view_proj[:, :, :3].transpose(0, 2, 1) + view_proj[:, None, :, 3]
+    else:
+        clip = points @ view_proj[:, :3].T + view_proj[:, 3]
+    w = clip[..., 3]
     ndc = clip[..., :2] / np.where(np.abs(w) < 1e-9, 1e-9, w)[..., None]
     return np.stack([(ndc[..., 0] + 1) * size[0] / 2, (1 - ndc[..., 1]) * size[1] / 2], axis=-1), w
 
@@ -126,19 +172,21 @@ def stage_mesh(descriptor: StageDescriptor, casters_only: bool = False) -> trime
     return trimesh.util.concatenate(parts) if parts else trimesh.Trimesh()
 
 
-def hidden(mesh: trimesh.Trimesh, points: np.ndarray, eye: np.ndarray) -> np.ndarray:
-    """For each point, whether the ray from ``eye`` to it hits ``mesh`` before it arrives."""
-    points = np.asarray(points, np.float64).reshape(-1, 3)
-    if not len(mesh.faces) or not len(points):
-        return np.zeros(len(points), bool)
-    ray = points - eye
-    distance = np.linalg.norm(ray, axis=1)
-    directions = ray / np.maximum(distance, 1e-12)[:, None]
-    where, index, _ = mesh.ray.intersects_location(np.tile(eye, (len(points), 1)), directions, multiple_hits=False)
+def hidden(mesh: trimesh.Trimesh, points: np.ndarray, eyes: np.ndarray) -> np.ndarray:
+    """For each point (…, 3), whether the ray to it from its eye (``eyes`` broadcast against ``points``) hits
+    ``mesh`` before it arrives."""
+    points = np.asarray(points, np.float64)
+    eyes = np.broadcast_to(np.asarray(eyes, np.float64), points.shape).reshape(-1, 3)
+    shape, points = points.shape[:-1], points.reshape(-1, 3)
     out = np.zeros(len(points), bool)
-    if len(index):
-        out[index] = np.linalg.norm(where - eye, axis=1) < distance[index] - RAY_EPS
-    return out
+    if len(mesh.faces) and len(points):
+        ray = points - eyes
+        distance = np.linalg.norm(ray, axis=1)
+        where, index, _ = mesh.ray.intersects_location(eyes, ray / np.maximum(distance, 1e-12)[:, None],
+                                                       multiple_hits=False)
+        if len(index):
+            out[index] = np.linalg.norm(where - eyes[index], axis=1) < distance[index] - RAY_EPS
+    return out.reshape(shape)
 
 
 def surface_below(mesh: trimesh.Trimesh, points: np.ndarray, above: float = 0.5) -> np.ndarray:
@@ -184,10 +232,10 @@ def compose(descriptor: StageDescriptor, motions: Sequence[DancerMotion], size: 
     scene, casters = stage_mesh(descriptor), stage_mesh(descriptor, casters_only=True)
     corners, panels = mat_samples(placement)
     body = Body()
-    views = {players: [stage_view(descriptor, light, float(t), size, players=players) for t in times]
-             for players in lanes}
-    first = next(iter(views.values()))
-    eyes = np.array([v.camera_position for v in first])
+    frames = {players: [stage_view(descriptor, light, float(t), size, players=players) for t in times]
+              for players in lanes}
+    views = {players: np.array([v.proj @ v.view for v in frame]) for players, frame in frames.items()}
+    eyes = np.array([v.camera_position for v in next(iter(frames.values()))])
     n = len(times)
     height = {p: np.full(n, np.inf) for p in lanes}
     boxes = {p: np.tile([np.inf, np.inf, -np.inf, -np.inf], (n, 1)) for p in lanes}
@@ -196,28 +244,29 @@ def compose(descriptor: StageDescriptor, motions: Sequence[DancerMotion], size: 
     for motion in motions:
         points = body.posed(motion.pose_batch(times).world, placement)  # (T, V, 3)
         samples = points[:, ::SAMPLE_EVERY]
-        for players, frames in views.items():
-            for k, view in enumerate(frames):
-                px, w = project(view.proj @ view.view, np.concatenate([points[k], corners]), size)
-                in_front[k] &= bool((w > descriptor.camera.near).all())
-                box = np.r_[px.min(axis=0), px.max(axis=0)]
-                boxes[players][k] = np.r_[np.minimum(boxes[players][k, :2], box[:2]),
-                                          np.maximum(boxes[players][k, 2:], box[2:])]
-                body_px = px[: len(points[k]), 1]
-                height[players][k] = min(height[players][k], float(body_px.max() - body_px.min()) / size[1])
-        for k in range(n):
-            occluded[k] = max(occluded[k], float(hidden(scene, samples[k], eyes[k]).mean()))
-            cone = spot_factor(light, samples[k])
-            shadowed = hidden(casters, samples[k], np.asarray(light.position, np.float64))
-            lit[k] = min(lit[k], float(((cone >= LIT_SPOT) & ~shadowed).mean()))
-            spot[k] = min(spot[k], float(cone.min()))
-    mat_occluded = np.array([hidden(scene, panels, eye).mean() for eye in eyes])
+        seen = np.concatenate([points, np.broadcast_to(corners, (n, *corners.shape))], axis=1)
+        for players, view_proj in views.items():
+            px, w = project(view_proj, seen, size)
+            in_front &= (w > descriptor.camera.near).all(axis=1)
+            box = boxes[players]
+            box[:, :2] = np.minimum(box[:, :2], px.min(axis=1))
+            box[:, 2:] = np.maximum(box[:, 2:], px.max(axis=1))
+            body_y = px[:, : points.shape[1], 1]
+            height[players] = np.minimum(height[players], np.ptp(body_y, axis=1) / size[1])
+        occluded = np.maximum(occluded, hidden(scene, samples, eyes[:, None]).mean(axis=1))
+        cone = spot_factor(light, samples)
+        shadowed = hidden(casters, samples, np.asarray(light.position, np.float64))
+        lit = np.minimum(lit, ((cone >= LIT_SPOT) & ~shadowed).mean(axis=1))
+        spot = np.minimum(spot, cone.min(axis=1))
+    mat_occluded = hidden(scene, np.broadcast_to(panels, (n, *panels.shape)), eyes[:, None]).mean(axis=1)
     mat_top = np.concatenate([panels, corners + (panels[:, 1].max() - corners[:, 1].max()) * np.array([0, 1, 0])])
     mat_above = float((mat_top[:, 1] - surface_below(scene, mat_top)).min())
     centre = placement[:3, 3]
     facing = np.broadcast_to(placement[:3, 2], eyes.shape)
     clearance = {p: _clearance(boxes[p], lanes[p]) for p in lanes}
-    return Composition(descriptor.name, (int(size[0]), int(size[1])), times, height, boxes, clearance, in_front,
+    aspect = size[0] / max(size[1], 1)
+    zoom = {p: descriptor.camera.lens(p, aspect)[1] for p in lanes}
+    return Composition(descriptor.name, (int(size[0]), int(size[1])), times, zoom, height, boxes, clearance, in_front,
                        occluded, mat_occluded, lit, spot, ground_angle_deg(facing, eyes - centre),
                        ground_angle_deg(np.broadcast_to(np.asarray(light.position) - centre, eyes.shape),
                                         eyes - centre), mat_above)

@@ -132,6 +132,21 @@ def test_minimal_stage_defaults(assets: Path) -> None:
     np.testing.assert_allclose(position, stage.camera.position)  # no orbit: the camera stands still
 
 
+def test_screen_x_frames_the_target_for_one_and_two_players(assets: Path) -> None:
+    """The lens shift puts the camera's target at screen_x of the frame's width; two players on a frame narrower
+    than 16:9 also zoom out by the ratio of the aspects."""
+    from game.stages.stage import FRAMED_ASPECT
+
+    assert load_stage(write(assets, MINIMAL, "plain")).camera.lens(2) == (0.0, 1.0)  # default: centred, no zoom
+    camera = load_stage(write(assets, MINIMAL + "[camera]\nscreen_x = [0.7, 0.45]\n")).camera
+    assert camera.screen_x == (0.7, 0.45)
+    shift, zoom = camera.lens(1, 4 / 3)
+    assert math.isclose(shift, 0.4) and zoom == 1.0  # one player: never zoomed
+    shift, zoom = camera.lens(2, FRAMED_ASPECT)
+    assert math.isclose(shift, -0.1) and zoom == 1.0
+    assert math.isclose(camera.lens(2, 4 / 3)[1], 0.75) and camera.lens(2, 21 / 9)[1] == 1.0
+
+
 def test_orbit_is_a_pure_function_of_time(assets: Path) -> None:
     camera = load_stage(write(assets, FULL)).camera
     start, target = camera.pose(0.0)
@@ -177,6 +192,8 @@ def test_camera_path_passes_through_its_keys(assets: Path) -> None:
     ("[sky]\nresolution = 2", r"sky.resolution must be in \[0.125, 1\]"),
     ("effect_params = 3", r"\[effect_params\] must be a table"),
     ('name = "Bad Name"', "name 'Bad Name' must be lowercase"),
+    ("[camera]\nscreen_x = [0.6]", r"camera.screen_x \(one player, two\) must be a list of 2 numbers"),
+    ("[camera]\nscreen_x = [0.6, 1.2]", r"camera.screen_x \(one player, two\) must be in \[0, 1\], got 1.2"),
     ("colour = 1", r"unknown key\(s\) colour in the stage file"),
 ])
 def test_bad_values(assets: Path, extra: str, message: str) -> None:
