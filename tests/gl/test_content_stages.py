@@ -2,22 +2,29 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from game.render.context import RenderContext
 from game.render.stage_renderer import StageRenderer
-from game.stages import find_stage
+from game.stages import CameraDesc, find_stage
 
 SIZE = (160, 90)
 
 
-def render(ctx: RenderContext, name: str, effect: str | None = None, t: float = 5.0) -> tuple[np.ndarray, list[str]]:
-    """One frame of the bundled stage ``name`` (optionally in another effect): (RGB image, passes run)."""
+def render(ctx: RenderContext, name: str, effect: str | None = None, t: float = 5.0,
+           camera: CameraDesc | None = None) -> tuple[np.ndarray, list[str]]:
+    """One frame of the bundled stage ``name`` (optionally in another effect, from another camera): (RGB image,
+    passes run)."""
     color = ctx.texture2d(SIZE, 4, label="test:content:color")
     depth = ctx.renderbuffer(SIZE, "depth24")
     target = ctx.framebuffer([color], depth)
-    renderer = StageRenderer(ctx, find_stage(name), effect_override=effect)
+    stage = find_stage(name)
+    if camera is not None:
+        stage = dataclasses.replace(stage, camera=camera)
+    renderer = StageRenderer(ctx, stage, effect_override=effect)
     try:
         target.use()
         passes = renderer.render(t, SIZE)
@@ -42,8 +49,10 @@ def test_stage_renders_a_varied_picture(ctx, name, passes):
 
 
 def test_stonehenge_stones_cast_shadows_on_the_turf(ctx):
-    """Against the phong look (no shadows) the shadow effect darkens part of the ground."""
-    lit, _ = render(ctx, "stonehenge")
-    plain, _ = render(ctx, "stonehenge", effect="phong")
+    """Against the phong look (no shadows) the shadow effect darkens part of the ground. Seen across the ring
+    from the south: the stage's own camera has the sun at its back, the shadows reaching away behind the stones."""
+    across = CameraDesc(position=(12.0, 10.0, 36.0), target=(14.0, 0.0, 2.0), fov=55.0, near=0.2, far=900.0)
+    lit, _ = render(ctx, "stonehenge", camera=across)
+    plain, _ = render(ctx, "stonehenge", effect="phong", camera=across)
     darker = (plain.astype(int).sum(axis=2) - lit.astype(int).sum(axis=2)) > 60
     assert darker.mean() > 0.05, f"only {darker.mean():.1%} of the frame is shadowed"

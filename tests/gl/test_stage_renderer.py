@@ -25,14 +25,15 @@ SIZE = (256, 192)
 REPO = Path(__file__).resolve().parents[2]
 
 
-def draw(ctx: RenderContext, renderer: StageRenderer, t: float = 0.0, extra=()) -> np.ndarray:
+def draw(ctx: RenderContext, renderer: StageRenderer, t: float = 0.0, extra=(), size: tuple[int, int] = SIZE,
+         players: int = 1) -> np.ndarray:
     """One frame into an 8-bit offscreen target, RGB top row first."""
-    color = ctx.texture2d(SIZE, 4, label="test:stage:color")
-    depth = ctx.renderbuffer(SIZE, "depth24")
+    color = ctx.texture2d(size, 4, label="test:stage:color")
+    depth = ctx.renderbuffer(size, "depth24")
     target = ctx.framebuffer([color], depth)
     try:
         target.use()
-        renderer.render(t, SIZE, extra)
+        renderer.render(t, size, extra, players=players)
         return target.read(3)
     finally:
         for obj in (target, depth, color):
@@ -243,6 +244,22 @@ def test_frames_are_deterministic_and_the_camera_orbits(ctx: RenderContext) -> N
         renderer.release()
     np.testing.assert_array_equal(first, again)
     assert np.abs(first.astype(int) - later).mean() > 5
+
+
+def test_two_players_shift_the_picture_sideways(ctx: RenderContext) -> None:
+    """camera.screen_x: the one player's picture (target at 0.64 of the width) is the two players' (centred)
+    moved right by 0.14 of the width, sky, floor and all (a lens shift: no other change on a 16:9 frame)."""
+    size = (256, 144)
+    renderer = StageRenderer(ctx, find_stage("simple"))
+    try:
+        one, two = (draw(ctx, renderer, 0.0, size=size, players=p).astype(int) for p in (1, 2))
+    finally:
+        renderer.release()
+    screen_x = renderer.descriptor.camera.screen_x
+    shift = round((screen_x[0] - screen_x[1]) * size[0])
+    assert shift == 36
+    moved = np.abs(one[:, shift:] - two[:, :-shift]).mean()
+    assert moved < 3.0 < np.abs(one - two).mean(), moved
 
 
 @pytest.mark.parametrize("effect", ["phong", "toon", "shadow"])
