@@ -119,11 +119,12 @@ def _play_frames(app: App, screen: GameplayScreen, gl_window, count: int) -> tup
 
 
 def test_stage_is_drawn_first_behind_the_track(ctx, gl_window, tmp_path: Path, song) -> None:
-    """Beside the track the frame is the stage alone; inside the lane it is the stage darkened by the backdrop."""
+    """Beside the track the frame is the stage alone; inside the lane it is the stage darkened by the backdrop.
+    (No dancer: the stage frames it right of the lane, where this compares the stage alone.)"""
     chart = song.charts[0]
     app, manual = _app(gl_window, tmp_path, 4.0)
     setup = PlaySetup(song=song, charts=[chart], sources=[AutoplaySource(chart.notes)],
-                      clock=FrameSongClock(manual), settings=Settings(), stage="simple")
+                      clock=FrameSongClock(manual), settings=Settings(), stage="simple", dancer=False)
     screen = GameplayScreen(setup)
     frame, t = _play_frames(app, screen, gl_window, 12)
     assert screen.stage is None, "the stage is released when the screen exits"
