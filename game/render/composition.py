@@ -8,10 +8,13 @@ players), and measured:
 - place: the box around body and mat inside the frame, and its clearance in pixels to the arrow lanes (the
   caller gives the lanes as pixel intervals across the width: the screens own their layout);
 - occlusion: rays from the camera to sample points of the body and to the mat's panels, against every stage
-  model (trimesh), hit before they arrive;
+  model (trimesh), hit before they arrive; and whether the mat lies on the stage's surface, not under it;
 - light: a point is lit when the spot's cone factor there is at least ``LIT_SPOT`` and its ray to the light
   is clear of the stage's shadow casters; and the camera sees the lit side when the directions from the
   dancer to the light and to the camera, on the ground, are less than 90 degrees apart.
+
+``Composition.problems()`` lists what breaks the rules (the thresholds below); docs/STAGES.md has the bundled
+stages' figures, ``run_game.py stages --composition`` prints them for any stage.
 """
 
 from __future__ import annotations

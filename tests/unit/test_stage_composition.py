@@ -15,9 +15,9 @@ import pytest
 
 from game.commands.stages import bundled_motions, lane_spans
 from game.dancer.motion import DancerMotion
-from game.render.composition import MIN_HEIGHT, Composition, compose, project
+from game.render.composition import MIN_HEIGHT, Composition, compose, path_times, project
 from game.render.stage_renderer import spot_light, stage_view
-from game.stages import StageDescriptor, find_stage, scan_stages
+from game.stages import StageDescriptor, find_stage, load_model, scan_stages
 from game.stages.registry import BUNDLED_STAGES
 from game.stages.stage import CameraDesc, DancerDesc
 
@@ -128,3 +128,38 @@ def test_the_check_sees_a_dancer_behind_the_speakers(few: list[DancerMotion]) ->
     assert composition.occluded.max() > 0.1 and composition.facing_deg.max() > 170
     problems = "\n".join(composition.problems())
     assert "dancer hidden by the stage" in problems and "turned away from the camera" in problems
+
+
+def front_pillars_in_lanes(stage: StageDescriptor) -> list[tuple[int, float]]:
+    """(players, song time) where the box of a front pillar or its cap (between the camera and the dancer)
+    reaches into an arrow lane, over the camera's path."""
+    light = spot_light(stage)
+    placement = stage.models[0].matrix()
+    boxes = [part.bounds(placement) for part in load_model(stage.models[0].path).meshes
+             if part.name.startswith("pillar_") and part.bounds(placement)[0, 2] > 0]
+    assert len(boxes) == 4  # two pillars, two caps
+    corners = np.array([[[box[i, 0], box[j, 1], box[k, 2]] for i in (0, 1) for j in (0, 1) for k in (0, 1)]
+                        for box in boxes])  # (4, 8, 3)
+    found = []
+    for players in (1, 2):
+        spans = lane_spans(WIDE, players)
+        for t in path_times(stage):
+            view = stage_view(stage, light, float(t), WIDE, players=players)
+            px, w = project(view.proj @ view.view, corners, WIDE)
+            for box_px, box_w in zip(px, w, strict=True):
+                if (box_w <= 0).any() or box_px[:, 1].max() < 0 or box_px[:, 1].min() > WIDE[1]:
+                    continue  # behind the camera's plane (out of the picture) or above or below the frame
+                x0, x1 = box_px[:, 0].min(), box_px[:, 0].max()
+                if any(x1 > left and x0 < right for left, right in spans):
+                    found.append((players, float(t)))
+    return found
+
+
+def test_the_simple_stage_keeps_its_front_pillars_out_of_the_lanes() -> None:
+    """Its old orbit swung a front pillar's cap into the arrow lane; the swing in front keeps the front pillars
+    at the frame's left edge in 1P and out of the picture in 2P."""
+    stage = find_stage("simple")
+    assert front_pillars_in_lanes(stage) == []
+    orbit = dataclasses.replace(stage.camera, path=(), loop=False, position=(0.0, 2.6, 7.5), target=(0.0, 0.8, 0.0),
+                                orbit_deg_per_s=4.0, screen_x=(0.5, 0.5))
+    assert front_pillars_in_lanes(dataclasses.replace(stage, camera=orbit))  # the check sees the old one's
