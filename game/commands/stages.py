@@ -137,7 +137,7 @@ def cmd_render(args: argparse.Namespace) -> int:
         return 1
     try:
         image, passes = _render_frame(window.ctx, stage, getattr(args, "effect", None), params, size,
-                                      float(getattr(args, "time", 0.0) or 0.0))
+                                      float(getattr(args, "time", 0.0) or 0.0), getattr(args, "players", 1))
     except (StageError, ModelError, EffectError, ShaderError) as exc:
         say(str(exc))
         return 2
@@ -151,8 +151,9 @@ def cmd_render(args: argparse.Namespace) -> int:
 
 
 def _render_frame(ctx: RenderContext, stage: StageDescriptor, effect: str | None, params: dict,
-                  size: tuple[int, int], t: float) -> tuple[np.ndarray, list[str]]:
-    """One frame of ``stage`` in a multisampled offscreen target: (RGB image, passes run)."""
+                  size: tuple[int, int], t: float, players: int = 1) -> tuple[np.ndarray, list[str]]:
+    """One frame of ``stage`` in a multisampled offscreen target, framed for ``players`` players: (RGB image,
+    passes run)."""
     from game.render.stage_renderer import StageRenderer
 
     made = []
@@ -170,7 +171,7 @@ def _render_frame(ctx: RenderContext, stage: StageDescriptor, effect: str | None
         made.append(resolved)
         renderer = StageRenderer(ctx, stage, effect, params)
         target.use()
-        passes = renderer.render(t, size)
+        passes = renderer.render(t, size, players=players)
         target.blit_to(resolved)
         return resolved.read(3), passes
     finally:
@@ -204,4 +205,6 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--size", type=Size(), default=(1280, 720), help="image size WxH")
     p.add_argument("--time", type=Number(0.0, MAX_SONG_S), default=0.0,
                    help="song time in seconds (moves the camera)")
+    p.add_argument("--players", type=Integer(1, 2), default=1,
+                   help="frame the picture for this many players' arrow lanes (the stage's camera.screen_x)")
     p.add_argument("--out", type=output_file, required=True, help="the PNG to write")
