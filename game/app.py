@@ -73,7 +73,10 @@ class App:
         ctx = self.window.ctx
         w, h = self.window.size
         batch = Batch2D(ctx)
-        self.frame = Frame(ctx=ctx, batch=batch, text=TextRenderer(ctx, batch=batch), width=w, height=h)
+        from game.paths import UI_FONT
+
+        text = TextRenderer(ctx, batch=batch, font_path=UI_FONT)
+        self.frame = Frame(ctx=ctx, batch=batch, text=text, width=w, height=h)
 
     @property
     def settings(self) -> Settings:

@@ -24,6 +24,8 @@ AUTOCHART_SONGS = BUNDLED_SONGS / "Autochart"  # where autochart writes the song
 BUNDLED_STAGES = ASSETS / "stages"
 MODELS = ASSETS / "models"
 TEXTURES = ASSETS / "textures"
+FONTS = ASSETS / "fonts"
+UI_FONT = FONTS / "DejaVuSansCondensed-Bold.ttf"  # evenly spaced at small sizes (pygame's own is not)
 RAMPS = TEXTURES / "ramps"
 SYNC_SONG_DIR = ASSETS / "calibration"  # the sync calibration's click track
 

@@ -37,6 +37,7 @@ if TYPE_CHECKING:
 
 LEAD_IN_S = 1.5  # time before the first note, at least
 TAIL_S = 1.0  # time after the last judgment deadline before results
+LIFE_SAMPLE_S = 0.5  # the results' life graph: one sample of each player's life this often
 
 
 class KeyFeeder(Protocol):
@@ -114,6 +115,7 @@ class Play:
         self.end_s = (0.0 if last is None else last) + TAIL_S
         self.t = self.start_s
         self.snapshot: PlaySnapshot = self.session.snapshot(self.t)
+        self.life_graph: list[list[tuple[float, float]]] = [[] for _ in tracks]  # (song time, life) per player
 
     def start(self) -> None:
         """Start the song clock (and its music) at the lead-in."""
@@ -140,6 +142,9 @@ class Play:
         self.session.feed(events)
         self.session.advance(t)
         self.snapshot = self.session.snapshot(t)
+        for graph, player in zip(self.life_graph, self.snapshot.players, strict=True):
+            if not graph or t - graph[-1][0] >= LIFE_SAMPLE_S:
+                graph.append((round(t, 3), round(player.life, 4)))
         return self.snapshot
 
     @property
@@ -148,8 +153,9 @@ class Play:
         return self.t >= self.end_s or all(p.failed for p in self.snapshot.players)
 
     def reports(self) -> list[dict]:
-        """Each player's results as plain data."""
-        return [self.session.report(p) for p in range(self.session.players)]
+        """Each player's results as plain data, with the life graph over the song."""
+        return [{**self.session.report(p), "life_graph": [list(point) for point in self.life_graph[p]]}
+                for p in range(self.session.players)]
 
     def progress(self) -> float:
         """How far through the song the play is, 0..1."""
@@ -160,35 +166,37 @@ class Play:
 def build_play(song: Song, chart: Chart, settings: Settings, clock: Clock, sources: Sequence[InputSource], *,
                players: int = 1, keyboard: KeyFeeder | None = None, recorder: ReplayRecorder | None = None,
                stage: str | None = None, stage_dirs: Sequence[Path] | None = None,
-               live: bool = False) -> PlaySetup:
-    """The one way a play is made: ``chart`` for ``players`` players on ``clock``, fed by ``sources``.
+               live: bool = False, charts: Sequence[Chart] | None = None) -> PlaySetup:
+    """The one way a play is made: ``chart`` for ``players`` players (or each player's own of ``charts``) on
+    ``clock``, fed by ``sources``.
 
     A ``live`` play (one shown in real time) debounces its key and pad input and watches its frame rate, so a
     stage too slow for the machine gives way to the simple one.
     """
     if live and keyboard is not None:
         keyboard = Debouncer(keyboard.feed)  # pads and switches bounce; StepMania's 20 ms, first press's time
-    return PlaySetup(song=song, charts=[chart] * players, sources=list(sources), clock=clock, settings=settings,
+    return PlaySetup(song=song, charts=list(charts) if charts else [chart] * players, sources=list(sources),
+                     clock=clock, settings=settings,
                      keyboard=keyboard, recorder=recorder, stage=stage,
                      stage_dirs=list(stage_dirs) if stage_dirs is not None else bundled_stage_dirs(),
                      frame_timer=time.perf_counter if live else None)
 
 
-def live_play(host: PlayHost, song: Song, chart: Chart, players: int, stage: str | None,
-              stage_dirs: Sequence[Path]) -> PlaySetup:
-    """``chart`` danced by ``players`` players on the cameras (or the keyboard's simulated feet), to the music."""
+def live_play(host: PlayHost, song: Song, charts: Sequence[Chart], stage: str | None,
+              stage_dirs: Sequence[Path] | None) -> PlaySetup:
+    """``charts`` (one per player) danced on the cameras (or the keyboard's simulated feet), to the music."""
     from game.input.tracker.select import CALIBRATION_FILE, open_feet_input
 
     settings = host.settings
     clock = host.services.song_clock(load_song_music(host, song), settings.audio_offset_ms)
     cameras = host.services.cameras
     feet, source, note = open_feet_input(not cameras, host.services.bindings(), functools.partial(input_time, clock),
-                                         host.services.dirs.config / CALIBRATION_FILE, players,
+                                         host.services.dirs.config / CALIBRATION_FILE, len(charts),
                                          probe=lambda: cameras)
     if note:
         host.services.warn(note)
-    return build_play(song, chart, settings, clock, [source], players=players, keyboard=feet, stage=stage,
-                      stage_dirs=stage_dirs, live=True)
+    return build_play(song, charts[0], settings, clock, [source], keyboard=feet, stage=stage,
+                      stage_dirs=stage_dirs, live=True, charts=charts)
 
 
 def replay_play(host: PlayHost, song: Song, chart: Chart, replay: Replay, stage: str | None,
@@ -225,23 +233,30 @@ def player_events(events: Sequence[PanelEvent], player: int) -> list[PanelEvent]
     return [e._replace(player=0) for e in events if e.player == player]
 
 
-def keep_scores(host: PlayHost, song: Song, chart: Chart, reports: Sequence[dict],
+def keep_scores(host: PlayHost, song: Song, charts: Sequence[Chart], reports: Sequence[dict],
                 events: Sequence[PanelEvent]) -> list[int | None]:
-    """Enter each player's play in the score book; each one's final rank (None: not in the table)."""
+    """Enter each player's play in the score book of their chart; each one's final rank (None: not in the
+    table). A failed play in which the player hit nothing (a player who did not dance) is not entered."""
     book = host.scores
     played = {"judge_preset": host.settings.judge_preset, "judge_scale": host.settings.judge_scale}
     ranks: list[int | None] = []
-    for player, report in enumerate(reports):
+    for player, (chart, report) in enumerate(zip(charts, reports, strict=True)):
+        if report.get("failed") and not any(report["judgments"].get(w, 0) for w in ("W1", "W2", "W3", "W4", "W5")):
+            ranks.append(None)
+            continue
         entered = {**report, "grade": "F"} if report.get("failed") else report
         rank = book.add(song, chart, entered, player_events(events, player), played)
         if rank is not None:
-            ranks = _moved_down(ranks, rank, book.top_n)
+            same = [i for i in range(player) if charts[i] is chart]  # earlier entries in this table move down
+            moved = _moved_down([ranks[i] for i in same], rank, book.top_n)
+            for i, r in zip(same, moved, strict=True):
+                ranks[i] = r
         ranks.append(rank)
-    table = book.top(song, chart)
-    for rank in ranks:
+    for player, rank in enumerate(ranks):
+        table = book.top(song, charts[player])
         if rank is not None and not book.read_only:
             path = book.replay_path(table[rank - 1])
-            print(f"score #{rank} kept, replay: {path} (watch it with: {demo_command(path, song, chart)})")
+            print(f"score #{rank} kept, replay: {path} (watch it with: {demo_command(path, song, charts[player])})")
     host.take_warnings(book.warnings)
     return ranks
 

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING, Any
 
 from game.bench.scenes import offscreen_target, release_target
 from game.bench.timers import FrameTimer, median_ms, pass_timing
-from game.paths import BUNDLED_SONGS
+from game.paths import BUNDLED_SONGS, UI_FONT
 
 if TYPE_CHECKING:
     from game.chart.song import Chart
@@ -77,7 +77,8 @@ class Extras:
         from game.screens.track_view import TrackView
 
         batch = Batch2D(self.ctx)
-        self.frame = Frame(ctx=self.ctx, batch=batch, text=TextRenderer(self.ctx, batch=batch), width=0, height=0)
+        text = TextRenderer(self.ctx, batch=batch, font_path=UI_FONT)
+        self.frame = Frame(ctx=self.ctx, batch=batch, text=text, width=0, height=0)
         self.track = TrackView([chart])
         self.session = PlaySession(chart.notes, TimingWindows.stepmania())
 
@@ -91,7 +92,7 @@ class Extras:
             return
         self.frame.width, self.frame.height = size
         self.session.advance(t)
-        self.track.draw(self.frame, self.session.snapshot(t), t, 0.5)
+        self.track.draw(self.frame, self.session.snapshot(t), t)
 
     def release(self) -> None:
         """Free the dancer's meshes and the track's batch and text."""

@@ -143,7 +143,7 @@ def live_run(window: Window, song: Song, chart: Chart, source: str, fps: float, 
         if source == "pad":
             services.pads.connect(0)
         app = App(window=window, clock=WallClock(), services=services, live=True, max_fps=fps)
-        setup = live_play(app, song, chart, 1, stage, None)
+        setup = live_play(app, song, [chart], stage, None)
         screen = GameplayScreen(setup, lambda reports: None)
         clock = setup.clock
         frames: list[float] = []

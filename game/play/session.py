@@ -139,6 +139,11 @@ class PlaySession:
                 None if last is None else last.offset, keeper.failed))
         return PlaySnapshot(t, tuple(players))
 
+    def give_up(self) -> None:
+        """Every player gives the song up (StepMania's held Start): failed from here, as at empty life."""
+        for keeper in self.keepers:
+            keeper.life.failed = True
+
     def report(self, player: int) -> dict[str, Any]:
         """The results of ``player`` as plain data (for the results screen and saved scores)."""
         k = self.keepers[player]

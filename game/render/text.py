@@ -220,9 +220,11 @@ class TextRenderer:
 
     def draw(self, text: str, x: float, y: float, size: int = 24,
              color: Sequence[float] = (1.0, 1.0, 1.0, 1.0),
-             anchor: str = "topleft", max_width: float | None = None, cut: str = "end") -> tuple[int, int, int, int]:
+             anchor: str = "topleft", max_width: float | None = None, cut: str = "end",
+             outline: float = 0.0) -> tuple[int, int, int, int]:
         """Draw ``text`` with its ``anchor`` point (pygame.Rect names) at (x, y), cut to ``max_width`` pixels
-        (see ``fit``); returns the pixel rect."""
+        (see ``fit``); returns the pixel rect. ``outline`` > 0 rings it with that many pixels of black (read on
+        any background)."""
         if anchor not in ANCHORS:
             raise ValueError(f"text anchor must be one of {ANCHORS}, got {anchor!r}")
         shown = self.fit(text, size, max_width, cut)
@@ -246,6 +248,12 @@ class TextRenderer:
         setattr(rect, anchor, (round(x), round(y)))  # whole pixels keep glyphs crisp
         if texture is not None and width > 0:
             alpha = float(color[3]) if len(color) > 3 else 1.0
+            if outline > 0:
+                ink = self._texture(shown, size, (0.0, 0.0, 0.0))
+                o = max(1, round(outline))
+                for dx, dy in ((-o, 0), (o, 0), (0, -o), (0, o), (-o, -o), (o, o), (-o, o), (o, -o)):
+                    self.batch.draw_textured(ink, (rect.x + dx, rect.y + dy, rect.w, rect.h),
+                                             color=(1.0, 1.0, 1.0, alpha * 0.85))
             self.batch.draw_textured(texture, (rect.x, rect.y, rect.w, rect.h), color=(1.0, 1.0, 1.0, alpha))
         return (rect.x, rect.y, rect.w, rect.h)
 

@@ -20,6 +20,7 @@ from game.config import speed_mods
 from game.plays import Play
 from game.screens import ui
 from game.screens.base import Frame
+from game.screens.song_hud import SongHud
 from game.screens.stage_choice import FALLBACK_NOTE, first_line, open_stage
 from game.screens.track_view import TrackView
 from game.sdl.pad_events import CONTROL
@@ -32,6 +33,8 @@ if TYPE_CHECKING:
     from game.render.stage_renderer import StageRenderer
 
 FALLBACK_STAGE = "simple"  # the fastest stage, for machines too slow for the chosen one
+QUIT_HOLD_S = 1.0  # Escape (or a pad's back) held this long leaves the song, no score kept
+GIVE_UP_HOLD_S = 1.5  # Enter (or a pad's start) held this long gives the song up: failed, to the results
 SLOW_FRAME_S = 1.0 / 20.0  # a live frame slower than this (median) is too slow to dance to
 SLOW_FRAME_SAMPLE = 30  # frames measured before deciding
 
@@ -45,6 +48,9 @@ class GameplayScreen:
         self.play = Play(setup)
         self.view = TrackView(setup.charts, speed_mods(setup.settings), read_bpm(setup.song.bpm_range[1]),
                               setup.settings.timing_indicator, self.play.session.windows)
+        self.hud = SongHud(setup.song, setup.charts)
+        self.now = 0.0  # the app's UI time at the last update (held buttons are timed on it)
+        self.holding: dict[str, float] = {}  # "quit" / "give_up" -> UI time the hold began
         self.app: App | None = None
         self.done = False
         self.stage: StageRenderer | None = None
@@ -114,32 +120,63 @@ class GameplayScreen:
     def handle(self, event: object) -> None:
         kind = getattr(event, "type", None)
         if kind == CONTROL:
-            if event.pressed and self._is_back(event.control):
-                self.leave()
+            menu = self._menu_button(event.control)
+            if menu is not None:
+                self._hold(menu, event.pressed)
             elif self.setup.keyboard is not None:
                 self.setup.keyboard.feed(event.control, event.pressed, self.play.input_time(event))
             return
         if kind not in (pygame.KEYDOWN, pygame.KEYUP):
             return
-        if kind == pygame.KEYDOWN and event.key == pygame.K_ESCAPE:
-            self.leave()
-            return
-        if self.setup.keyboard is not None:
-            self.setup.keyboard.feed(event.key, kind == pygame.KEYDOWN, self.play.input_time(event))
+        down = kind == pygame.KEYDOWN
+        if event.key == pygame.K_ESCAPE:
+            self._hold("quit", down)
+        elif event.key in (pygame.K_RETURN, pygame.K_KP_ENTER):
+            self._hold("give_up", down)
+        elif self.setup.keyboard is not None:
+            self.setup.keyboard.feed(event.key, down, self.play.input_time(event))
 
-    def _is_back(self, control: str) -> bool:
-        return self.app is not None and control in {c for c, (_, b) in self.app.services.bindings().menu.items()
-                                                    if b == "back"}
+    def _menu_button(self, control: str) -> str | None:
+        """"quit" for a pad's back button, "give_up" for its start, None for the rest."""
+        if self.app is None:
+            return None
+        button = self.app.services.bindings().menu.get(control)
+        return None if button is None else {"back": "quit", "start": "give_up"}[button[1]]
+
+    def _hold(self, what: str, down: bool) -> None:
+        if down:
+            self.holding.setdefault(what, self.now)
+        else:
+            self.holding.pop(what, None)
+
+    def hold_progress(self) -> float:
+        """How far the longest hold-to-quit has got, 0..1 (for the HUD)."""
+        quit_s = self.now - self.holding["quit"] if "quit" in self.holding else 0.0
+        give_s = self.now - self.holding["give_up"] if "give_up" in self.holding else 0.0
+        return max(quit_s / QUIT_HOLD_S, give_s / GIVE_UP_HOLD_S, 0.0)
 
     def leave(self) -> None:
-        """Leave the song now (Escape, or a pad's back button)."""
+        """Leave the song now, keeping no score (Escape held)."""
         self.done = True
+        self.play.stop()
         if self.app is not None:
             self.app.pop()
 
+    def give_up(self) -> None:
+        """Give the song up (Enter held): every player fails, and the results are shown."""
+        self.play.session.give_up()
+        self.finish()
+
     def update(self, now: float) -> None:
         """One frame of the play; ``now`` (the app's UI time) is not song time: the play reads its clock."""
+        self.now = now
         if self.done:
+            return
+        if "quit" in self.holding and now - self.holding["quit"] >= QUIT_HOLD_S:
+            self.leave()
+            return
+        if "give_up" in self.holding and now - self.holding["give_up"] >= GIVE_UP_HOLD_S:
+            self.give_up()
             return
         self.play.tick()
         if self.play.over:
@@ -159,7 +196,9 @@ class GameplayScreen:
         shown_t = self.t - self.setup.settings.visual_delay_ms / 1000.0
         if not self._draw_stage(frame, shown_t):
             ui.clear(frame, ui.BACKGROUND)
-        self.view.draw(frame, self.play.snapshot, shown_t, self.progress())
+        layouts = self.view.draw(frame, self.play.snapshot, shown_t)
+        with frame.batch.batched():
+            self.hud.draw(frame, self.play.snapshot, self.t, self.progress(), layouts, self.hold_progress())
 
     def _draw_stage(self, frame: Frame, t: float) -> bool:
         """Render the stage straight into the window's framebuffer; False when there is none (any more)."""
@@ -214,6 +253,7 @@ class GameplayScreen:
             self._drop_stage()
             self.app.notify(f"stage {name!r} draws at {1 / median:.0f} fps on this machine: "
                             f"switching to the {FALLBACK_STAGE!r} stage")
+            self.hud.stage_note = f"{FALLBACK_STAGE} stage: {name!r} drew at {1 / median:.0f} fps here"
             self._open_stage(FALLBACK_STAGE)
 
     def progress(self) -> float:

@@ -61,7 +61,7 @@ def draw_messages(frame: Frame, messages: list[tuple[str, float]], wall_s: float
     """The messages still fresh at ``wall_s``, newest at the bottom, fading out."""
     size = max(10, int(frame.height * 0.032))
     room = frame.width - 16
-    y = frame.height - size * 1.6
+    y = frame.height * 0.93 - size * 1.6  # above the screens' help lines
     for text, at in reversed(messages):
         age = wall_s - at
         if not 0.0 <= age < MESSAGE_S:

@@ -16,7 +16,7 @@ from game.config import save_settings
 from game.screens import ui
 from game.screens.base import Frame
 from game.screens.score_table import draw_score_table
-from game.screens.timing_view import draw_histogram, early_late, histogram
+from game.screens.timing_view import draw_histogram, draw_life_graph, early_late, histogram
 
 if TYPE_CHECKING:
     from game.app import App
@@ -113,20 +113,21 @@ class ResultsScreen:
             text.draw(grade, cx, h * 0.2, int(h * 0.12), ui.grade_color(grade), anchor="center", max_width=column)
             text.draw(f"{report['score_percent']:.2f} %", cx, h * 0.31, int(h * 0.06), ui.TEXT, anchor="center",
                       max_width=column)
-            y = h * 0.37
-            size = int(h * 0.03)
+            y = h * 0.36
+            size = int(h * 0.028)
             for key, label in ROWS:
                 shown = text.draw(label, cx - dx, y, size, ui.judgment_color(key), anchor="midleft", max_width=dx)
                 text.draw(str(report["judgments"][key]), cx + dx, y, size, ui.TEXT, anchor="midright",
                           max_width=2 * dx - shown[2] - size * 0.5)
-                y += h * 0.035
-            text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.01, size, ui.TEXT, anchor="center",
+                y += h * 0.03
+            text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.005, size, ui.TEXT, anchor="center",
                       max_width=column)
-            hist = histogram(report.get("offsets_ms", ()), HISTOGRAM_SPAN_MS)
             box_w = min(column, w * 0.3)
-            draw_histogram(frame, hist, cx - box_w / 2, y + h * 0.045, box_w, h * 0.1)
+            draw_life_graph(frame, report.get("life_graph", ()), cx - box_w / 2, y + h * 0.035, box_w, h * 0.06)
+            hist = histogram(report.get("offsets_ms", ()), HISTOGRAM_SPAN_MS)
+            draw_histogram(frame, hist, cx - box_w / 2, y + h * 0.115, box_w, h * 0.09)
             text.draw(f"mean {hist.mean_ms:+.1f}  median {hist.median_ms:+.1f}  sd {hist.std_ms:.1f} ms",
-                      cx, y + h * 0.2, int(h * 0.026), ui.DIM, anchor="center", max_width=column)
+                      cx, y + h * 0.245, int(h * 0.026), ui.DIM, anchor="center", max_width=column)
         if self.table is not None:
             self._draw_table(frame)
         hint = "Enter continues   R watch the replay" if self.table else "Enter continues"

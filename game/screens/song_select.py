@@ -44,6 +44,7 @@ class SongSelectScreen:
         self.app: App | None = None
         self.index = 0
         self.chart_index = 0
+        self.chart_index_p2 = 0  # player 2's chart, when two play (keypad 4/6 choose it)
         self.two_players = False
 
     def on_enter(self, app: App) -> None:
@@ -60,6 +61,7 @@ class SongSelectScreen:
         if self.songs:
             self.index = (self.index + delta) % len(self.songs)
             self.chart_index = min(self.chart_index, len(self.songs[self.index].charts) - 1)
+            self.chart_index_p2 = min(self.chart_index_p2, len(self.songs[self.index].charts) - 1)
 
     def handle(self, event: object) -> None:
         if getattr(event, "type", None) != pygame.KEYDOWN or self.app is None:
@@ -75,12 +77,17 @@ class SongSelectScreen:
             charts = self.songs[self.index].charts
             step = -1 if key == pygame.K_LEFT else 1
             self.chart_index = max(0, min(len(charts) - 1, self.chart_index + step))
+        elif key in (pygame.K_KP4, pygame.K_KP6) and self.songs and self.two_players:
+            charts = self.songs[self.index].charts
+            step = -1 if key == pygame.K_KP4 else 1
+            self.chart_index_p2 = max(0, min(len(charts) - 1, self.chart_index_p2 + step))
         elif key == pygame.K_TAB and self.songs:
             song = self.songs[self.index]
             step = -1 if event.mod & pygame.KMOD_SHIFT else 1
             self.picked_stage[song.folder] = self.stages.cycle(self.stage_for(song), step)
         elif key == pygame.K_KP_ENTER:
             self.two_players = not self.two_players
+            self.chart_index_p2 = self.chart_index
         elif key in SPEED_KEYS:
             player, kind = SPEED_KEYS[key]
             self._change_speed(player, kind, -1 if event.mod & pygame.KMOD_SHIFT else 1)
@@ -154,10 +161,16 @@ class SongSelectScreen:
         """The stage ``song`` will be played on: the player's pick, else the usual choice (None: none)."""
         return self.picked_stage.get(song.folder) or self.stages.name_for(song)
 
+    def charts_for(self, song: Song) -> list[Chart]:
+        """Each player's chart of ``song``: player 1's, and player 2's own when two play."""
+        charts = [song.charts[self.chart_index]]
+        if self.two_players:
+            charts.append(song.charts[min(self.chart_index_p2, len(song.charts) - 1)])
+        return charts
+
     def _start(self) -> None:
         song = self.songs[self.index]
-        start_live_play(self.app, song, song.charts[self.chart_index], 2 if self.two_players else 1,
-                        self.stage_for(song), self.stages.dirs)
+        start_live_play(self.app, song, self.charts_for(song), self.stage_for(song), self.stages.dirs)
 
     def update(self, now: float) -> None:
         pass
@@ -185,7 +198,8 @@ class SongSelectScreen:
             text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                       w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
         self._draw_broken(frame)
-        text.draw("Up/Down song  Left/Right chart  Tab stage  Enter play  Keypad Enter: 2 players  F5/F6 speed "
+        text.draw("Up/Down song  Left/Right chart (P2: keypad 4/6)  Tab stage  Enter play  Keypad Enter: 2 players  "
+                  "F5/F6 speed "
                   "(Shift slower)  F7/F8 speed type  R replay  A chart a file  O options  Esc back",
                   w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center", max_width=w * 0.98)
 
@@ -203,6 +217,8 @@ class SongSelectScreen:
             color = ui.difficulty_color(chart.difficulty)
             if i == self.chart_index:
                 ui.rect(frame, x - w * 0.01, y - h * 0.008, w * 0.38, h * 0.058, ui.HIGHLIGHT)
+            if self.two_players and i == self.chart_index_p2:
+                text.draw("P2", x - w * 0.015, y + h * 0.005, int(h * 0.03), ui.ACCENT, anchor="topright")
             text.draw(chart.difficulty, x, y, int(h * 0.04), color, max_width=w * 0.24)
             text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color, max_width=w * 0.035)
             text.draw(f"{len(chart.notes)} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM,
@@ -245,22 +261,25 @@ class SongSelectScreen:
                             max_width=w * 0.9)
 
 
-def start_live_play(app: App, song: Song, chart: Chart, players: int, stage: str | None,
+def start_live_play(app: App, song: Song, charts: Sequence[Chart], stage: str | None,
                     stage_dirs: Sequence[Path]) -> None:
-    """Play ``chart`` with the keyboard and the music on ``stage`` (None: no stage), then show the results.
+    """Play ``charts`` (one per player) with the keyboard and the music on ``stage`` (None: no stage), then show
+    the results.
 
-    A play that reaches its end is entered in the score book: each player's score that makes the chart's
+    A play that reaches its end is entered in the score book: each player's score that makes their chart's
     table is kept with its replay in the user's data folder.
     """
     from game.plays import keep_scores, live_play
     from game.screens.gameplay import GameplayScreen
     from game.screens.results import ResultsScreen
 
-    setup = live_play(app, song, chart, players, stage, stage_dirs)
+    setup = live_play(app, song, charts, stage, stage_dirs)
 
     def show_results(reports: list[dict]) -> None:
-        ranks = keep_scores(app, song, chart, reports, setup.events)
-        app.replace(ResultsScreen(song.title, chart.difficulty, reports, song=song, chart=chart, ranks=ranks,
+        ranks = keep_scores(app, song, charts, reports, setup.events)
+        difficulty = " / ".join(dict.fromkeys(c.difficulty for c in charts))
+        shown = [r if c is charts[0] else None for r, c in zip(ranks, charts, strict=True)]  # P1's table shown
+        app.replace(ResultsScreen(song.title, difficulty, reports, song=song, chart=charts[0], ranks=shown,
                                   stage=stage, stage_dirs=stage_dirs))
 
     app.push(GameplayScreen(setup, show_results))

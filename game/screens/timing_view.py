@@ -68,6 +68,25 @@ def draw_histogram(frame: Frame, hist: Histogram, x: float, y: float, w: float, 
                     max_width=w * 0.45)
 
 
+def draw_life_graph(frame: Frame, points: Sequence[Sequence[float]], x: float, y: float, w: float, h: float) -> None:
+    """The life meter over the song: a column per sample (green above a quarter, red below), in a box."""
+    ui.rect(frame, x, y, w, h, (0.1, 0.1, 0.16, 0.9), radius=0.0)
+    if len(points) < 2:
+        return
+    t = np.array([p[0] for p in points], dtype=np.float64)
+    life = np.clip(np.array([p[1] for p in points], dtype=np.float64), 0.0, 1.0)
+    span = max(t[-1] - t[0], 1e-9)
+    columns = max(2, min(len(points), int(w / 3)))
+    at = np.linspace(t[0], t[-1], columns)
+    level = np.interp(at, t, life)
+    col_w = w / columns
+    for i, value in enumerate(level):
+        if value > 0:
+            color = (0.3, 1.0, 0.5, 0.9) if value > 0.25 else (1.0, 0.35, 0.3, 0.9)
+            ui.rect(frame, x + i * col_w, y + h * (1 - value), max(1.0, col_w), h * value, color, radius=0.0)
+    frame.text.draw(f"life  ({span:.0f} s)", x + 3, y + 2, max(9, int(h * 0.28)), ui.DIM, max_width=w - 6)
+
+
 class ErrorBar:
     """The live indicator under the receptors: a tick per recent hit at its offset, early/late text for hits
     outside the best window, and the offset in ms in "ms" mode. Fed the frame's snapshot of one player."""

@@ -88,15 +88,17 @@ class TrackView:
         self.scrollers = [ArrowScroller(c.notes, c.scroll, m, read_at) for c, m in zip(self.charts, self.mods,
                                                                                         strict=True)]
 
-    def draw(self, frame: Frame, snapshot: PlaySnapshot, shown_t: float, progress: float) -> None:
+    def draw(self, frame: Frame, snapshot: PlaySnapshot, shown_t: float) -> list[TrackLayout]:
         """Draw ``snapshot`` (made at song time ``snapshot.t``) with the arrows where they are at ``shown_t``
         (the song time less the visual delay), over what the frame already holds (the stage, or the
-        cleared background)."""
+        cleared background); returns each player's layout (the song HUD keeps clear of the lanes)."""
         players = len(self.charts)
         now = snapshot.t
+        layouts = []
         with frame.batch.batched():  # the shapes between two texts go in one draw
             for p, chart in enumerate(self.charts):
                 layout = TrackLayout(frame, p, players)
+                layouts.append(layout)
                 beat = float(chart.timing.beat_at(shown_t))
                 play = snapshot.players[p]
                 scroller = self.scrollers[p]
@@ -105,7 +107,7 @@ class TrackView:
                 self._draw_holds(frame, layout, play, scroller, beat, shown_t)
                 self._draw_notes(frame, layout, play, scroller, beat, shown_t)
                 self._draw_hud(frame, layout, play, p, now)
-            ui.rect(frame, 0, 0, frame.width * progress, max(3.0, frame.height * 0.006), ui.ACCENT, radius=0.0)
+        return layouts
 
     def _draw_lane_backdrop(self, frame: Frame, lay: TrackLayout) -> None:
         ui.rect(frame, lay.left - 6, 0, lay.width + 12, frame.height, LANE_BACKDROP, radius=0.0)
@@ -194,17 +196,25 @@ class TrackView:
             label, key = JUDGMENT_NAMES[live.last_judgment]
             age = (now - live.last_judgment_t) / JUDGMENT_SHOW_S
             color = (*ui.judgment_color(key)[:3], 1.0 - age * age)
-            frame.text.draw(label, cx, h * 0.46, int(h * 0.07 * (1.1 - 0.1 * age)), color, anchor="center")
+            frame.text.draw(label, cx, h * 0.46, int(h * 0.07 * (1.1 - 0.1 * age)), color, anchor="center",
+                            outline=max(2.0, h * 0.004))
         bar = self.error_bars[p]
         bar.observe(live.last_judgment_t, live.last_offset)
         bar.draw(frame, cx, lay.receptor_y + lay.arrow * 0.75, lay.width * 0.9, now)
         if live.combo >= 4:
             frame.text.draw(f"{live.combo} combo", cx, h * 0.54, int(h * 0.045), ui.TEXT, anchor="center",
-                            max_width=lay.width)
+                            max_width=lay.width, outline=2)
         if live.failed:
-            frame.text.draw("FAILED", cx, h * 0.62, int(h * 0.08), ui.WARN, anchor="center")
-        frame.text.draw(f"{live.score_percent:6.2f}%", cx, h * 0.94, int(h * 0.05), ui.TEXT, anchor="center",
-                        max_width=lay.width)
+            frame.text.draw("FAILED", cx, h * 0.62, int(h * 0.08), ui.WARN, anchor="center", outline=3)
+        # The score beside the lane, by the life bar, on the side away from the song's block: never under arrows.
+        score, gap = f"{live.score_percent:.2f}%", h * 0.02
+        if len(self.charts) > 1 and p == 0:
+            frame.text.draw(score, lay.left - gap, bar_y - h * 0.004, int(h * 0.045), ui.TEXT, anchor="topright",
+                            max_width=max(0.0, lay.left - gap - 4), outline=2)
+        else:
+            right = lay.left + lay.width + gap
+            frame.text.draw(score, right, bar_y - h * 0.004, int(h * 0.045), ui.TEXT,
+                            max_width=max(0.0, frame.width - right - 4), outline=2)
         chart = self.charts[p]
         frame.text.draw(f"{chart.difficulty} {chart.meter}", lay.left, h * 0.075, int(h * 0.03),
-                        ui.difficulty_color(chart.difficulty), max_width=lay.width)
+                        ui.difficulty_color(chart.difficulty), max_width=lay.width, outline=1)

@@ -334,7 +334,7 @@ def test_two_players_each_keep_their_own_score_and_replay(ctx, gl_window, tmp_pa
     while not reports:
         app.top.update(0.0)
         manual.step()
-    ranks = keep_scores(app, song, chart, reports, setup.events)
+    ranks = keep_scores(app, song, [chart, chart], reports, setup.events)
     app.pop()
     app.release()
     assert ranks == [2, 1], "player 1's place moves down when player 2 enters above it"

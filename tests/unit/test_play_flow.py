@@ -157,7 +157,7 @@ class Host:
 def test_live_and_replay_plays_run_on_the_audio_clock_with_the_players_offset(song, tmp_path: Path) -> None:
     chart = song.charts[1]
     host = Host(tmp_path, Settings(audio_offset_ms=12.5))
-    live = live_play(host, song, chart, 2, "simple", [tmp_path])
+    live = live_play(host, song, [chart, chart], "simple", [tmp_path])
     assert live.charts == [chart, chart] and live.stage == "simple" and list(live.stage_dirs) == [tmp_path]
     assert isinstance(live.clock, AudioSongClock) and live.clock.user_offset_ms == 12.5
     assert live.keyboard is not None, "no cameras: the keys drive the simulated feet"
