@@ -72,6 +72,16 @@ class TrackLayout:
 DEFAULT_MOD = SpeedMod("x", 2.0)
 
 
+def score_place(lay: TrackLayout, player: int, players: int, width: float) -> tuple[float, str, float]:
+    """Where a player's score goes: beside the lane by the life bar, on the side away from the song's block
+    (player 1 of two: left of the lane), never over the arrows; (x, text anchor, width it may take)."""
+    gap = lay.column * 0.2
+    if players > 1 and player == 0:
+        return lay.left - gap, "topright", max(0.0, lay.left - gap - 4)
+    right = lay.left + lay.width + gap
+    return right, "topleft", max(0.0, width - right - 4)
+
+
 class TrackView:
     """Draws every player's track for one chart each, each player at their own speed mod (``read_at``: the BPM
     an MMod reads the song at; by default its charts' top BPM)."""
@@ -206,15 +216,9 @@ class TrackView:
                             max_width=lay.width, outline=2)
         if live.failed:
             frame.text.draw("FAILED", cx, h * 0.62, int(h * 0.08), ui.WARN, anchor="center", outline=3)
-        # The score beside the lane, by the life bar, on the side away from the song's block: never under arrows.
-        score, gap = f"{live.score_percent:.2f}%", h * 0.02
-        if len(self.charts) > 1 and p == 0:
-            frame.text.draw(score, lay.left - gap, bar_y - h * 0.004, int(h * 0.045), ui.TEXT, anchor="topright",
-                            max_width=max(0.0, lay.left - gap - 4), outline=2)
-        else:
-            right = lay.left + lay.width + gap
-            frame.text.draw(score, right, bar_y - h * 0.004, int(h * 0.045), ui.TEXT,
-                            max_width=max(0.0, frame.width - right - 4), outline=2)
+        x, anchor, room = score_place(lay, p, len(self.charts), frame.width)
+        frame.text.draw(f"{live.score_percent:.2f}%", x, bar_y - h * 0.004, int(h * 0.045), ui.TEXT, anchor=anchor,
+                        max_width=room, outline=2)
         chart = self.charts[p]
         frame.text.draw(f"{chart.difficulty} {chart.meter}", lay.left, h * 0.075, int(h * 0.03),
                         ui.difficulty_color(chart.difficulty), max_width=lay.width, outline=1)

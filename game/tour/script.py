@@ -15,6 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import pygame
 
+from game.screens.gameplay import GIVE_UP_HOLD_S, QUIT_HOLD_S
 from game.tour.record import TourError
 
 if TYPE_CHECKING:
@@ -58,6 +59,19 @@ class Driver:
         self.down(key, mod)
         self.up(key, mod)
         yield from self.frames(frames)
+
+    def hold(self, key: int, seconds: float, snap: str | None = None) -> Steps:
+        """Hold ``key`` down for ``seconds`` of the app's time (a hold-to-quit), snapping halfway if asked."""
+        self.down(key)
+        start = self.app.clock.now()
+        snapped = snap is None
+        while self.app.clock.now() - start < seconds + 2 * self.clock.dt:
+            yield
+            if not snapped and self.app.clock.now() - start >= seconds / 2:
+                self.snap(snap)
+                snapped = True
+        self.up(key)
+        yield
 
     def text(self, text: str) -> Steps:
         """Type ``text`` (one TEXTINPUT event, as an input method sends it)."""
@@ -235,7 +249,7 @@ def song_select_leg(d: Driver, args: argparse.Namespace) -> Steps:
         yield from d.key(pygame.K_RETURN)  # each song's play opens (its music, stage and dancer), then quits
         yield from d.expect("GameplayScreen")
         yield from d.frames(2)
-        yield from d.key(pygame.K_ESCAPE)
+        yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S)
         yield from d.expect("SongSelectScreen")
         yield from d.key(pygame.K_DOWN)
     if songs and screen.index != 0:
@@ -246,7 +260,7 @@ def song_select_leg(d: Driver, args: argparse.Namespace) -> Steps:
     yield from d.key(pygame.K_r, frames=2)  # the best score's replay, or a message that there is none
     if d.top_name == "GameplayScreen":
         yield from d.frames(5)
-        yield from d.key(pygame.K_ESCAPE)
+        yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S)
         yield from d.expect("SongSelectScreen")
     yield from d.key(pygame.K_o)
     yield from d.expect("OptionsScreen")
@@ -324,8 +338,9 @@ def fast_forward(d: Driver, target: str, limit: int = 2000) -> Steps:
 
 
 def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
-    """Title -> song select -> a play quit with Escape -> two players on the longest title, to the results
-    -> the replay watched from the results -> the best replay from song select -> title -> quit."""
+    """Title -> song select -> a play quit by holding Escape -> a play given up by holding Enter, to its failed
+    results -> two players on the longest title, each on their own chart, to the results -> the replay watched
+    from the results -> the best replay from song select -> title -> quit."""
     d.fast(None)
     yield from d.expect("TitleScreen")
     yield from d.key(pygame.K_RETURN)
@@ -334,19 +349,35 @@ def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
     if not select.songs:
         raise TourError("song select has no songs to play")
     yield from d.key(pygame.K_RETURN)
+    yield from d.expect("GameplayScreen")
+    yield from d.frames(3)
+    d.snap("ready")
     yield from play(d, args.play_s)
     yield from d.key(pygame.K_F3)  # the overlay with the stage's passes, and a screenshot of it
     yield from d.key(pygame.K_F12)
     yield from d.key(pygame.K_F3)
-    yield from d.key(pygame.K_ESCAPE)  # quit the play
+    yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S, snap="quit-hold")  # quit the play
+    yield from d.expect("SongSelectScreen")
+    yield from d.key(pygame.K_RETURN)
+    yield from play(d, args.play_s / 2)
+    yield from d.hold(pygame.K_RETURN, GIVE_UP_HOLD_S, snap="give-up-hold")  # give it up: failed
+    yield from d.expect("ResultsScreen")
+    yield from d.frames(2)
+    d.record.notes["given_up"] = [r["failed"] for r in d.top.reports]
+    d.snap("given-up")
+    yield from d.key(pygame.K_RETURN)
     yield from d.expect("SongSelectScreen")
     yield from d.key(pygame.K_KP_ENTER)  # two players
     longest = max(range(len(select.songs)), key=lambda i: (len(select.songs[i].title), -i))
     while select.index != longest:
         yield from d.key(pygame.K_DOWN)
+    yield from d.key(pygame.K_KP6)  # player 2 on the next chart
+    d.snap("two-charts")
     yield from d.key(pygame.K_RETURN)
     yield from play(d, args.play_s)
-    d.record.notes["players"] = d.top.session.players if d.top_name == "GameplayScreen" else None
+    if d.top_name == "GameplayScreen":
+        d.record.notes["players"] = d.top.session.players
+        d.record.notes["two_charts"] = [c.difficulty for c in d.top.setup.charts]
     yield from fast_forward(d, "ResultsScreen")
     yield from d.frames(2)
     results = d.top
@@ -363,7 +394,7 @@ def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
     yield from d.key(pygame.K_r, frames=2)  # the best score's replay from song select
     if d.top_name == "GameplayScreen":
         yield from d.frames(10)
-        yield from d.key(pygame.K_ESCAPE)
+        yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S)
         yield from d.expect("SongSelectScreen")
     yield from d.key(pygame.K_KP_ENTER)  # back to one player
     yield from d.key(pygame.K_ESCAPE)
