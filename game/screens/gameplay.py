@@ -207,7 +207,7 @@ class GameplayScreen:
         frame.ctx.screen.use()
         extra = self._dancer_items(t)
         try:
-            passes = self.stage.render(t, (frame.width, frame.height), extra)
+            passes = self.stage.render(t, (frame.width, frame.height), extra, players=len(self.setup.charts))
         except Exception as exc:  # noqa: BLE001 - a stage that breaks mid-song must not stop the song
             if self.app is not None:
                 desc = self.stage.descriptor
