@@ -1,15 +1,21 @@
-"""Beat tracking for charts: librosa's tracker as a base, then a grid accurate to the millisecond.
+"""Beat tracking for charts: the tempo a chart author would write, on the beat, accurate to the millisecond.
 
-1. librosa's dynamic-programming tracker on its onset envelope, with a time-varying tempo whose
-   prior is the chart range (``BPM_RANGE``): candidate beats, 20-35 ms late.
-2. Each candidate moves to the start of the strongest attack just before it (:mod:`onsets`).
-3. Beats are numbered (missed ones counted), the tempo octave is put into ``BPM_RANGE`` (of the
-   octaves in range, the one nearest librosa's usual tempo estimate), and the grid is fitted in
-   segments (:mod:`tempo`).
-4. Every grid beat is measured again in a narrow window and the grid refitted, so beats librosa
-   skipped count too; a tempo change the beats cannot place is placed by the notes around it
-   (:mod:`knots`); whole silent beats inside the music become stops.
+1. librosa's onset envelope and its autocorrelation tempogram. The tempo level (the strongest
+   periodicity under a tempo preference) is chosen against its relatives 1/2, 2/3, 3/2 and 2 with a
+   margin (:mod:`pulse`).
+2. A song whose local tempo stays at that level (up to octave slips of the local estimate) gets
+   one-tempo grid grown from the middle of the music, put on the beat rather than the off-beat
+   (:mod:`steady`).
+3. Other songs go through librosa's dynamic-programming tracker with a time-varying tempo whose prior is
+   the chart range (``BPM_RANGE``); its candidates move to the start of the attack before them
+   (:mod:`onsets`), are numbered (missed ones counted) and put on the chosen tempo level.
+4. Every grid beat is measured again in a narrow window and the grid refitted in segments (:mod:`tempo`:
+   a tempo change only with the evidence for it, BPMs as round as the fit allows); a change the beats
+   cannot place is placed by the notes around it (:mod:`knots`); whole silent beats become stops.
 5. Beat 0 is put on a downbeat (the bar phase with the most low-frequency attack).
+
+Every grid comes with a :class:`BeatReport`: the choices' margins and a confidence in 0..1. A grid is
+refused only when the audio has no beat at all (``MIN_CLARITY``).
 """
 
 from __future__ import annotations
@@ -21,21 +27,32 @@ import numpy as np
 from game.audio.decode import Audio, AudioError
 from game.audio.knots import settle_knots
 from game.audio.onsets import ANALYSIS_SR, attack_times, onset_envelope
+from game.audio.pulse import LEVELS, POWERS_OF_TWO, LevelChoice, PhaseChoice, beat_phase, choose_level
+from game.audio.steady import envelope_at, music_span, steady_grid
 from game.audio.tempo import TempoFit, fit_tempo, grid_times, number_beats
 
-__all__ = ["BPM_RANGE", "BeatGrid", "BeatSettings", "analyze_beats"]
+__all__ = ["BPM_RANGE", "BeatGrid", "BeatReport", "BeatSettings", "analyze_beats"]
 
-BPM_RANGE = (90.0, 220.0)  # where dance charts sit; the tempo octave is chosen into it
+BPM_RANGE = (90.0, 220.0)  # where dance charts sit: the tracker's local tempo prior
 MIN_BEATS = 8
 GROW_ROUNDS = 8  # grid measurements at most (they stop once no beat is added)
-MAX_SCATTER_S = 0.006  # measured beats scattering more than this around the grid: no steady beat
 MIN_COVERAGE = 0.25  # the grid must span at least this share of the file
-REFERENCE_S = float(__import__("os").environ.get("REF", "12"))
-STEADY_S = float(__import__("os").environ.get("STEADY", "4"))
-FOLD_RATIOS = eval(__import__("os").environ.get("FOLD", "(0.5, 2 / 3, 1.0, 1.5, 2.0)"))
+REFERENCE_S = 12.0  # the tracker's local tempo is folded to the related tempo nearest a median this long
+STEADY_S = 4.0  # ... then median-filtered over this long
+FOLD_RATIOS = (0.5, 2 / 3, 1.0, 1.5, 2.0)
+STEADY_OCTAVES = 0.3  # the one-tempo check: local tempo peaks under a prior this narrow around the level...
+STEADY_TOL = 0.04  # ... within this fraction of it, or of an octave of it...
+STEADY_SHARE = 0.7  # ... on at least this share of the song, whose parts keep the same level
+STEADY_PART_S = 10.0  # parts of about this long (4 to 12 of them)
+STEADY_PARTS_SHARE = 2 / 3
 SILENT_DB = -45.0  # a beat window this far below the song's RMS is silent (a stop or a break)
 FIRST_BEAT_BIAS = 1.3  # the downbeat evidence must beat the first music beat's phase by this factor
 MAX_STOP_BEATS = 4  # longer silences inside the music are left as silent beats
+MARGIN_SCALE = 0.1  # a choice's margin counts 1 - exp(-margin / this) towards the confidence
+SCATTER_S = 0.02  # beats scattering this much (RMS) around the grid count exp(-1) towards the confidence
+CONTRAST_S = 0.05  # the envelope's peak this long after a moment is its onset strength
+CLEAR_CONTRAST = 2.0  # beats this many times as strong as any moment of the music are clearly beats
+MIN_CLARITY = 0.5  # below this (beats 1.5 times any moment) there is no beat to chart
 
 
 @dataclass(frozen=True)
@@ -44,6 +61,26 @@ class BeatSettings:
 
     hop: int = 256
     refine: bool = True
+
+
+@dataclass(frozen=True)
+class BeatReport:
+    """How the grid was found and how sure it is.
+
+    ``method``: "steady" (one tempo grown over the song) or "tracked" (librosa's tracker); ``level``: the
+    tempo octave chosen (``scores`` per ratio of the tracked tempo, ``margin`` over the runner-up);
+    ``phase``: on the beat or shifted by half a beat, with its margin; ``clarity``: how much the beats stand
+    out of the music's onsets (0..1, ``CLEAR_CONTRAST``); ``hit_rate``: share of the grid's beats inside
+    the music with a clear attack; ``confidence``: clarity times hit rate times the scatter's and the two
+    margins' shares (``SCATTER_S``, ``MARGIN_SCALE``).
+    """
+
+    method: str
+    level: LevelChoice
+    phase: PhaseChoice
+    clarity: float
+    hit_rate: float
+    confidence: float
 
 
 @dataclass(frozen=True)
@@ -62,6 +99,12 @@ class BeatGrid:
     beat_numbers: np.ndarray
     strength: np.ndarray
     rms_error: float  # residual of the measured beats around the grid (seconds)
+    report: BeatReport | None = None
+
+    @property
+    def confidence(self) -> float:
+        """How sure the analysis is of this grid (0..1; 1 without a report)."""
+        return self.report.confidence if self.report is not None else 1.0
 
     def time_of(self, beat: np.ndarray | float) -> np.ndarray:
         """Song time of (fractional) chart beats, stops included (a beat on a stop: the stop's start)."""
@@ -77,16 +120,84 @@ class BeatGrid:
 
 
 def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> BeatGrid:
-    """The beat grid of ``audio``; :class:`AudioError` when no steady beat can be found."""
+    """The beat grid of ``audio``; :class:`AudioError` only when the audio has no beat at all."""
+    import librosa
+
+    x, sr = audio.samples, audio.sr
+    env, fps = onset_envelope(x, sr, settings.hop)
+    window = int(librosa.time_to_frames(8.0, sr=ANALYSIS_SR, hop_length=settings.hop))
+    tg = librosa.feature.tempogram(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop, win_length=window)
+    bpms = librosa.tempo_frequencies(tg.shape[0], sr=ANALYSIS_SR, hop_length=settings.hop)
+    typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
+    level = choose_level([(tg.mean(axis=1), typical, 1.0)], bpms, LEVELS)
+    bpm = typical * level.factor
+    found = None
+    if settings.refine and _one_tempo(tg, bpms, bpm, fps):
+        found = steady_grid(x, sr, env, fps, bpm)
+    if found is not None:
+        k, t, strength = found.beats
+        fit = fit_tempo(k, t)
+        method, phase = "steady", found.phase
+        if len(fit.starts) > 1:
+            k, t, strength, fit = settle_knots(x, sr, fit, k, t, strength)
+    else:
+        method = "tracked"
+        k, t, strength, fit, level, phase = _tracked(audio, settings, env, fps, tg, bpms)
+    grid = _grid(audio, fit, k, strength)
+    span = music_span(x, sr)
+    clarity = _clarity(env, fps, grid, span)
+    hit_rate = _hit_rate(grid, span)
+    confidence = (clarity * hit_rate * float(np.exp(-fit.rms / SCATTER_S)) * _share(level.margin)
+                  * _share(phase.margin))
+    grid = BeatGrid(grid.offset, grid.bpms, grid.stops, grid.beats, grid.beat_numbers, grid.strength,
+                    grid.rms_error, BeatReport(method, level, phase, clarity, hit_rate, confidence))
+    _check_beat(audio, grid)
+    return grid
+
+
+def _clarity(env: np.ndarray, fps: float, grid: BeatGrid, span: tuple[float, float]) -> float:
+    """How much the beats stand out: the onset envelope just after the grid's beats over its level just after
+    any moment of the music, mapped from 1 (none) to ``CLEAR_CONTRAST`` (clear) onto 0..1."""
+    a, b = int(span[0] * fps), max(int(span[0] * fps) + 1, int(span[1] * fps))
+    beats = grid.time_of(np.arange(-4.0, grid.beat_numbers.max() + 5.0 if grid.beat_numbers.size else 4.0))
+    beats = beats[(beats >= span[0]) & (beats <= span[1])]
+    if beats.size == 0:
+        return 0.0
+    frames = np.arange(a, min(b, env.shape[0])) / fps
+    contrast = float(np.mean(envelope_at(env, fps, beats, CONTRAST_S))) / (
+        float(np.mean(envelope_at(env, fps, frames, CONTRAST_S))) + 1e-12)
+    return float(np.clip((contrast - 1.0) / (CLEAR_CONTRAST - 1.0), 0.0, 1.0))
+
+
+def _share(margin: float) -> float:
+    return float(1.0 - np.exp(-max(margin, 0.0) / MARGIN_SCALE))
+
+
+def _one_tempo(tg: np.ndarray, bpms: np.ndarray, bpm: float, fps: float) -> bool:
+    """Whether the song keeps one tempo: its local tempo (near ``bpm``) stays at ``bpm`` or an octave of it,
+    and its parts (about ``STEADY_PART_S`` long) choose levels an octave apart at most."""
+    with np.errstate(divide="ignore"):
+        prior = -0.5 * (np.log2(bpms / bpm) / STEADY_OCTAVES) ** 2
+    prior[~np.isfinite(prior)] = -np.inf
+    local = bpms[np.argmax(np.log(np.maximum(tg, 1e-6)) + prior[:, None], axis=0)]
+    octaves = np.log2(local / bpm)
+    if np.mean(np.abs(octaves - np.round(octaves)) < np.log2(1 + STEADY_TOL)) < STEADY_SHARE:
+        return False
+    n = int(min(12, max(4, tg.shape[1] / fps / STEADY_PART_S)))
+    chosen = [bpm * choose_level([(tg[:, part].mean(axis=1), bpm, 1.0)], bpms, LEVELS).factor
+              for part in np.array_split(np.arange(tg.shape[1]), n)]
+    classes = np.round(np.log2(np.array(chosen) / bpm) * 12) % 12  # semitone class: octaves are one class
+    return float(np.max(np.bincount(classes.astype(np.int64)))) / n >= STEADY_PARTS_SHARE
+
+
+def _tracked(audio: Audio, settings: BeatSettings, env: np.ndarray, fps: float, tg: np.ndarray, bpms: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray, TempoFit, LevelChoice, PhaseChoice]:
+    """The tracker's path: candidate beats, numbered, on the chosen level, measured and fitted in segments."""
     import librosa
     from scipy import stats
 
     x, sr = audio.samples, audio.sr
-    env, fps = onset_envelope(x, sr, settings.hop)
     prior = stats.uniform(BPM_RANGE[0], BPM_RANGE[1] - BPM_RANGE[0])
-    # one tempogram (librosa's default 8 s window) for both tempo estimates below
-    window = int(librosa.time_to_frames(8.0, sr=ANALYSIS_SR, hop_length=settings.hop))
-    tg = librosa.feature.tempogram(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop, win_length=window)
     local_bpm = _steady(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop,
                                               aggregate=None, prior=prior), fps)
     _, frames = librosa.beat.beat_track(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop,
@@ -100,31 +211,78 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
         t = np.where(found.strength > 0, found.times, t)
     k, keep = number_beats(t)
     k, t = k[keep], t[keep]
+    if k.shape[0] < MIN_BEATS:
+        raise AudioError(f"{_name(audio)}: no steady beat found ({k.shape[0]} regular beats)")
     fit = fit_tempo(k, t)
-    # The octave: librosa's tempo with its default prior (around 120 BPM) picks between, say, 90 and 180;
-    # the chart range has the last word.
-    typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
-    k, t, fit = _octave(k, t, fit, typical, env, fps)
-    strength = _envelope_at(env, fps, t)
+    level = _segment_level(fit, k, t, tg, bpms, fps)
+    k, t, fit = _octave(k, t, fit, level.factor, env, fps)
+    strength = envelope_at(env, fps, t)
     if settings.refine:
-        count = -1
-        for _ in range(GROW_ROUNDS):  # each round the grid reaches a little further into the music
-            k, t, strength = _measure_grid(x, sr, fit, int(k.min()), int(k.max()))
-            fit = fit_tempo(k, t)
-            if k.shape[0] == count:
-                break
-            count = k.shape[0]
+        k, t, strength, fit = _grow_grid(x, sr, fit, k)
+    phase = _tracked_phase(x, sr, env, fps, fit, k)
+    if settings.refine:
+        if phase.shift:
+            k, t, strength, fit = _grow_grid(x, sr, fit, k, shift=0.5)
         k, t, strength, fit = settle_knots(x, sr, fit, k, t, strength)
-    grid = _grid(audio, fit, k, strength)
-    # Unrefined beats sit on whole envelope frames: their scatter is the frame's, not the music's.
-    _check_steady(audio, grid, MAX_SCATTER_S if settings.refine else max(MAX_SCATTER_S, settings.hop / ANALYSIS_SR))
-    return grid
+    return k, t, strength, fit, level, phase
 
 
-def _check_steady(audio: Audio, grid: BeatGrid, max_scatter: float) -> None:
-    """Refuse a grid that does not describe the music: scattered beats, or beats over a small part of it."""
-    if grid.rms_error > max_scatter:
-        raise AudioError(f"{_name(audio)}: no steady beat found (beats scatter by {grid.rms_error * 1000:.0f} ms)")
+def _grow_grid(x: np.ndarray, sr: int, fit: TempoFit, k: np.ndarray, shift: float = 0.0
+               ) -> tuple[np.ndarray, np.ndarray, np.ndarray, TempoFit]:
+    """Measure the grid (each round reaching a little further into the music) until no beat is added."""
+    count = -1
+    k0, k1 = int(k.min()), int(k.max())
+    for _ in range(GROW_ROUNDS):
+        k, t, strength = _measure_grid(x, sr, fit, k0, k1, shift)
+        shift = 0.0
+        fit = fit_tempo(k, t)
+        if k.shape[0] == count:
+            break
+        count = k.shape[0]
+        k0, k1 = int(k.min()), int(k.max())
+    return k, t, strength, fit
+
+
+def _tracked_phase(x: np.ndarray, sr: int, env: np.ndarray, fps: float, fit: TempoFit, k: np.ndarray
+                   ) -> PhaseChoice:
+    """On the beat or half a beat later, by the envelope's strength at the grid's beats over the music."""
+    span = music_span(x, sr)
+    ks = np.arange(int(k.min()), int(k.max()) + 1)
+    periods = 60.0 / np.array(fit.bpms)
+    g = grid_times(ks, fit.t0, fit.starts, periods)
+    inside = (g >= span[0]) & (g <= span[1])
+    half = grid_times(ks + 0.5, fit.t0, fit.starts, periods)
+    return beat_phase(envelope_at(env, fps, g[inside]), envelope_at(env, fps, half[inside]))
+
+
+def _segment_level(fit: TempoFit, k: np.ndarray, t: np.ndarray, tg: np.ndarray, bpms: np.ndarray, fps: float
+                   ) -> LevelChoice:
+    """The octave of the tracked tempo: each tempo segment's tempogram over its own stretch of the song."""
+    bounds = list(fit.starts[1:])
+    parts = []
+    for j, bpm in enumerate(fit.bpms):
+        sel = (k >= (fit.starts[j] if j else k.min())) & (k < (bounds[j] if j < len(bounds) else k.max() + 1))
+        if np.sum(sel) < 2:
+            continue
+        a, b = (int(v * fps) for v in (t[sel].min(), t[sel].max()))
+        frames = slice(max(0, a), max(a + 1, min(tg.shape[1], b)))
+        parts.append((tg[:, frames].mean(axis=1), float(bpm), float(t[sel].max() - t[sel].min())))
+    return choose_level(parts or [(tg.mean(axis=1), float(np.median(fit.bpms)), 1.0)], bpms, POWERS_OF_TWO)
+
+
+def _hit_rate(grid: BeatGrid, span: tuple[float, float]) -> float:
+    """Share of the grid's beats inside the music that have a clear attack (those the fit measured)."""
+    inside = (grid.beats >= span[0]) & (grid.beats <= span[1])
+    if not np.any(inside):
+        return 0.0
+    return float(min(1.0, np.sum(grid.strength[inside] > 0) / np.sum(inside)))
+
+
+def _check_beat(audio: Audio, grid: BeatGrid) -> None:
+    """Refuse audio with no beat to chart: beats that do not stand out, or beats over a small part of the file."""
+    clarity = grid.report.clarity if grid.report is not None else 1.0
+    if clarity < MIN_CLARITY:
+        raise AudioError(f"{_name(audio)}: no steady beat found (the beats stand out {clarity:.2f} of a clear beat)")
     covered = float(grid.beats[-1] - grid.beats[0]) if grid.beats.shape[0] > 1 else 0.0
     if covered < MIN_COVERAGE * audio.duration:
         raise AudioError(f"{_name(audio)}: no steady beat found (a beat only over {covered:.0f} s of "
@@ -144,46 +302,29 @@ def _steady(local_bpm: np.ndarray, fps: float) -> np.ndarray:
     return np.exp(ndimage.median_filter(folded, size=max(1, int(STEADY_S * fps)) | 1, mode="nearest"))
 
 
-def _octave_factor(bpm: float, typical: float) -> float:
-    """The power of two that brings ``bpm`` into ``BPM_RANGE``, nearest to the ``typical`` tempo."""
-    factors = [f for f in (0.25, 0.5, 1.0, 2.0, 4.0) if BPM_RANGE[0] <= bpm * f <= BPM_RANGE[1]]
-    if not factors:
-        return 1.0
-    return min(factors, key=lambda f: (abs(np.log(bpm * f / max(typical, 1.0))), abs(np.log(f))))
-
-
-def _octave(k: np.ndarray, t: np.ndarray, fit: TempoFit, typical: float, env: np.ndarray, fps: float
+def _octave(k: np.ndarray, t: np.ndarray, fit: TempoFit, factor: float, env: np.ndarray, fps: float
             ) -> tuple[np.ndarray, np.ndarray, TempoFit]:
     """Renumber the beats by the octave factor: doubling adds the missing half beats (measured later),
     halving keeps the stronger of the two beat parities."""
-    factor = _octave_factor(60.0 / float(np.median(np.diff(t) / np.diff(k))), typical)
     if factor == 1.0:
         return k, t, fit
     if factor > 1.0:
         k = k * int(factor)
     else:
         step = int(round(1 / factor))
-        power = _envelope_at(env, fps, t)
+        power = envelope_at(env, fps, t)
         parity = int(np.argmax([np.sum(power[k % step == p]) for p in range(step)]))
         keep = k % step == parity
         k, t = (k[keep] - parity) // step, t[keep]
     return k, t, fit_tempo(k, t)
 
 
-def _envelope_at(env: np.ndarray, fps: float, t: np.ndarray) -> np.ndarray:
-    """The onset envelope's peak in the 50 ms after each time (its lag), as a beat strength."""
-    frames = np.round(np.asarray(t) * fps).astype(np.int64)
-    span = max(1, int(round(0.05 * fps)))
-    idx = np.clip(frames[:, None] + np.arange(span + 1)[None, :], 0, env.shape[0] - 1)
-    return env[idx].max(axis=1)
-
-
-def _measure_grid(x: np.ndarray, sr: int, fit: TempoFit, k0: int, k1: int
+def _measure_grid(x: np.ndarray, sr: int, fit: TempoFit, k0: int, k1: int, shift: float = 0.0
                   ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Measure the attack of every grid beat from ``k0`` to ``k1``; keep the clear ones."""
+    """Measure the attack of every grid beat from ``k0`` to ``k1`` (``shift`` beats later); keep the clear ones."""
     reach = int(x.shape[0] / sr / (60.0 / max(fit.bpms))) + 1  # the grid may extend to the whole file
     ks = np.arange(k0 - reach, k1 + reach + 1)
-    g = grid_times(ks, fit.t0, fit.starts, 60.0 / np.array(fit.bpms))
+    g = grid_times(ks + shift, fit.t0, fit.starts, 60.0 / np.array(fit.bpms))
     inside = (g >= 0) & (g <= x.shape[0] / sr)
     ks, g = ks[inside], g[inside]
     period = 60.0 / max(fit.bpms)

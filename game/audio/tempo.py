@@ -4,7 +4,8 @@ Beat time is modelled as ``t(k) = t0 + sum of periods`` over beat numbers ``k``:
 constant-tempo segment, continuous where the tempo changes (as StepMania's #BPMS are). Segments are
 found by optimal partitioning (least squares per segment plus a BIC-style penalty per change), so a
 tempo step becomes one BPM change and a ramp a staircase of short segments. The fitted BPMs are then
-snapped to the roundest decimal that moves no beat by more than ``SNAP_TOL_S``.
+snapped to the roundest decimal that moves no beat by more than the fit's scatter (at least
+``SNAP_TOL_S``). A tempo change stays only with the evidence for it (``CHANGE_EVIDENCE``).
 """
 
 from __future__ import annotations
@@ -20,6 +21,8 @@ SIGMA_FLOOR_S = 0.0005  # measurement noise is assumed no smaller than this
 SNAP_TOL_S = 0.0007  # a rounder BPM is taken if no beat moves more than this
 OUTLIER_SIGMAS = 5.0
 PHASE_TOL = 0.2  # a gap this far from a whole number of beats means the tracker changed phase
+CHANGE_EVIDENCE = 250.0  # a tempo change is kept when dropping it costs this many noise variances (see _merge)
+SEGMENT_FIT = 2.5
 IRREGULAR = 0.08  # a beat whose two intervals differ by more than this fraction of a beat is dropped
 
 
@@ -206,10 +209,12 @@ def grid_times(k: np.ndarray, t0: float, starts: tuple[int, ...] | list[int], pe
 
 
 def _snap(k: np.ndarray, t: np.ndarray, starts: list[int], periods: np.ndarray) -> tuple[float, np.ndarray]:
-    """Round each BPM to the fewest decimals that keep every beat within ``SNAP_TOL_S``; refit ``t0``."""
+    """Round each BPM to the fewest decimals that move no beat by more than the fit's own RMS scatter (at
+    least ``SNAP_TOL_S``); refit ``t0``."""
     fitted = grid_times(k, 0.0, starts, periods)
     t0 = float(np.mean(t - fitted))
     fitted = fitted + t0
+    tol = max(SNAP_TOL_S, float(np.sqrt(np.mean((t - fitted) ** 2))))
     bpms = 60.0 / periods
     for j in range(len(bpms)):
         for decimals in range(0, 4):
@@ -217,11 +222,49 @@ def _snap(k: np.ndarray, t: np.ndarray, starts: list[int], periods: np.ndarray) 
             trial[j] = round(float(bpms[j]), decimals)
             g = grid_times(k, 0.0, starts, 60.0 / trial)
             shift = float(np.mean(t - g))
-            if decimals == 3 or np.max(np.abs(g + shift - fitted)) <= SNAP_TOL_S:
+            if decimals == 3 or np.max(np.abs(g + shift - fitted)) <= tol:
                 bpms = trial
                 break
     g = grid_times(k, 0.0, starts, 60.0 / bpms)
     return float(np.mean(t - g)), bpms
+
+
+def _robust_sigma(r: np.ndarray) -> float:
+    return max(SIGMA_FLOOR_S, 1.4826 * float(np.median(np.abs(r - np.median(r)))))
+
+
+def change_evidence(k: np.ndarray, t: np.ndarray, knots: list[int]) -> list[float]:
+    """Each knot's evidence: how much worse the fit is without it, in the fit's own robust noise variance."""
+    coef, sse = _solve(k, t, knots)
+    sigma = _robust_sigma(t - _design(k, knots) @ coef)
+    return [(_solve(k, t, knots[:j] + knots[j + 1:])[1] - sse) / (sigma * sigma) for j in range(len(knots))]
+
+
+def _merge(k: np.ndarray, t: np.ndarray, knots: list[int], coef: np.ndarray) -> tuple[list[int], np.ndarray]:
+    """Drop tempo changes one at a time, the least supported first, until each left has ``CHANGE_EVIDENCE``.
+
+    A real performance's beats drift together over several beats (a fill pushed ahead, a held chord), so
+    its residuals are not independent and the partition's BIC penalty keeps changes nobody played: on real
+    songs those cost at most ~130 noise variances to drop, a 2 BPM step of a tempo ramp 450 and more. A change
+    whose following beats scatter (robustly) more than ``SEGMENT_FIT`` times the song's noise is no new tempo either
+    (a song's last hits, a rubato ending).
+    """
+    knots = list(knots)
+    while knots:
+        evidence = change_evidence(k, t, knots)
+        coef, _ = _solve(k, t, knots)
+        r = t - _design(k, knots) @ coef
+        sigma = _robust_sigma(r)
+        for j, q in enumerate(knots):  # the beats after a change must keep the new tempo as steadily as the song
+            after = (k >= q) & (k < (knots[j + 1] if j + 1 < len(knots) else np.inf))
+            if _robust_sigma(r[after]) > SEGMENT_FIT * sigma:
+                evidence[j] = 0.0
+        weakest = int(np.argmin(evidence))
+        if evidence[weakest] >= CHANGE_EVIDENCE:
+            break
+        del knots[weakest]
+        coef, _ = _solve(k, t, knots)
+    return knots, coef
 
 
 def fit_tempo(k: np.ndarray, t: np.ndarray) -> TempoFit:
@@ -234,7 +277,7 @@ def fit_tempo(k: np.ndarray, t: np.ndarray) -> TempoFit:
         kk, tt = k[used], t[used]
         penalty = 3.0 * np.log(max(kk.shape[0], 2)) * sigma * sigma  # BIC: 3 parameters a change
         seg = _partition(kk, tt, penalty)
-        knots, coef = _continuous(kk, tt, seg)
+        knots, coef = _merge(kk, tt, *_continuous(kk, tt, seg))
         resid = t - _design(k, knots) @ coef
         bad = np.abs(resid) > max(OUTLIER_SIGMAS * sigma, 0.004)
         if not np.any(bad & used) or np.sum(used & ~bad) < 2 * MIN_SEGMENT:

@@ -1,0 +1,117 @@
+"""The pulse a chart follows: which tempo level is the beat, where the beat falls, and by what margin.
+
+Tempo octave: each candidate level (the tracked tempo times 1/2, 2/3, 1, 3/2 or 2) is scored by the
+strength of the onset envelope's periodicity at that tempo (the autocorrelation tempogram, averaged
+over the stretch the level is heard) plus a log-normal tempo preference (``PRIOR_BPM``, ``PRIOR_OCTAVES``:
+the resonance listeners tap along to, as in Ellis 2007 and librosa). The margin is the winning score
+over the runner-up, in natural-log units: 0 is a coin toss, 0.3 means the winner's evidence is 35 %
+stronger.
+
+Phase: the grid and the grid shifted by half a beat are compared by the attack strength at their beats
+(the onset envelope just after each beat); the beat is on the stronger one, the margin is the log ratio.
+
+Exact tempo: the envelope's spectrum (its fundamental and harmonics at once) peaks at the beat rate
+far more sharply than the tempogram's bins; :func:`refine_bpm` finds that peak near a level, and
+:func:`comb_phase` the grid phase where the envelope sums highest.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["LEVELS", "POWERS_OF_TWO", "PRIOR_BPM", "PRIOR_OCTAVES", "LevelChoice", "PhaseChoice", "beat_phase",
+           "choose_level", "level_strength", "comb_phase", "refine_bpm"]
+
+PRIOR_BPM = 120.0  # centre of the tempo preference (beats per minute)
+PRIOR_OCTAVES = 1.0  # its standard deviation, in octaves
+LEVELS = (0.5, 2 / 3, 1.0, 1.5, 2.0)  # tempo ratios tried against the tracked tempo
+POWERS_OF_TWO = (0.5, 1.0, 2.0)
+LEVEL_TOL = 0.03  # a level's strength: the tempogram's best bin within this fraction of its tempo
+HARMONICS = 4  # the exact tempo: the envelope spectrum's fundamental plus its first harmonics
+SEARCH = 0.04  # ... looked for within this fraction of the level's tempo
+PAD = 8  # the spectrum is sampled this many times finer than the envelope's length resolves
+
+
+@dataclass(frozen=True)
+class LevelChoice:
+    """The chosen tempo ratio, its margin over the runner-up and every level's score."""
+
+    factor: float
+    margin: float
+    scores: dict[float, float]
+
+
+@dataclass(frozen=True)
+class PhaseChoice:
+    """Whether the beat is on the grid's half-beats instead (``shift``), and the log strength ratio."""
+
+    shift: bool
+    margin: float
+
+
+def _log_prior(bpm: float) -> float:
+    return -0.5 * (np.log2(bpm / PRIOR_BPM) / PRIOR_OCTAVES) ** 2
+
+
+def level_strength(strength: np.ndarray, bpms: np.ndarray, bpm: float) -> float:
+    """The tempogram's periodicity strength at ``bpm`` (its best bin within ``LEVEL_TOL``)."""
+    near = np.abs(np.log(np.maximum(bpms, 1e-9) / bpm)) <= np.log1p(LEVEL_TOL)
+    return float(np.max(strength[near])) if np.any(near) else 0.0
+
+
+def choose_level(parts: list[tuple[np.ndarray, float, float]], bpms: np.ndarray,
+                 levels: tuple[float, ...] = LEVELS) -> LevelChoice:
+    """The tempo ratio that best explains every part ``(tempogram strength, tracked bpm, weight)``.
+
+    A song keeps one ratio for all its tempo segments; each segment's score is weighted by its length.
+    """
+    scores = {}
+    total = sum(w for _, _, w in parts) or 1.0
+    for f in levels:
+        s = 0.0
+        for strength, bpm, w in parts:
+            s += w / total * (np.log(max(level_strength(strength, bpms, bpm * f), 1e-6)) + _log_prior(bpm * f))
+        scores[f] = float(s)
+    order = sorted(scores, key=scores.__getitem__, reverse=True)
+    margin = scores[order[0]] - scores[order[1]] if len(order) > 1 else float("inf")
+    return LevelChoice(order[0], float(margin), scores)
+
+
+def refine_bpm(env: np.ndarray, fps: float, bpm: float) -> float:
+    """The tempo near ``bpm`` (within ``SEARCH``) where the envelope's harmonic spectrum peaks.
+
+    The spectrum is the zero-padded FFT of the mean-removed envelope, its magnitude read (linearly
+    interpolated) at the fundamental and ``HARMONICS - 1`` harmonics of each trial tempo.
+    """
+    e = env - env.mean()
+    n = 1 << int(np.ceil(np.log2(max(16, PAD * e.shape[0]))))
+    mag = np.abs(np.fft.rfft(e, n))
+    bin_hz = fps / n
+    step = 60.0 * bin_hz / HARMONICS / 2  # half a bin at the top harmonic
+    trial = np.arange(bpm * (1 - SEARCH), bpm * (1 + SEARCH), step)
+    total = np.zeros(trial.shape[0])
+    for h in range(1, HARMONICS + 1):
+        pos = trial / 60.0 * h / bin_hz
+        total += np.interp(pos, np.arange(mag.shape[0]), mag)
+    return float(trial[int(np.argmax(total))])
+
+
+def comb_phase(env: np.ndarray, fps: float, period: float, lo: float, hi: float) -> float:
+    """Seconds (mod one beat) where the envelope, summed on the grid of ``period`` over ``[lo, hi]``, peaks."""
+    frames = np.arange(env.shape[0])
+    k = np.arange(int(lo / period), int(hi / period) + 1)
+    best, where = -np.inf, 0.0
+    for phase in np.arange(0.0, period, 0.5 / fps):
+        t = phase + period * k
+        value = float(np.mean(np.interp(t * fps, frames, env)))
+        if value > best:
+            best, where = value, phase
+    return where
+
+
+def beat_phase(on: np.ndarray, off: np.ndarray) -> PhaseChoice:
+    """On the beat or on the half-beat, from the attack strengths measured at each (same count)."""
+    a, b = float(np.mean(on)) + 1e-12, float(np.mean(off)) + 1e-12
+    return PhaseChoice(b > a, abs(float(np.log(a / b))))
