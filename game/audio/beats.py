@@ -27,7 +27,7 @@ import numpy as np
 from game.audio.decode import Audio, AudioError
 from game.audio.knots import settle_knots
 from game.audio.onsets import ANALYSIS_SR, attack_times, onset_envelope
-from game.audio.pulse import LEVELS, POWERS_OF_TWO, LevelChoice, PhaseChoice, beat_phase, choose_level
+from game.audio.pulse import POWERS_OF_TWO, RATIOS, LevelChoice, PhaseChoice, beat_phase, choose_level
 from game.audio.steady import envelope_at, music_span, steady_grid
 from game.audio.tempo import TempoFit, fit_tempo, grid_times, number_beats
 
@@ -129,7 +129,7 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
     tg = librosa.feature.tempogram(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop, win_length=window)
     bpms = librosa.tempo_frequencies(tg.shape[0], sr=ANALYSIS_SR, hop_length=settings.hop)
     typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
-    level = choose_level([(tg.mean(axis=1), typical, 1.0)], bpms, LEVELS)
+    level = choose_level([(tg.mean(axis=1), typical, 1.0)], bpms, RATIOS)
     bpm = typical * level.factor
     found = None
     if settings.refine and _one_tempo(tg, bpms, bpm, fps):
@@ -184,7 +184,7 @@ def _one_tempo(tg: np.ndarray, bpms: np.ndarray, bpm: float, fps: float) -> bool
     if np.mean(np.abs(octaves - np.round(octaves)) < np.log2(1 + STEADY_TOL)) < STEADY_SHARE:
         return False
     n = int(min(12, max(4, tg.shape[1] / fps / STEADY_PART_S)))
-    chosen = [bpm * choose_level([(tg[:, part].mean(axis=1), bpm, 1.0)], bpms, LEVELS).factor
+    chosen = [bpm * choose_level([(tg[:, part].mean(axis=1), bpm, 1.0)], bpms, RATIOS).factor
               for part in np.array_split(np.arange(tg.shape[1]), n)]
     classes = np.round(np.log2(np.array(chosen) / bpm) * 12) % 12  # semitone class: octaves are one class
     return float(np.max(np.bincount(classes.astype(np.int64)))) / n >= STEADY_PARTS_SHARE

@@ -21,12 +21,12 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["LEVELS", "POWERS_OF_TWO", "PRIOR_BPM", "PRIOR_OCTAVES", "LevelChoice", "PhaseChoice", "beat_phase",
+__all__ = ["RATIOS", "POWERS_OF_TWO", "PRIOR_BPM", "PRIOR_OCTAVES", "LevelChoice", "PhaseChoice", "beat_phase",
            "choose_level", "level_strength", "comb_phase", "refine_bpm"]
 
 PRIOR_BPM = 120.0  # centre of the tempo preference (beats per minute)
 PRIOR_OCTAVES = 1.0  # its standard deviation, in octaves
-LEVELS = (0.5, 2 / 3, 1.0, 1.5, 2.0)  # tempo ratios tried against the tracked tempo
+RATIOS = (0.5, 2 / 3, 1.0, 1.5, 2.0)  # tempo ratios tried against the tracked tempo
 POWERS_OF_TWO = (0.5, 1.0, 2.0)
 LEVEL_TOL = 0.03  # a level's strength: the tempogram's best bin within this fraction of its tempo
 HARMONICS = 4  # the exact tempo: the envelope spectrum's fundamental plus its first harmonics
@@ -62,7 +62,7 @@ def level_strength(strength: np.ndarray, bpms: np.ndarray, bpm: float) -> float:
 
 
 def choose_level(parts: list[tuple[np.ndarray, float, float]], bpms: np.ndarray,
-                 levels: tuple[float, ...] = LEVELS) -> LevelChoice:
+                 levels: tuple[float, ...] = RATIOS) -> LevelChoice:
     """The tempo ratio that best explains every part ``(tempogram strength, tracked bpm, weight)``.
 
     A song keeps one ratio for all its tempo segments; each segment's score is weighted by its length.

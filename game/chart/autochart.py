@@ -1,10 +1,20 @@
 """Step charts for any music: rows from measured onsets on the beat grid, panels from a foot model.
 
 Every 16th-note slot of the grid is measured (attack strength, normalised to the song's beats;
-whether the sound sustains). Each level adds rows to the level below it (so density only rises):
-quarters for Beginner and Easy, eighths for Medium and Hard, sixteenths where the music has them
-for Challenge, strongest slots first, each at least ``min_gap`` slots from its neighbours. Holds
-follow sustained sounds, jumps the strongest accents at the higher levels.
+whether the sound sustains). Each level adds rows to the level below it (so density only rises),
+strongest slots first, each at least ``min_gap`` slots from its neighbours; a slot needs the strength
+its kind asks for (quarter, eighth or sixteenth: ``thresholds``), and runs of rows at 16th or 8th
+spacing are capped (``max_runs``). So the levels differ in rhythm, not just density:
+
+- Beginner: strong beats at most every other beat, no jumps, holds on sustained sounds;
+- Easy: quarter notes, no jumps, holds;
+- Medium: quarters with short 8th-note figures (up to three in a row), jumps on the strongest accents;
+- Hard: 8th-note streams, more jumps, occasional crossovers;
+- Challenge: 16ths where the music has them (an attack on the 16th slot that stands out of the song's
+  16th slots: ``SIXTEENTH_CONTRAST``), crossovers and candles.
+
+A chart's meter comes from its notes per second within its level's range (``meter``, ``nps``), each
+level at least one above the one below: five distinct meters from 1 to 12.
 """
 
 from __future__ import annotations
@@ -20,10 +30,14 @@ from game.audio.onsets import attack_times
 from game.chart.autochart_feet import FeetRules, FootModel
 from game.chart.notes import NoteKind
 
-__all__ = ["LEVELS", "AutoChart", "AutoNote", "Level", "SlotFeatures", "generate_charts", "measure_slots"]
+__all__ = ["LEVELS", "MAX_METER", "AutoChart", "AutoNote", "Level", "SlotFeatures", "generate_charts",
+           "measure_slots"]
 
 SLOTS_PER_BEAT = 4
 SUSTAIN_RATIO = 0.55  # a sound whose tonal level stays above this share of its attack level sustains
+NEVER = float("inf")
+SIXTEENTH_CONTRAST = 3.0  # a 16th slot also needs this many times the song's median 16th-slot strength
+MAX_METER = 12
 
 
 @dataclass(frozen=True)
@@ -31,24 +45,24 @@ class Level:
     """What one difficulty may use."""
 
     name: str
-    grid: int  # rows on multiples of this many slots (4: quarters, 2: eighths, 1: sixteenths)
-    threshold: float  # normalised onset strength a row needs
+    thresholds: tuple[float, float, float]  # strength a quarter, eighth and sixteenth slot needs (NEVER: none)
     min_gap: int  # slots between rows, at least
-    holds: bool
+    max_runs: tuple[int, int]  # most rows in a row at 16th and at 8th spacing
     exclusive_holds: bool  # no steps while a hold is down
-    jump_quantile: float  # the strongest accents above this quantile become jumps (1: none)
+    hold_gap: int  # slots from one hold's end to the next hold's start, at least
+    jump_quantile: float  # the strongest accents on beats above this quantile become jumps (1: none)
     feet: FeetRules
     meter: tuple[int, int]
     nps: tuple[float, float]  # notes per second mapped onto the meter range
 
 
 LEVELS = (
-    Level("Beginner", 4, 0.6, 8, True, True, 1.0, FeetRules(), (1, 2), (0.5, 1.2)),
-    Level("Easy", 4, 0.35, 4, True, True, 1.0, FeetRules(), (2, 4), (1.0, 2.2)),
-    Level("Medium", 2, 0.9, 2, True, False, 0.985, FeetRules(), (4, 7), (2.0, 3.6)),
-    Level("Hard", 2, 0.2, 2, True, False, 0.95, FeetRules(crossover=0.08), (7, 10), (3.0, 5.0)),
-    Level("Challenge", 1, 0.25, 1, True, False, 0.93, FeetRules(crossover=0.12, candle=0.6), (9, 13),
-          (4.5, 8.0)),
+    Level("Beginner", (0.8, NEVER, NEVER), 8, (1, 1), True, 32, 1.0, FeetRules(), (1, 2), (0.4, 1.2)),
+    Level("Easy", (0.45, NEVER, NEVER), 4, (1, 1), True, 32, 1.0, FeetRules(), (3, 4), (1.0, 2.2)),
+    Level("Medium", (0.3, 0.5, NEVER), 2, (1, 3), False, 16, 0.985, FeetRules(), (5, 7), (1.8, 3.4)),
+    Level("Hard", (0.2, 0.3, NEVER), 2, (1, 16), False, 16, 0.95, FeetRules(crossover=0.08), (8, 10), (3.0, 5.0)),
+    Level("Challenge", (0.15, 0.25, 0.2), 1, (6, 64), False, 16, 0.93, FeetRules(crossover=0.12, candle=0.6),
+          (10, 12), (4.0, 7.0)),
 )
 
 
@@ -116,20 +130,42 @@ def _sustain(x: np.ndarray, sr: int, time: np.ndarray, period: float) -> np.ndar
     return np.where(start > 0.02 * float(level.max() or 1.0), out, 0.0)
 
 
+def _slot_kind(i: int) -> int:
+    """0 for a quarter-note slot, 1 for an eighth, 2 for a sixteenth."""
+    return 0 if i % SLOTS_PER_BEAT == 0 else 1 if i % 2 == 0 else 2
+
+
+def _run(taken: np.ndarray, i: int, step: int) -> int:
+    """Rows in a row at ``step`` slots' spacing through slot ``i`` if ``i`` were taken."""
+    n = 1
+    for direction in (-1, 1):
+        j = i + direction * step
+        while 0 <= j < taken.shape[0] and taken[j]:
+            n += 1
+            j += direction * step
+    return n
+
+
 def _rows(slots: SlotFeatures, level: Level, base: set[int]) -> set[int]:
     """Slot indices with a row: ``base`` (the level below) plus the strongest allowed candidates."""
     rows = set(base)
+    n = slots.beat.shape[0]
+    taken = np.zeros(n, dtype=bool)
+    taken[list(rows)] = True
+    odd = slots.strength[1::2]
+    thresholds = (*level.thresholds[:2],
+                  max(level.thresholds[2], SIXTEENTH_CONTRAST * float(np.median(odd)) if odd.size else NEVER))
     order = np.argsort(-slots.strength, kind="stable")
-    taken = np.zeros(slots.beat.shape[0] + 2 * level.min_gap, dtype=bool)  # padded occupancy
-    for r in rows:
-        taken[r + level.min_gap] = True
     for i in order.tolist():
-        if slots.strength[i] < level.threshold or i % level.grid:
+        if taken[i] or slots.strength[i] < thresholds[_slot_kind(i)]:
             continue
-        lo, hi = i, i + 2 * level.min_gap  # padded window (i - gap + 1 .. i + gap - 1)
-        if not taken[lo + 1: hi].any():
-            rows.add(i)
-            taken[i + level.min_gap] = True
+        lo, hi = max(0, i - level.min_gap + 1), min(n, i + level.min_gap)
+        if taken[lo:hi].any():
+            continue
+        if _run(taken, i, 1) > level.max_runs[0] or _run(taken, i, 2) > level.max_runs[1]:
+            continue
+        rows.add(i)
+        taken[i] = True
     return rows
 
 
@@ -142,34 +178,40 @@ def _chart(slots: SlotFeatures, level: Level, rows: set[int], seed: int) -> list
     accent = float(np.quantile(strong, level.jump_quantile)) if ordered and level.jump_quantile < 1 else np.inf
     notes: list[AutoNote] = []
     hold_end = -1  # slot where the current hold ends
+    last_hold = -level.hold_gap  # slot where the last hold ended
     for n, i in enumerate(ordered):
         beat = Fraction(int(round(slots.beat[i] * SLOTS_PER_BEAT)), SLOTS_PER_BEAT)
         if feet.held is not None and i > hold_end:
             feet.held = None  # the hold is over: both feet are free again
+        if feet.held is not None and level.exclusive_holds:
+            continue  # nothing else while a hold is down at the low levels
         if feet.held is None and slots.strength[i] >= accent and i % SLOTS_PER_BEAT == 0:
             for panel in feet.jump():
                 notes.append(AutoNote(beat, panel, NoteKind.TAP, beat))
             continue
         foot, panel = feet.step()
-        nxt = ordered[n + 1] if n + 1 < len(ordered) else len(slots.beat)
         length = int(slots.sustain[i] * SLOTS_PER_BEAT)
         end = min(i + length, len(slots.beat) - 1)
-        # A hold: on a beat, two beats or longer; at exclusive levels only when no row falls inside it.
-        if (level.holds and feet.held is None and length >= 2 * SLOTS_PER_BEAT and i % SLOTS_PER_BEAT == 0
-                and (not level.exclusive_holds or nxt > end)):
+        inside = [r for r in ordered[n + 1:n + 1 + length] if r <= end + level.min_gap]
+        # A hold: on a beat, two beats or longer; at exclusive levels only over rows weaker than its start.
+        weaker_inside = all(slots.strength[r] < slots.strength[i] for r in inside)
+        if (feet.held is None and length >= 2 * SLOTS_PER_BEAT and i % SLOTS_PER_BEAT == 0
+                and i - last_hold >= level.hold_gap and (not level.exclusive_holds or weaker_inside)):
             end_beat = Fraction(int(round(slots.beat[end] * SLOTS_PER_BEAT)), SLOTS_PER_BEAT)
             notes.append(AutoNote(beat, panel, NoteKind.HOLD, end_beat))
-            feet.held, hold_end = foot, end
+            feet.held, hold_end = foot, end + (level.min_gap - 1 if level.exclusive_holds else 0)
+            last_hold = end
         else:
             notes.append(AutoNote(beat, panel, NoteKind.TAP, beat))
     return notes
 
 
-def _meter(level: Level, nps: float) -> int:
+def _meter(level: Level, nps: float, below: int) -> int:
+    """The level's meter for ``nps`` notes a second, at least one above ``below`` and at most ``MAX_METER``."""
     lo, hi = level.meter
     a, b = level.nps
     frac = min(max((nps - a) / (b - a), 0.0), 0.999)
-    return lo + int(frac * (hi - lo + 1))
+    return min(MAX_METER, max(lo + int(frac * (hi - lo + 1)), below + 1))
 
 
 def generate_charts(audio: Audio, grid: BeatGrid, difficulties: tuple[str, ...] | None = None,
@@ -182,14 +224,14 @@ def generate_charts(audio: Audio, grid: BeatGrid, difficulties: tuple[str, ...] 
     slots = measure_slots(audio, grid)
     charts = []
     rows: set[int] = set()
+    meter = 0
     for level in LEVELS:
         rows = _rows(slots, level, rows)
-        if level.name not in wanted:
-            continue
         notes = _chart(slots, level, rows, seed)
         beats = sorted({n.beat for n in notes})
         span = float(grid.time_of(float(beats[-1])) - grid.time_of(float(beats[0]))) if len(beats) > 1 else 0.0
         nps = len(beats) / span if span > 0 else 0.0
-        charts.append(AutoChart(level.name, _meter(level, nps), tuple(sorted(notes, key=lambda n: (n.beat, n.panel))),
-                                nps))
+        meter = _meter(level, nps, meter)
+        if level.name in wanted:
+            charts.append(AutoChart(level.name, meter, tuple(sorted(notes, key=lambda n: (n.beat, n.panel))), nps))
     return charts
