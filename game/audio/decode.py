@@ -6,18 +6,21 @@ Every problem raises :class:`AudioError` with one line ``"<file>: <problem>"``.
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 import soundfile as sf
 
-__all__ = ["MAX_SECONDS", "MIN_SECONDS", "SILENCE_DB", "Audio", "AudioError", "load_audio"]
+__all__ = ["MAX_SECONDS", "MIN_SECONDS", "SILENCE_DB", "Audio", "AudioError", "AudioTags", "load_audio", "read_tags"]
 
 MIN_SECONDS = 4.0  # a chart needs a few bars; shorter clips are refused
 MAX_SECONDS = 20 * 60.0  # longer files are not songs (a DJ set, an audio book): refused before decoding
 SILENCE_DB = -60.0  # a file whose peak is below this (dBFS) is silent
 _BLOCK = 1 << 18  # frames decoded per read, mixed to mono as they come (bounded memory)
+MAX_TAG_CHARS = 200
+_CONTROL = re.compile(r"[\x00-\x1f\x7f]+")
 
 
 class AudioError(Exception):
@@ -35,6 +38,30 @@ class Audio:
     @property
     def duration(self) -> float:
         return self.samples.shape[0] / self.sr
+
+
+@dataclass(frozen=True)
+class AudioTags:
+    """The title and artist a music file names itself by ("" when it has none)."""
+
+    title: str = ""
+    artist: str = ""
+
+
+def _tag(text: object) -> str:
+    from game.names import printable
+
+    return _CONTROL.sub(" ", printable(text or "")).strip()[:MAX_TAG_CHARS]
+
+
+def read_tags(path: Path) -> AudioTags:
+    """The file's title and artist tags (ID3, Vorbis comments, RIFF INFO: what libsndfile reads); empty ones
+    when it has none or cannot be read."""
+    try:
+        with sf.SoundFile(str(path)) as f:
+            return AudioTags(_tag(f.title), _tag(f.artist))
+    except (RuntimeError, OSError, ValueError, TypeError):
+        return AudioTags()
 
 
 def load_audio(path: Path) -> Audio:

@@ -1,9 +1,16 @@
-"""Write a generated StepMania song folder: the audio copied, an .ssc with the timing and the charts."""
+"""Write a generated StepMania song folder: the audio copied, an .ssc with the timing and the charts.
+
+The title and artist come from the audio file's tags, the title from its file name when it has none. The
+.ssc opens with comment lines saying how sure the beat analysis is (:func:`confidence_lines`): a chart is
+written for every song with a beat, however unsure.
+"""
 
 from __future__ import annotations
 
 import re
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
 from decimal import Decimal
 from pathlib import Path
 
@@ -13,11 +20,12 @@ from simfile.timing import Beat, BeatValue, BeatValues
 
 from game.atomic import write_bytes_atomic, write_text_atomic
 from game.audio.beats import BeatGrid, BeatSettings, analyze_beats
-from game.audio.decode import AudioError, load_audio
+from game.audio.decode import AudioError, AudioTags, load_audio, read_tags
 from game.chart.autochart import AutoChart, generate_charts
 from game.chart.ssc_writer import PREVIEW_S, add_charts
 
-__all__ = ["CREDIT", "autochart_file", "make_simfile", "song_folder_name"]
+__all__ = ["CREDIT", "AutochartResult", "autochart_file", "chart_file", "confidence_lines", "make_simfile",
+           "song_folder_name"]
 
 CREDIT = "Cam2Dance autochart"
 Progress = Callable[[float, str], None]  # (fraction done, what is happening)
@@ -33,10 +41,12 @@ def _beat(b: float) -> Beat:
     return Beat(round(b * 48), 48)
 
 
-def make_simfile(title: str, music: str, grid: BeatGrid, charts: list[AutoChart], length_s: float) -> SSCSimfile:
+def make_simfile(title: str, music: str, grid: BeatGrid, charts: list[AutoChart], length_s: float,
+                 artist: str = "") -> SSCSimfile:
     """The .ssc: song-wide timing from the beat grid, one dance-single chart per difficulty."""
     sm = SSCSimfile.blank()
     sm.title = title
+    sm.artist = artist
     sm.credit = CREDIT
     sm.music = music
     sm.offset = f"{grid.offset:.3f}"
@@ -51,9 +61,37 @@ def make_simfile(title: str, music: str, grid: BeatGrid, charts: list[AutoChart]
     return sm
 
 
-def autochart_file(audio_path: Path, out_dir: Path, difficulties: tuple[str, ...] | None = None,
-                   settings: BeatSettings | None = None, progress: Progress | None = None) -> Path:
-    """Analyse ``audio_path`` and write ``out_dir/<name>/<name>.ssc`` plus the audio; returns the .ssc path.
+def confidence_lines(grid: BeatGrid) -> list[str]:
+    """What the analysis chose and how sure it is, one line each (the command prints them, the .ssc keeps them
+    as comments)."""
+    r = grid.report
+    if r is None:
+        return []
+    bpms = ", ".join(f"{v:g}" for _, v in grid.bpms)
+    return [f"beat confidence {r.confidence:.2f} ({'one tempo' if r.method == 'steady' else 'tracked'}; "
+            f"BPM {bpms}; {len(grid.bpms) - 1} tempo changes, {len(grid.stops)} stops)",
+            f"tempo level x{r.level.factor:.3g} of the strongest pulse, margin {r.level.margin:.2f}; "
+            f"{'half-beat shifted' if r.phase.shift else 'on the beat'}, margin {r.phase.margin:.2f}; "
+            f"beats clear {r.clarity:.2f}, found on {r.hit_rate:.0%} of the grid, scatter "
+            f"{grid.rms_error * 1000:.1f} ms"]
+
+
+@dataclass(frozen=True)
+class AutochartResult:
+    """What charting one file made: the .ssc, its timing and charts, the names it got and the time it took."""
+
+    ssc: Path
+    grid: BeatGrid
+    charts: tuple[AutoChart, ...]
+    tags: AudioTags
+    title: str
+    seconds: float
+    audio_seconds: float
+
+
+def chart_file(audio_path: Path, out_dir: Path, difficulties: tuple[str, ...] | None = None,
+               settings: BeatSettings | None = None, progress: Progress | None = None) -> AutochartResult:
+    """Analyse ``audio_path`` and write ``out_dir/<name>/<name>.ssc`` plus the audio.
 
     Raises :class:`game.audio.decode.AudioError` (one line naming the file) for unusable audio.
     """
@@ -61,9 +99,11 @@ def autochart_file(audio_path: Path, out_dir: Path, difficulties: tuple[str, ...
         if progress is not None:
             progress(done, what)
 
+    start = time.perf_counter()
     audio_path = Path(audio_path)
     report(0.0, "decoding")
     audio = load_audio(audio_path)
+    tags = read_tags(audio_path)
     report(0.2, "tracking beats")
     try:
         grid = analyze_beats(audio, settings or BeatSettings())
@@ -80,9 +120,18 @@ def autochart_file(audio_path: Path, out_dir: Path, difficulties: tuple[str, ...
     if not target.exists() or target.resolve() != audio_path.resolve():
         write_bytes_atomic(target, audio_path.read_bytes())
     ssc = folder / f"{name}.ssc"
-    write_text_atomic(ssc, str(make_simfile(audio_path.stem, music, grid, charts, audio.duration)))
+    title = tags.title or audio_path.stem
+    text = str(make_simfile(title, music, grid, charts, audio.duration, tags.artist))
+    comments = "".join(f"// {CREDIT}: {line}\n" for line in confidence_lines(grid))
+    write_text_atomic(ssc, comments + text)
     report(1.0, "done")
-    return ssc
+    return AutochartResult(ssc, grid, tuple(charts), tags, title, time.perf_counter() - start, audio.duration)
+
+
+def autochart_file(audio_path: Path, out_dir: Path, difficulties: tuple[str, ...] | None = None,
+                   settings: BeatSettings | None = None, progress: Progress | None = None) -> Path:
+    """:func:`chart_file`'s .ssc path."""
+    return chart_file(audio_path, out_dir, difficulties, settings, progress).ssc
 
 
 def failure_message(path: Path, exc: BaseException) -> str:

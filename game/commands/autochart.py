@@ -1,7 +1,8 @@
 """``autochart``: turn music files into StepMania song folders the game lists at once.
 
-Exit codes: 0 every file charted; 1 some files could not be charted (one line each on stderr,
-naming the file); 2 bad arguments (an unknown difficulty).
+Each song's lines say how sure the beat analysis is (a chart is written however unsure) and each
+difficulty's meter and density. Exit codes: 0 every file charted; 1 some files could not be charted (one
+line each on stderr, naming the file); 2 bad arguments (an unknown difficulty).
 """
 
 from __future__ import annotations
@@ -43,7 +44,7 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
     from game.audio.beats import BeatSettings
     from game.audio.decode import AudioError
     from game.chart.autochart import LEVELS
-    from game.chart.autochart_song import autochart_file, failure_message
+    from game.chart.autochart_song import chart_file, confidence_lines, failure_message
 
     out = out or sys.stdout
     err = err or sys.stderr
@@ -63,14 +64,18 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
     total = len(args.audio)
     for i, path in enumerate(args.audio, 1):
         try:
-            ssc = autochart_file(path, args.out, wanted, settings,
-                                 progress=lambda done, what, i=i, path=path: _bar(out, i, total, path.name, done, what))
+            result = chart_file(path, args.out, wanted, settings,
+                                progress=lambda done, what, i=i, path=path: _bar(out, i, total, path.name, done, what))
         except (AudioError, OSError) as exc:  # bad audio; an output folder that cannot be written
             out.write("\n")
             err.write(failure_message(path, exc) + "\n")
             failed += 1
             continue
-        out.write(f"\n  wrote {ssc}\n")
+        out.write(f"\n  wrote {result.ssc}\n")
+        byline = f" by {result.tags.artist}" if result.tags.artist else ""
+        out.write(f"  {result.title}{byline}: {result.audio_seconds:.0f} s of audio in {result.seconds:.1f} s\n")
+        out.writelines(f"  {line}\n" for line in confidence_lines(result.grid))
+        out.write("  " + ", ".join(f"{c.difficulty} {c.meter} ({c.nps:.1f} notes/s)" for c in result.charts) + "\n")
     return 1 if failed else 0
 
 
