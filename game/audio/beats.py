@@ -27,7 +27,7 @@ import numpy as np
 from game.audio.decode import Audio, AudioError
 from game.audio.knots import settle_knots
 from game.audio.onsets import ANALYSIS_SR, attack_times, onset_envelope
-from game.audio.pulse import POWERS_OF_TWO, RATIOS, LevelChoice, PhaseChoice, beat_phase, choose_level
+from game.audio.pulse import POWERS_OF_TWO, RATIOS, LevelChoice, PhaseChoice, beat_phase, choose_level, tempogram
 from game.audio.steady import envelope_at, music_span, steady_grid
 from game.audio.tempo import TempoFit, fit_tempo, grid_times, number_beats
 
@@ -35,6 +35,7 @@ __all__ = ["BPM_RANGE", "BeatGrid", "BeatReport", "BeatSettings", "analyze_beats
 
 BPM_RANGE = (90.0, 220.0)  # where dance charts sit: the tracker's local tempo prior
 MIN_BEATS = 8
+TEMPOGRAM_STEP = 16  # the tempogram is taken every this many envelope frames (~0.19 s at hop 256)
 GROW_ROUNDS = 8  # grid measurements at most (they stop once no beat is added)
 MIN_COVERAGE = 0.25  # the grid must span at least this share of the file
 REFERENCE_S = 12.0  # the tracker's local tempo is folded to the related tempo nearest a median this long
@@ -126,7 +127,7 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
     x, sr = audio.samples, audio.sr
     env, fps = onset_envelope(x, sr, settings.hop)
     window = int(librosa.time_to_frames(8.0, sr=ANALYSIS_SR, hop_length=settings.hop))
-    tg = librosa.feature.tempogram(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop, win_length=window)
+    tg = tempogram(env, window, TEMPOGRAM_STEP)  # column j: envelope frame j * TEMPOGRAM_STEP
     bpms = librosa.tempo_frequencies(tg.shape[0], sr=ANALYSIS_SR, hop_length=settings.hop)
     typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
     level = choose_level([(tg.mean(axis=1), typical, 1.0)], bpms, RATIOS)
@@ -183,7 +184,7 @@ def _one_tempo(tg: np.ndarray, bpms: np.ndarray, bpm: float, fps: float) -> bool
     octaves = np.log2(local / bpm)
     if np.mean(np.abs(octaves - np.round(octaves)) < np.log2(1 + STEADY_TOL)) < STEADY_SHARE:
         return False
-    n = int(min(12, max(4, tg.shape[1] / fps / STEADY_PART_S)))
+    n = int(min(12, max(4, tg.shape[1] * TEMPOGRAM_STEP / fps / STEADY_PART_S)))
     chosen = [bpm * choose_level([(tg[:, part].mean(axis=1), bpm, 1.0)], bpms, RATIOS).factor
               for part in np.array_split(np.arange(tg.shape[1]), n)]
     classes = np.round(np.log2(np.array(chosen) / bpm) * 12) % 12  # semitone class: octaves are one class
@@ -198,8 +199,8 @@ def _tracked(audio: Audio, settings: BeatSettings, env: np.ndarray, fps: float, 
 
     x, sr = audio.samples, audio.sr
     prior = stats.uniform(BPM_RANGE[0], BPM_RANGE[1] - BPM_RANGE[0])
-    local_bpm = _steady(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop,
-                                              aggregate=None, prior=prior), fps)
+    local = librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop, aggregate=None, prior=prior)
+    local_bpm = _steady(np.repeat(local, TEMPOGRAM_STEP)[: env.shape[0]], fps)
     _, frames = librosa.beat.beat_track(onset_envelope=env, sr=ANALYSIS_SR, hop_length=settings.hop,
                                         bpm=local_bpm, units="frames")
     if frames.shape[0] < MIN_BEATS:
@@ -264,7 +265,7 @@ def _segment_level(fit: TempoFit, k: np.ndarray, t: np.ndarray, tg: np.ndarray, 
         sel = (k >= (fit.starts[j] if j else k.min())) & (k < (bounds[j] if j < len(bounds) else k.max() + 1))
         if np.sum(sel) < 2:
             continue
-        a, b = (int(v * fps) for v in (t[sel].min(), t[sel].max()))
+        a, b = (int(v * fps / TEMPOGRAM_STEP) for v in (t[sel].min(), t[sel].max()))
         frames = slice(max(0, a), max(a + 1, min(tg.shape[1], b)))
         parts.append((tg[:, frames].mean(axis=1), float(bpm), float(t[sel].max() - t[sel].min())))
     return choose_level(parts or [(tg.mean(axis=1), float(np.median(fit.bpms)), 1.0)], bpms, POWERS_OF_TWO)

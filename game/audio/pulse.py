@@ -21,8 +21,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["RATIOS", "POWERS_OF_TWO", "PRIOR_BPM", "PRIOR_OCTAVES", "LevelChoice", "PhaseChoice", "beat_phase",
-           "choose_level", "level_strength", "comb_phase", "refine_bpm"]
+__all__ = ["POWERS_OF_TWO", "PRIOR_BPM", "PRIOR_OCTAVES", "RATIOS", "LevelChoice", "PhaseChoice", "beat_phase",
+           "choose_level", "comb_phase", "level_strength", "refine_bpm", "tempogram"]
 
 PRIOR_BPM = 120.0  # centre of the tempo preference (beats per minute)
 PRIOR_OCTAVES = 1.0  # its standard deviation, in octaves
@@ -49,6 +49,19 @@ class PhaseChoice:
 
     shift: bool
     margin: float
+
+
+def tempogram(env: np.ndarray, win: int, step: int) -> np.ndarray:
+    """librosa's autocorrelation tempogram (a centred Hann window of ``win`` frames, each column normalised to
+    its lag 0) at every ``step``-th envelope frame only: ``(win, ceil(frames / step))``."""
+    from scipy.signal import get_window
+
+    n = env.shape[0]
+    padded = np.pad(env, (win // 2, win // 2), mode="linear_ramp", end_values=(0, 0))
+    frames = np.lib.stride_tricks.sliding_window_view(padded, win)[:n:step] * get_window("hann", win, fftbins=True)
+    ac = np.fft.irfft(np.abs(np.fft.rfft(frames, 2 * win, axis=1)) ** 2, 2 * win, axis=1)[:, :win]
+    ac /= np.maximum(np.max(np.abs(ac), axis=1, keepdims=True), np.finfo(np.float64).tiny)
+    return ac.T
 
 
 def _log_prior(bpm: float) -> float:

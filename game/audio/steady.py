@@ -1,14 +1,14 @@
 """The grid of a song with one tempo: seeded from the envelope's spectrum, grown out from the music's middle.
 
-1. The exact tempo near the chosen level, and a first phase, from the onset envelope's spectrum
-   (:mod:`game.audio.pulse`).
+1. The exact tempo near the chosen level from the onset envelope's spectrum, a first phase where the
+   envelope sums highest on that grid (:mod:`game.audio.pulse`).
 2. Around the middle of the music every grid beat's attack is measured and a line fitted to the clear
    ones (outliers dropped); each round doubles the span, until the grid covers the file. The first
    round looks ``WIDE_S`` early: the envelope peaks after the attacks.
 3. The beat goes on the stronger of the grid and its half-beat shift (:func:`pulse.beat_phase`).
 
-:func:`steady_grid` returns None when one tempo does not hold over the music (a stretch of it where
-the grid finds few attacks while the rest finds many): such a song is left to the beat tracker.
+Whether a song keeps one tempo is decided before (``game.audio.beats``); :func:`steady_grid` returns None
+only when the grid finds fewer than ``MIN_BEATS`` clear attacks.
 """
 
 from __future__ import annotations
@@ -28,8 +28,7 @@ WINDOW_S = 0.025  # later rounds: at most this either side of the grid...
 WINDOW_BEATS = 0.12  # ... and at most this share of a beat
 FLOOR = 0.2  # an attack counts when it rises at least this share of the median attack
 OUTLIER_S = 0.004  # residuals beyond max(this, 4 robust sigmas) are dropped from the line
-PARTS = 8  # the music is cut into this many stretches to check that one tempo holds
-HOLD_SHARE = 0.4  # each stretch must find at least this share of the median stretch's beats
+MIN_BEATS = 8
 SILENT_DB = -35.0  # the music spans the 0.5 s blocks louder than this against the file's RMS
 
 
@@ -145,10 +144,6 @@ def steady_grid(x: np.ndarray, sr: int, env: np.ndarray, fps: float, bpm: float)
     ks = _grid_range(t0, period, 0.0, x.shape[0] / sr)
     beats, _ = measure_beats(x, sr, ks, t0 + period * ks, window, window)
     inside = _grid_range(t0, period, span[0], span[1])
-    if inside.shape[0] < PARTS * 2 or beats.k.shape[0] < 8:
+    if beats.k.shape[0] < MIN_BEATS:
         return None
-    hits = np.isin(inside, beats.k)
-    rates = np.array([np.mean(part) for part in np.array_split(hits, PARTS)])
-    if np.min(rates) < HOLD_SHARE * float(np.median(rates)):
-        return None
-    return SteadyGrid(t0, period, beats, phase, float(np.mean(hits)))
+    return SteadyGrid(t0, period, beats, phase, float(np.mean(np.isin(inside, beats.k))) if inside.size else 0.0)

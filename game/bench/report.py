@@ -98,6 +98,30 @@ def _reliability(results: dict[str, Any]) -> list[str]:
     return out
 
 
+AUTOCHART_COLUMNS = ("song", "set", "true_bpm", "bpm", "octave_ok", "median_beat_ms", "p95_beat_ms", "bpm_changes",
+                     "true_bpm_changes", "confidence", "octave_margin", "phase_margin", "seconds", "speed",
+                     "autoplay_min_pct", "grid_lag_ms", "raw_median_beat_ms")
+AUTOCHART_TARGETS = ("Targets: tempo octave right on every song, BPM within 0.05 of the truth for constant-tempo "
+                     "songs, median beat error <= 10 ms, no spurious BPM change, >= 20x real time after the first "
+                     "run, every generated chart 100 % on autoplay.")
+
+
+def _autochart(results: dict[str, Any]) -> list[str]:
+    """Per song (real set and bundled) and per chart (meter and density)."""
+    out = ["", "## Autochart", "", "Real set: Debian's fretsonfire-songs-sectoid (human MIDI tempo maps; the human "
+           "grid placed on the audio by each song's measured lag, `grid_lag_ms`; `raw_median_beat_ms` against the "
+           "MIDI grid as written). Bundled: the synthesizer's songs against their composition. " + AUTOCHART_TARGETS,
+           ""]
+    section = results.get("autochart")
+    if not isinstance(section, list):
+        return out + [_skipped_or_failed(section)]
+    out += _table(section, AUTOCHART_COLUMNS)
+    rows = [{"song": r["song"], **c} for r in section for c in r.get("charts", [])]
+    out += ["", "Per chart: meter and density (rows a second), jumps, holds, 8th and 16th rows.", ""]
+    out += _table(rows, ("song", "difficulty", "meter", "rows", "nps", "jumps", "holds", "eighths", "sixteenths"))
+    return out
+
+
 def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
     """The readable report."""
     meta = results["meta"]
@@ -184,6 +208,7 @@ def markdown(results: dict[str, Any], plots: Sequence[str] = ()) -> str:
     else:
         out += [_skipped_or_failed(timing)]
     out += _reliability(results)
+    out += _autochart(results)
     if plots:
         out += ["", "## Plots", ""] + [f"![{Path(p).stem}]({Path(p).name})" for p in plots]
     out += ["", "Section seconds: " + ", ".join(f"{k} {v}" for k, v in results.get("seconds", {}).items()), ""]

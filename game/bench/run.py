@@ -2,6 +2,8 @@
 
 The reliability sections run last: ``soak`` plays the demo songs back to back in the bench's window
 (``game.bench.soak``), ``fuzz`` feeds damaged files to the loaders (``game.bench.fuzz``, needs hypothesis).
+``autochart`` measures the step-chart maker on real music (``game.bench.autochart``; the real set is fetched
+through apt when absent) and on the bundled songs.
 
 A section that fails records its error (one line) and the run goes on; the report shows it. Stonehenge is
 benchmarked when its stage file exists, else skipped with a note.
@@ -48,7 +50,7 @@ class BenchConfig:
     soak_fps: float = 10.0
     fuzz_cases: int | None = None  # per fuzz target; None: the test suite's counts (game.bench.fuzz.CASES)
     sections: tuple[str, ...] = field(default=("shadow", "bias", "shading", "dynamic_update", "sky", "frames",
-                                               "target", "timing", "loading", "soak", "fuzz"))
+                                               "target", "timing", "loading", "soak", "fuzz", "autochart"))
 
 
 QUICK = BenchConfig(
@@ -108,6 +110,15 @@ def _fuzz(config: BenchConfig, log: Callable[[str], None], ctx: RenderContext) -
 
     with tempfile.TemporaryDirectory(prefix="cam2dance-fuzz-") as tmp:
         return fuzz_all(Path(tmp), config.fuzz_cases, log, ctx)  # drawn text on the bench's own context
+
+
+def _autochart(results: dict[str, Any], log: Callable[[str], None]) -> list[dict]:
+    from game.bench.autochart import autochart_bench
+
+    records, missing = autochart_bench(log)
+    if missing:
+        results["meta"]["notes"].append(f"autochart: real set not measured ({missing})")
+    return records
 
 
 def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dict[str, Any]:
@@ -178,6 +189,7 @@ def _run(window: Window, config: BenchConfig, log: Callable[[str], None]) -> dic
         "loading": lambda: [stage_loading(ctx, d, config.frame_size) for d in descriptors],
         "soak": lambda: _soak(window, config),
         "fuzz": lambda: _fuzz(config, log, ctx),
+        "autochart": lambda: _autochart(results, log),
     }
     try:
         for name, job in work.items():

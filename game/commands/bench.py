@@ -17,7 +17,7 @@ from game.stages.effect_params import FILTERS  # GL-free: the CLI builds its par
 
 # game.bench.run's sections, written out: this module must not import OpenGL (a unit test keeps them equal)
 SECTIONS = ("shadow", "bias", "shading", "dynamic_update", "sky", "frames", "target", "timing", "loading", "soak",
-            "fuzz")
+            "fuzz", "autochart")
 
 
 def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
@@ -29,7 +29,7 @@ def add_bench_parser(subparsers: Any) -> argparse.ArgumentParser:
     p.add_argument("--size", type=Size(), default=None, help="frame size WxH of the frame sections")
     p.add_argument("--section", action="append", default=None, choices=SECTIONS,
                    help="run only this section (repeatable): shadow, bias, shading, dynamic_update, sky, frames, "
-                        "target, timing, loading, soak, fuzz")
+                        "target, timing, loading, soak, fuzz, autochart")
     p.add_argument("--filter", choices=FILTERS, default=None, help="shadow filter of the frame sections' stages")
     p.add_argument("--map-size", type=Integer(16, 16384), default=None,
                    help="shadow map size of the frame sections' stages")
