@@ -2,6 +2,9 @@
 
 Clicks, drum patterns at 90, 128 and 174 BPM, a tempo step, a tempo ramp and a song that starts
 after seconds of silence. Each case is short (about 20 s) so tests and benchmarks stay quick.
+
+``PLAYED_NAMES`` are played as a person plays: every hit off the grid by a few milliseconds (normal,
+``PLAYED_SIGMA_S``) and at its own loudness, over a steady tempo; the truth is the grid they were played to.
 """
 
 from __future__ import annotations
@@ -15,7 +18,7 @@ from game.audio.compose import DrumPattern, Section, SongSpec, TempoMap, beat_ti
 from game.audio.decode import Audio
 from game.audio.synth import SAMPLE_RATE, Tone, render
 
-__all__ = ["BeatCase", "CASE_NAMES", "make_case", "make_cases"]
+__all__ = ["BeatCase", "CASE_NAMES", "PLAYED_NAMES", "PLAYED_SIGMA_S", "make_case", "make_cases"]
 
 F = Fraction
 _HATS = "x.x.x.x.x.x.x.x."
@@ -23,6 +26,8 @@ _ROCK = DrumPattern("x.....x...x.....", "....x.......x...", _HATS)
 _FOUR = DrumPattern("x...x...x...x...", "....x.......x...", "x...x...x...x...", "..x...x...x...x.")
 _DNB = DrumPattern("x.........x.....", "....x..o.o..x...", _HATS)
 CASE_NAMES = ("clicks_120", "drums_90", "drums_128", "drums_174", "tempo_step", "tempo_ramp", "silent_start")
+PLAYED_NAMES = ("played_135", "played_97")
+PLAYED_SIGMA_S = 0.007
 
 
 @dataclass(frozen=True)
@@ -51,8 +56,28 @@ def _clicks(bpm: int, beats: int, lead_in: float) -> BeatCase:
     return BeatCase(f"clicks_{bpm}", audio, times, ((0.0, float(bpm)),))
 
 
+def _played(bpm: float, seconds: float, seed: int) -> BeatCase:
+    """A rock beat with a bass line, every hit off the grid by ``PLAYED_SIGMA_S`` (normal) and at its own loudness:
+    kick on 1 and 3, snare on 2 and 4, hats on the 8ths, a bass note held on each beat."""
+    rng = np.random.default_rng(seed)
+    period = 60.0 / bpm
+    lead_in = 0.4
+    beats = lead_in + period * np.arange(int((seconds - lead_in) / period))
+    tones = []
+    for i, t in enumerate(beats.tolist()):
+        def hit(voice: str, at: float, loud: float, length: float = 0.0, pitch: float = 0.0) -> None:
+            tones.append(Tone(voice, max(0.0, at + float(rng.normal(0.0, PLAYED_SIGMA_S))), length, pitch,
+                              float(np.clip(loud * rng.uniform(0.8, 1.0), 0.1, 1.0))))
+        hit("kick" if i % 2 == 0 else "snare", t, 1.0)
+        hit("hat", t, 0.7)
+        hit("hat", t + period / 2, 0.5)
+        hit("bass", t, 0.8, 0.9 * period, (36, 36, 43, 41)[(i // 4) % 4])
+    audio = Audio(render(tones, float(beats[-1]) + 1.5, seed=seed), SAMPLE_RATE)
+    return BeatCase(f"played_{bpm:g}", audio, beats, ((0.0, float(bpm)),))
+
+
 def make_case(name: str) -> BeatCase:
-    """The test case called ``name`` (one of ``CASE_NAMES``)."""
+    """The test case called ``name`` (one of ``CASE_NAMES`` or ``PLAYED_NAMES``)."""
     if name == "clicks_120":
         return _clicks(120, 40, 0.5)
     if name == "drums_90":
@@ -68,7 +93,11 @@ def make_case(name: str) -> BeatCase:
         return _song(name, TempoMap(ramp, lead_in=F(1, 4)), _FOUR, 16)
     if name == "silent_start":
         return _song(name, TempoMap(((F(0), F(140)),), lead_in=F(6)), _FOUR, 8)
-    raise KeyError(f"no beat test case {name!r}; known: {CASE_NAMES}")
+    if name == "played_135":
+        return _played(135.0, 60.0, 11)
+    if name == "played_97":
+        return _played(97.0, 60.0, 12)
+    raise KeyError(f"no beat test case {name!r}; known: {CASE_NAMES + PLAYED_NAMES}")
 
 
 def make_cases(names: tuple[str, ...] = CASE_NAMES) -> list[BeatCase]:

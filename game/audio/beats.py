@@ -157,16 +157,19 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
 
 
 def _clarity(env: np.ndarray, fps: float, grid: BeatGrid, span: tuple[float, float]) -> float:
-    """How much the beats stand out: the onset envelope just after the grid's beats over its level just after
-    any moment of the music, mapped from 1 (none) to ``CLEAR_CONTRAST`` (clear) onto 0..1."""
+    """How much the pulse stands out: the onset envelope just after the grid's beats (or its half-beats, when
+    those are the louder) over its level just after any moment of the music, mapped from 1 (no pulse) to
+    ``CLEAR_CONTRAST`` (clear) onto 0..1."""
     a, b = int(span[0] * fps), max(int(span[0] * fps) + 1, int(span[1] * fps))
-    beats = grid.time_of(np.arange(-4.0, grid.beat_numbers.max() + 5.0 if grid.beat_numbers.size else 4.0))
-    beats = beats[(beats >= span[0]) & (beats <= span[1])]
-    if beats.size == 0:
-        return 0.0
+    last = float(grid.beat_numbers.max()) + 5.0 if grid.beat_numbers.size else 4.0
     frames = np.arange(a, min(b, env.shape[0])) / fps
-    contrast = float(np.mean(envelope_at(env, fps, beats, CONTRAST_S))) / (
-        float(np.mean(envelope_at(env, fps, frames, CONTRAST_S))) + 1e-12)
+    base = float(np.mean(envelope_at(env, fps, frames, CONTRAST_S))) + 1e-12 if frames.size else 1.0
+    contrast = 0.0
+    for shift in (0.0, 0.5):
+        beats = grid.time_of(np.arange(-4.0, last) + shift)
+        beats = beats[(beats >= span[0]) & (beats <= span[1])]
+        if beats.size:
+            contrast = max(contrast, float(np.mean(envelope_at(env, fps, beats, CONTRAST_S))) / base)
     return float(np.clip((contrast - 1.0) / (CLEAR_CONTRAST - 1.0), 0.0, 1.0))
 
 

@@ -8,7 +8,10 @@ over the runner-up, in natural-log units: 0 is a coin toss, 0.3 means the winner
 stronger.
 
 Phase: the grid and the grid shifted by half a beat are compared by the attack strength at their beats
-(the onset envelope just after each beat); the beat is on the stronger one, the margin is the log ratio.
+(the onset envelope just after each beat) and, where both were measured, by how tightly their attacks
+keep time (a drummer plays the beat to the grid; guitars and cymbals between the beats scatter more:
+on one real song the off-beats are the louder attacks, but scatter five times as much). The margin is
+the summed log ratio.
 
 Exact tempo: the envelope's spectrum (its fundamental and harmonics at once) peaks at the beat rate
 far more sharply than the tempogram's bins; :func:`refine_bpm` finds that peak near a level, and
@@ -31,6 +34,7 @@ POWERS_OF_TWO = (0.5, 1.0, 2.0)
 LEVEL_TOL = 0.03  # a level's strength: the tempogram's best bin within this fraction of its tempo
 HARMONICS = 4  # the exact tempo: the envelope spectrum's fundamental plus its first harmonics
 SEARCH = 0.04  # ... looked for within this fraction of the level's tempo
+SCATTER_FLOOR_S = 0.001  # timing scatter below this counts as this (the measurement's own precision)
 PAD = 8  # the spectrum is sampled this many times finer than the envelope's length resolves
 
 
@@ -124,7 +128,12 @@ def comb_phase(env: np.ndarray, fps: float, period: float, lo: float, hi: float)
     return where
 
 
-def beat_phase(on: np.ndarray, off: np.ndarray) -> PhaseChoice:
-    """On the beat or on the half-beat, from the attack strengths measured at each (same count)."""
+def beat_phase(on: np.ndarray, off: np.ndarray, scatter: tuple[float, float] | None = None) -> PhaseChoice:
+    """On the beat or on the half-beat: the log ratio of the attack strengths measured at each, plus (when given)
+    the log ratio of the timing scatter of the attacks each grid measured, ``(on, off)``, floored at
+    ``SCATTER_FLOOR_S``: the beat is where the music is louder and keeps time more tightly."""
     a, b = float(np.mean(on)) + 1e-12, float(np.mean(off)) + 1e-12
-    return PhaseChoice(b > a, abs(float(np.log(a / b))))
+    score = float(np.log(a / b))
+    if scatter is not None:
+        score += float(np.log(max(scatter[1], SCATTER_FLOOR_S) / max(scatter[0], SCATTER_FLOOR_S)))
+    return PhaseChoice(score < 0, abs(score))

@@ -5,7 +5,8 @@
 2. Around the middle of the music every grid beat's attack is measured and a line fitted to the clear
    ones (outliers dropped); each round doubles the span, until the grid covers the file. The first
    round looks ``WIDE_S`` early: the envelope peaks after the attacks.
-3. The beat goes on the stronger of the grid and its half-beat shift (:func:`pulse.beat_phase`).
+3. The grid and its half-beat shift are both grown; the beat goes on the one whose attacks are
+   stronger and keep time more tightly (:func:`pulse.beat_phase`).
 
 Whether a song keeps one tempo is decided before (``game.audio.beats``); :func:`steady_grid` returns None
 only when the grid finds fewer than ``MIN_BEATS`` clear attacks.
@@ -100,6 +101,14 @@ def _line(k: np.ndarray, t: np.ndarray) -> tuple[float, float, np.ndarray]:
     return t0, period, used
 
 
+def _scatter(beats: Measured, t0: float, period: float) -> float:
+    """Robust timing scatter (seconds) of measured beats around the line ``t0 + k * period``."""
+    if beats.k.shape[0] < 2:
+        return np.inf
+    r = beats.t - (t0 + period * beats.k)
+    return 1.4826 * float(np.median(np.abs(r - np.median(r))))
+
+
 def _grid_range(t0: float, period: float, lo: float, hi: float) -> np.ndarray:
     return np.arange(int(np.ceil((lo - t0) / period)), int(np.floor((hi - t0) / period)) + 1)
 
@@ -133,13 +142,11 @@ def steady_grid(x: np.ndarray, sr: int, env: np.ndarray, fps: float, bpm: float)
     period = 60.0 / bpm
     span = music_span(x, sr)
     t0 = comb_phase(env, fps, period, *span)
-    t0, period, _ = _grow(x, sr, t0, period, span)
-    ks = _grid_range(t0, period, span[0], span[1])
-    on, off = envelope_at(env, fps, t0 + period * ks), envelope_at(env, fps, t0 + period * (ks + 0.5))
-    phase = beat_phase(on, off)
-    if phase.shift:
-        t0 += 0.5 * period
-        t0, period, _ = _grow(x, sr, t0, period, span)
+    grids = [_grow(x, sr, t0 + shift * period, period, span) for shift in (0.0, 0.5)]
+    strength = [envelope_at(env, fps, t + p * _grid_range(t, p, span[0], span[1])) for t, p, _ in grids]
+    scatter = [_scatter(beats, t, p) for t, p, beats in grids]
+    phase = beat_phase(strength[0], strength[1], (scatter[0], scatter[1]))
+    t0, period, _ = grids[1 if phase.shift else 0]
     window = min(WINDOW_S, WINDOW_BEATS * period)
     ks = _grid_range(t0, period, 0.0, x.shape[0] / sr)
     beats, _ = measure_beats(x, sr, ks, t0 + period * ks, window, window)

@@ -160,19 +160,28 @@ def _bundled_cases() -> list[tuple]:
     return cases
 
 
+def _warm_up() -> None:
+    """Chart two short synthetic clips, one through each beat path: librosa's import and numba's compilation of
+    the tracker are paid here, not by the first song measured."""
+    from game.audio.beat_testset import make_case
+    from game.audio.beats import analyze_beats
+    from game.chart.autochart import generate_charts
+
+    for name in ("drums_128", "tempo_step"):  # one tempo; a tempo change (librosa's tracker)
+        case = make_case(name)
+        generate_charts(case.audio, analyze_beats(case.audio))
+
+
 def autochart_bench(log: Callable[[str], None] = print) -> tuple[list[dict[str, Any]], str]:
     """Measure autochart on the real set (fetched when absent) and the bundled songs: the records, and why the
     real set is missing ("" when it is there)."""
-    from game.chart.autochart_song import chart_file
-
     real, why = _real_cases(log)
     cases = real + _bundled_cases()
     records = []
     with tempfile.TemporaryDirectory(prefix="cam2dance-autochart-bench-") as tmp:
-        if cases:
-            start = time.perf_counter()
-            chart_file(cases[0][0], Path(tmp) / "warmup")
-            log(f"bench autochart: warm-up run (librosa import, numba compilation) {time.perf_counter() - start:.1f} s")
+        start = time.perf_counter()
+        _warm_up()
+        log(f"bench autochart: warm-up run (librosa import, numba compilation) {time.perf_counter() - start:.1f} s")
         for path, name, which, truth, tempo, extra in cases:
             raw = extra.pop("raw_beats", None)
             record = _measure(path, name, which, truth, tempo, Path(tmp) / which / name, extra, raw)

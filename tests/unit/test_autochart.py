@@ -94,3 +94,47 @@ def test_notes_land_on_the_music(song: Song, tmp_path: Path) -> None:
     for chart in song.charts:
         d = np.min(np.abs(chart.notes.time[:, None] - sixteenths[None, :]), axis=1)
         assert np.max(d) < 0.005, chart.difficulty
+
+
+def test_five_distinct_meters_from_1_to_12(song: Song) -> None:
+    meters = [c.meter for c in song.charts]
+    assert len(set(meters)) == 5 and meters == sorted(meters) and 1 <= meters[0] and meters[-1] <= 12
+
+
+def _longest_run(beats: np.ndarray, step: float) -> int:
+    """Most rows in a row ``step`` beats apart."""
+    rows = np.unique(beats)
+    best = run = 1
+    for gap in np.diff(rows):
+        run = run + 1 if np.isclose(gap, step) else 1
+        best = max(best, run)
+    return best
+
+
+def test_levels_differ_in_rhythm(song: Song) -> None:
+    """Beginner steps at most every other beat, Medium's eighths come in figures of three at most, Hard streams
+    them, only Challenge has sixteenths."""
+    charts = {c.difficulty: c for c in song.charts}
+    assert np.min(np.diff(np.unique(charts["Beginner"].notes.beat))) >= 2.0
+    assert _longest_run(charts["Medium"].notes.beat, 0.5) <= 3
+    assert _longest_run(charts["Hard"].notes.beat, 0.5) > 3
+    for name, chart in charts.items():
+        sixteenths = np.isclose(chart.notes.beat % 0.5, 0.25)
+        assert np.any(sixteenths) == (name == "Challenge"), name
+
+
+def test_ssc_opens_with_the_beat_confidence(song: Song) -> None:
+    text = next(song.folder.glob("*.ssc")).read_text(encoding="utf-8")
+    first = text.splitlines()[0]
+    assert first.startswith("// Cam2Dance autochart: beat confidence ") and "BPM 174" in first
+
+
+def test_title_and_artist_come_from_the_tags(tmp_path: Path) -> None:
+    case = make_case("clicks_120")
+    tagged, bare = tmp_path / "track01.flac", tmp_path / "My Song.wav"
+    with sf.SoundFile(tagged, "w", case.audio.sr, 1, subtype="PCM_16") as f:
+        f.title, f.artist = "Clockwork Heart", "The Metronomes"
+        f.write(case.audio.samples)
+    sf.write(bare, case.audio.samples, case.audio.sr)
+    songs = [load_song(autochart_file(p, tmp_path / "Songs", ("Easy",)).parent) for p in (tagged, bare)]
+    assert [(s.title, s.artist) for s in songs] == [("Clockwork Heart", "The Metronomes"), ("My Song", "")]
