@@ -98,7 +98,7 @@ def test_notes_land_on_the_music(song: Song, tmp_path: Path) -> None:
 
 def test_five_distinct_meters_from_1_to_12(song: Song) -> None:
     meters = [c.meter for c in song.charts]
-    assert len(set(meters)) == 5 and meters == sorted(meters) and 1 <= meters[0] and meters[-1] <= 12
+    assert len(set(meters)) == 5 and meters == sorted(meters) and meters[0] >= 1 and meters[-1] <= 12
 
 
 def _longest_run(beats: np.ndarray, step: float) -> int:
