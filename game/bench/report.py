@@ -98,9 +98,9 @@ def _reliability(results: dict[str, Any]) -> list[str]:
     return out
 
 
-AUTOCHART_COLUMNS = ("song", "set", "true_bpm", "bpm", "octave_ok", "median_beat_ms", "p95_beat_ms", "bpm_changes",
-                     "true_bpm_changes", "confidence", "octave_margin", "phase_margin", "seconds", "speed",
-                     "autoplay_min_pct", "grid_lag_ms", "raw_median_beat_ms")
+AUTOCHART_COLUMNS = ("song", "set", "true_bpm", "bpm", "bpm_error", "octave_ok", "median_beat_ms", "p95_beat_ms",
+                     "bpm_changes", "true_bpm_changes", "confidence", "octave_margin", "phase_margin", "seconds",
+                     "speed", "autoplay_min_pct", "grid_lag_ms", "raw_median_beat_ms")
 AUTOCHART_TARGETS = ("Targets: tempo octave right on every song, BPM within 0.05 of the truth for constant-tempo "
                      "songs, median beat error <= 10 ms, no spurious BPM change, >= 20x real time after the first "
                      "run, every generated chart 100 % on autoplay.")

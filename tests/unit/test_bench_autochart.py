@@ -69,10 +69,10 @@ def test_beat_errors_against_the_chart_timing() -> None:
 def test_report_has_the_song_and_chart_tables() -> None:
     meta = {"date": "now", "renderer": {"renderer": "r", "vendor": "v", "version": "1"}, "python": "3",
             "machine": "m", "notes": []}
-    record = {"song": "Feelings", "set": "real", "true_bpm": 95.0, "bpm": 95.0, "octave_ok": True,
+    record = {"song": "Feelings", "set": "real", "true_bpm": 95.0, "bpm": 95.0, "bpm_error": 0.0, "octave_ok": True,
               "median_beat_ms": 5.3, "p95_beat_ms": 5.4, "bpm_changes": 0, "confidence": 0.18, "seconds": 2.0,
               "charts": [{"difficulty": "Easy", "meter": 3, "rows": 265, "nps": 1.03, "jumps": 0, "holds": 25,
                           "eighths": 0, "sixteenths": 0}]}
     text = markdown({"meta": meta, "autochart": [record]})
-    assert "## Autochart" in text and "| Feelings | real | 95.00 | 95.00 | True | 5.30 |" in text
+    assert "## Autochart" in text and "| Feelings | real | 95.00 | 95.00 | 0.00 | True | 5.30 |" in text
     assert "| Feelings | Easy | 3 | 265 | 1.03 |" in text
