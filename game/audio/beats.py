@@ -3,7 +3,7 @@
 1. librosa's onset envelope and its autocorrelation tempogram. The tempo level (the strongest
    periodicity under a tempo preference) is chosen against its relatives 1/2, 2/3, 3/2 and 2 with a
    margin (:mod:`pulse`).
-2. A song whose local tempo stays at that level (up to octave slips of the local estimate) gets
+2. A song whose local tempo stays at that level (up to octave slips of the local estimate) gets a
    one-tempo grid grown from the middle of the music, put on the beat rather than the off-beat
    (:mod:`steady`).
 3. Other songs go through librosa's dynamic-programming tracker with a time-varying tempo whose prior is
@@ -27,7 +27,17 @@ import numpy as np
 from game.audio.decode import Audio, AudioError
 from game.audio.knots import settle_knots
 from game.audio.onsets import ANALYSIS_SR, attack_times, onset_envelope
-from game.audio.pulse import POWERS_OF_TWO, RATIOS, LevelChoice, PhaseChoice, beat_phase, choose_level, tempogram
+from game.audio.pulse import (
+    POWERS_OF_TWO,
+    PRIOR_BPM,
+    PRIOR_OCTAVES,
+    RATIOS,
+    LevelChoice,
+    PhaseChoice,
+    beat_phase,
+    choose_level,
+    tempogram,
+)
 from game.audio.steady import envelope_at, music_span, steady_grid
 from game.audio.tempo import TempoFit, fit_tempo, grid_times, number_beats
 
@@ -43,9 +53,9 @@ STEADY_S = 4.0  # ... then median-filtered over this long
 FOLD_RATIOS = (0.5, 2 / 3, 1.0, 1.5, 2.0)
 STEADY_OCTAVES = 0.3  # the one-tempo check: local tempo peaks under a prior this narrow around the level...
 STEADY_TOL = 0.04  # ... within this fraction of it, or of an octave of it...
-STEADY_SHARE = 0.7  # ... on at least this share of the song, whose parts keep the same level
+STEADY_SHARE = 0.7  # ... on at least this share of the song; and its parts choose the same level (or octaves)
 STEADY_PART_S = 10.0  # parts of about this long (4 to 12 of them)
-STEADY_PARTS_SHARE = 2 / 3
+STEADY_PARTS_SHARE = 2 / 3  # ... on at least this share of the parts
 SILENT_DB = -45.0  # a beat window this far below the song's RMS is silent (a stop or a break)
 FIRST_BEAT_BIAS = 1.3  # the downbeat evidence must beat the first music beat's phase by this factor
 MAX_STOP_BEATS = 4  # longer silences inside the music are left as silent beats
@@ -129,7 +139,8 @@ def analyze_beats(audio: Audio, settings: BeatSettings = BeatSettings()) -> Beat
     window = int(librosa.time_to_frames(8.0, sr=ANALYSIS_SR, hop_length=settings.hop))
     tg = tempogram(env, window, TEMPOGRAM_STEP)  # column j: envelope frame j * TEMPOGRAM_STEP
     bpms = librosa.tempo_frequencies(tg.shape[0], sr=ANALYSIS_SR, hop_length=settings.hop)
-    typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop)[0])
+    typical = float(librosa.feature.tempo(tg=tg, sr=ANALYSIS_SR, hop_length=settings.hop, start_bpm=PRIOR_BPM,
+                                          std_bpm=PRIOR_OCTAVES)[0])
     level = choose_level([(tg.mean(axis=1), typical, 1.0)], bpms, RATIOS)
     bpm = typical * level.factor
     found = None

@@ -48,7 +48,6 @@ class SteadyGrid(NamedTuple):
     period: float
     beats: Measured
     phase: PhaseChoice
-    hit_rate: float  # share of the grid beats inside the music with a clear attack
 
 
 def music_span(x: np.ndarray, sr: int) -> tuple[float, float]:
@@ -150,7 +149,6 @@ def steady_grid(x: np.ndarray, sr: int, env: np.ndarray, fps: float, bpm: float)
     window = min(WINDOW_S, WINDOW_BEATS * period)
     ks = _grid_range(t0, period, 0.0, x.shape[0] / sr)
     beats, _ = measure_beats(x, sr, ks, t0 + period * ks, window, window)
-    inside = _grid_range(t0, period, span[0], span[1])
     if beats.k.shape[0] < MIN_BEATS:
         return None
-    return SteadyGrid(t0, period, beats, phase, float(np.mean(np.isin(inside, beats.k))) if inside.size else 0.0)
+    return SteadyGrid(t0, period, beats, phase)

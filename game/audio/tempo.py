@@ -178,8 +178,18 @@ def _design(k: np.ndarray, knots: list[int]) -> np.ndarray:
 
 
 def _solve(k: np.ndarray, t: np.ndarray, knots: list[int]) -> tuple[np.ndarray, float]:
+    """Least squares by the normal equations on scaled columns, times about 0 (a small system: LAPACK's SVD,
+    threaded by OpenBLAS, costs ten times more on a busy machine)."""
     a = _design(k, knots)
-    coef, *_ = np.linalg.lstsq(a, t, rcond=None)
+    scale = np.maximum(np.max(np.abs(a), axis=0), 1e-12)
+    shift = float(np.mean(t))
+    b = a / scale
+    gram = np.einsum("ij,ik->jk", b, b)
+    try:
+        coef = np.linalg.solve(gram, np.einsum("ij,i->j", b, t - shift)) / scale
+    except np.linalg.LinAlgError:  # collinear columns (two knots on the same beat): the general solver
+        coef, *_ = np.linalg.lstsq(a, t - shift, rcond=None)
+    coef[0] += shift
     r = t - a @ coef
     return coef, float(np.sum(r * r))
 
