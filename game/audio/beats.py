@@ -297,7 +297,9 @@ def _check_beat(audio: Audio, grid: BeatGrid) -> None:
     """Refuse audio with no beat to chart: beats that do not stand out, or beats over a small part of the file."""
     clarity = grid.report.clarity if grid.report is not None else 1.0
     if clarity < MIN_CLARITY:
-        raise AudioError(f"{_name(audio)}: no steady beat found (the beats stand out {clarity:.2f} of a clear beat)")
+        stands, needs = (1.0 + c * (CLEAR_CONTRAST - 1.0) for c in (clarity, MIN_CLARITY))
+        raise AudioError(f"{_name(audio)}: no steady beat found (its strongest pulse stands out {stands:.2f}x from "
+                         f"the rest of the audio; a beat needs {needs:.1f}x)")
     covered = float(grid.beats[-1] - grid.beats[0]) if grid.beats.shape[0] > 1 else 0.0
     if covered < MIN_COVERAGE * audio.duration:
         raise AudioError(f"{_name(audio)}: no steady beat found (a beat only over {covered:.0f} s of "
