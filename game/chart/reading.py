@@ -25,7 +25,7 @@ __all__ = ["SimfileProblem", "read_simfile", "parse_simfile", "MAX_SIMFILE_BYTES
 # StepMania's order (simfile.ENCODINGS), then latin-1, which decodes any byte string.
 ENCODINGS = ("utf-8", "cp1252", "cp932", "cp949", "latin-1")
 MAX_SIMFILE_BYTES = 4_000_000  # real simfiles are under 1 MB; StepMania caps only edits (60 kB)
-MAX_SEPARATORS = 50_000  # '#', ':' and ';': 50 charts take about 2,000; the parser needs ~10 us each
+MAX_SEPARATORS = 12_000  # '#', ':' and ';': 50 charts take about 2,000; a file at the cap reads in ~4 ms
 MAX_LINE_WORK = 5_000_000_000  # separators x characters of one line: ~0.7 s of msdparser's copying (2 cores)
 _LONG_LINE = 4096  # shorter lines cost msdparser no more than its 4096-character read buffer does
 

@@ -113,13 +113,13 @@ class ResultsScreen:
             text.draw(grade, cx, h * 0.2, int(h * 0.12), ui.grade_color(grade), anchor="center", max_width=column)
             text.draw(f"{report['score_percent']:.2f} %", cx, h * 0.31, int(h * 0.06), ui.TEXT, anchor="center",
                       max_width=column)
-            y = h * 0.36
-            size = int(h * 0.028)
+            y = h * 0.375
+            size = int(h * 0.025)
             for key, label in ROWS:
                 shown = text.draw(label, cx - dx, y, size, ui.judgment_color(key), anchor="midleft", max_width=dx)
                 text.draw(str(report["judgments"][key]), cx + dx, y, size, ui.TEXT, anchor="midright",
                           max_width=2 * dx - shown[2] - size * 0.5)
-                y += h * 0.03
+                y += h * 0.031
             text.draw(f"max combo {report['max_combo']}", cx, y + h * 0.005, size, ui.TEXT, anchor="center",
                       max_width=column)
             box_w = min(column, w * 0.3)

@@ -223,7 +223,7 @@ class SongSelectScreen:
             if i == self.index:
                 ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.5, row_h * 0.9, ui.HIGHLIGHT)
             text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT, max_width=w * 0.47)
-            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM, max_width=w * 0.47)
+            text.draw(song.artist, w * 0.05, y + row_h * 0.5, int(row_h * 0.3), ui.DIM, max_width=w * 0.47)
         scanning = draw_scan(frame, self.app.services, w * 0.05, h * 0.1, w * 0.5) if self.app else False
         if songs:
             self._draw_details(frame, songs[self.index])
@@ -285,11 +285,11 @@ class SongSelectScreen:
         if not broken:
             return
         w, h = frame.width, frame.height
-        y = h * 0.84 - 0.03 * h * min(len(broken), 3)
+        y = h * 0.84 - 0.034 * h * min(len(broken), 3)
         frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN,
                         max_width=w * 0.9)
         for item in broken[:3]:
-            y += h * 0.03
+            y += h * 0.034
             frame.text.draw(f"{item.display_name}: {item.reason}", w * 0.05, y, int(h * 0.024), ui.DIM,
                             max_width=w * 0.9)
 

@@ -73,8 +73,9 @@ def test_demo_draws_the_stage_behind_the_track(game, tiny_songs: Path, tmp_path:
     assert len(pngs) >= 3
     image = np.asarray(Image.open(pngs[len(pngs) // 2]).convert("RGB")).astype(float)
     h, w, _ = image.shape
-    # Above the floor, right of the track: the sky's gradient, blue at the top, nothing like the plain background.
-    assert _sky_fraction(image[4:int(h * 0.12), int(w * 0.65):]) > 0.95
+    # Above the floor, right of the track and below the song's block: the sky's gradient, nothing like the plain
+    # background.
+    assert _sky_fraction(image[int(h * 0.14):int(h * 0.22), int(w * 0.65):]) > 0.95
     # Behind the track's translucent backdrop: the stage, darkened, far brighter than the plain background there.
     lane = image[int(h * 0.3):int(h * 0.5), int(w * 0.3) - 20:int(w * 0.3) + 20].reshape(-1, 3)
     assert np.median(lane.max(axis=1)) > PLAIN.max() * 0.45 + 15

@@ -18,8 +18,8 @@ DEMO = ("demo", "--headless", "--autoplay", "--size", "160x90", "--fps", "4", "-
 NO_FONT = '''import pygame.font
 _Font = pygame.font.Font
 def _font(name=None, size=12, *args, **kwargs):
-    if name is None or "freesansbold" in str(name):
-        raise FileNotFoundError(2, "No such file or directory", "freesansbold.ttf")
+    if name is not None and "DejaVuSansCondensed-Bold" in str(name):  # the game's bundled font, gone
+        raise FileNotFoundError(2, "No such file or directory", str(name))
     return _Font(name, size, *args, **kwargs)
 pygame.font.Font = _font
 '''

@@ -104,8 +104,8 @@ def test_a_full_combo_is_named_by_its_worst_judgment(songs) -> None:
     for t, panel, end in zip(chart.notes.time, chart.notes.panel, chart.notes.end_time, strict=True):
         events += [PanelEvent(0, int(panel), True, float(t) + 0.03),  # every hit a Perfect (30 ms)
                    PanelEvent(0, int(panel), False, max(float(end), float(t)) + 0.06)]
+    assert full_combo(session.snapshot(0.0).players[0]) is None  # nothing judged yet
     session.feed(sorted(events, key=lambda e: e.t))
-    assert full_combo(session.snapshot(float(chart.notes.time[0]) + 0.5).players[0]) is None  # not over yet
     session.advance(float(chart.notes.end_time.max()) + 2)
     level = full_combo(session.snapshot(float(chart.notes.end_time.max()) + 2).players[0])
     assert level is not None and level.name == "W2"

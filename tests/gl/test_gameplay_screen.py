@@ -16,8 +16,9 @@ from game.chart.library import scan_songs
 from game.clock import FrameSongClock, ManualClock
 from game.config import Settings
 from game.input.autoplay import AutoplaySource
+from game.input.events import PanelEvent
 from game.input.keyboard import KeyboardSource
-from game.input.replay import load_replay
+from game.input.replay import ReplaySource, load_replay
 from game.plays import PlaySetup
 from game.render.stage_renderer import StageRenderer
 from game.scores import ScoreBook
@@ -139,7 +140,9 @@ def test_stage_is_drawn_first_behind_the_track(ctx, gl_window, tmp_path: Path, s
     h, w, _ = frame.shape
     layout = TrackLayout(app.frame, 0, 1)
     beside = slice(int(layout.left + layout.width + 20), w)
-    diff = np.abs(frame[8:, beside] - alone[8:, beside]).max(axis=2)
+    # Not compared: the score and the song's block (title, BPM, progress) above 0.16 h, Ready/Go at mid-height.
+    rows = np.r_[int(h * 0.16):int(h * 0.34), int(h * 0.52):h]
+    diff = np.abs(frame[rows][:, beside] - alone[rows][:, beside]).max(axis=2)
     assert (diff <= 2).mean() > 0.99
     lane = slice(int(layout.left) + 2, int(layout.left + layout.width) - 2)
     darkened = alone[int(h * 0.3):, lane] * (1.0 - LANE_BACKDROP[3])
@@ -159,7 +162,7 @@ def test_unknown_stage_plays_on_the_plain_background(ctx, gl_window, tmp_path: P
     assert len(app.services.messages) == 1
     message = app.services.messages[0]
     assert "no_such_stage" in message and "plain background" in message and "\n" not in message
-    corner = frame[-40:-30, -10:].reshape(-1, 3)  # above the message drawn along the bottom
+    corner = frame[-6:-2, -10:].reshape(-1, 3)  # below the messages (drawn above the help line)
     assert (np.abs(corner - np.array(ui.BACKGROUND[:3]) * 255) <= 1).all()
 
 
@@ -218,11 +221,12 @@ def test_results_show_and_keep_the_score(ctx, gl_window, tmp_path: Path, song) -
     app.services.music = MusicPlayer(None, 44100, 1024)
     select = SongSelectScreen(StageChoice(off=True))
     app.push(select)
-    for _ in range(2):  # a perfect play, then one with no steps at all
+    first = PanelEvent(0, int(chart.notes.panel[0]), True, float(chart.notes.time[0]))
+    for _ in range(2):  # a perfect play, then one with a single step (failed, but danced: it is a score)
         select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_RETURN, mod=0))
         play = app.top
         perfect = not list((tmp_path / "d" / "replays").glob("*.jsonl"))
-        play.setup.sources = [AutoplaySource(chart.notes)] if perfect else []
+        play.setup.sources = [AutoplaySource(chart.notes)] if perfect else [ReplaySource([first])]
         play.setup.clock = FrameSongClock(manual)  # exact song time instead of the (silent) audio clock
         play.setup.clock.start(play.start_s)
         while app.top is play:
@@ -232,11 +236,11 @@ def test_results_show_and_keep_the_score(ctx, gl_window, tmp_path: Path, song) -
         assert isinstance(results, ResultsScreen)
         if perfect:
             results.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_RETURN, mod=0))
-    assert results.ranks == [2] and [e.percent for e in results.table] == [100.0, 0.0]
+    assert results.ranks == [2] and results.table[0].percent == 100.0 and results.table[1].percent < 100.0
     book = ScoreBook.load(app.services.dirs)
     kept = book.top(song, chart)
-    assert [(e.grade, e.judgments["W1"]) for e in kept] == [("AAAA", chart.notes.judged_count()), ("F", 0)]
-    assert len(load_replay(book.replay_path(kept[0])).events) > 0 and not load_replay(book.replay_path(kept[1])).events
+    assert [(e.grade, e.judgments["W1"]) for e in kept] == [("AAAA", chart.notes.judged_count()), ("F", 1)]
+    assert [len(load_replay(book.replay_path(e)).events) for e in kept][1] == 1
     results.ranks = [1]
     results.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_r, mod=0))  # watch the best play
     watch = app.top
@@ -279,7 +283,7 @@ def test_stage_failing_mid_song_falls_back_to_the_plain_background(ctx, gl_windo
     app.push(screen)
     assert screen.stage is not None and stage_objects() > 0
 
-    def broken(t: float, size: tuple[int, int], extra: object = ()) -> list[str]:
+    def broken(t: float, size: tuple[int, int], extra: object = (), players: int = 1) -> list[str]:
         raise RuntimeError("GL_OUT_OF_MEMORY\nmore detail")
 
     screen.stage.render = broken
@@ -327,7 +331,8 @@ def test_two_players_each_keep_their_own_score_and_replay(ctx, gl_window, tmp_pa
 
     chart = song.charts[0]
     app, manual = _app(gl_window, tmp_path, 2.0)
-    stray = ReplaySource([PanelEvent(0, 2, True, 0.5)])  # player 1 steps once, player 2 plays perfectly
+    stray = ReplaySource([PanelEvent(0, int(chart.notes.panel[0]), True, float(chart.notes.time[0]))])  # player 1
+    # steps once (on the first note), player 2 plays perfectly
     setup = PlaySetup(song=song, charts=[chart, chart], sources=[AutoplaySource(chart.notes, players=(1,)), stray],
                       clock=FrameSongClock(manual), settings=Settings())
     reports: list[dict] = []
@@ -344,4 +349,5 @@ def test_two_players_each_keep_their_own_score_and_replay(ctx, gl_window, tmp_pa
     assert best.percent == 100.0 and worst.percent < 100.0
     p2 = load_replay(book.replay_path(best)).events
     assert {e.player for e in p2} == {0} and len(p2) == sum(1 for e in setup.events if e.player == 1)
-    assert [(e.panel, e.t) for e in load_replay(book.replay_path(worst)).events] == [(2, 0.5)]
+    assert [(e.panel, e.t) for e in load_replay(book.replay_path(worst)).events] == [
+        (int(chart.notes.panel[0]), float(chart.notes.time[0]))]

@@ -193,10 +193,24 @@ def test_a_simfile_over_the_size_budget_is_refused_unread(tmp_path: Path) -> Non
     assert "MB" in message and "limit" in message, message
 
 
-def test_fifteen_thousand_tags_on_lines_of_their_own_still_load(tmp_path: Path) -> None:
-    """Dense but inside the budgets (45,000 separators): loads."""
-    folder = write_song(tmp_path, "s", _sm().encode() + b"#A:;\n" * 15_000)
+def test_three_thousand_tags_on_lines_of_their_own_still_load(tmp_path: Path) -> None:
+    """Dense but inside the budgets (9,000 separators, over four times a 50-chart pack's): loads."""
+    folder = write_song(tmp_path, "s", _sm().encode() + b"#A:;\n" * 3_000)
     assert load_song(folder).charts
+
+
+def test_a_file_at_the_tag_budget_costs_about_what_a_real_song_does(tmp_path: Path) -> None:
+    """Issue 19: the worst file the budget lets through reads in the time of a few real songs, not seconds."""
+    plain = write_song(tmp_path / "a", "s", _sm())
+    dense = write_song(tmp_path / "b", "s", _sm().encode() + b"#A:;\n" * 3_900)  # 11,700 separators
+    def best(folder: Path) -> float:
+        times = []
+        for _ in range(5):
+            start = time.perf_counter()
+            load_song(folder)
+            times.append(time.perf_counter() - start)
+        return min(times)
+    assert best(dense) < max(0.02, 5 * best(plain))
 
 
 def test_a_long_line_with_few_separators_still_loads(tmp_path: Path) -> None:
