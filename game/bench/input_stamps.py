@@ -178,6 +178,7 @@ def live_run(window: Window, song: Song, chart: Chart, source: str, fps: float, 
     steps = np.diff(frames)
     errors = _errors(judged, true_events)
     return {"source": source, "fps": fps, "presses": int(sum(1 for _, p, _ in true_events if p)),
+            "thread_priority": app.pump.priority,
             "achieved_fps": float(1.0 / np.median(steps)) if len(steps) else 0.0,
             "mean_ms": float(np.mean(errors)) if errors.size else None,
             "p99_ms": float(np.percentile(np.abs(errors), 99)) if errors.size else None,

@@ -138,7 +138,8 @@ def _input_lines(results: dict[str, Any]) -> list[str]:
         return out + [_skipped_or_failed(records)]
     out += ["Judged time of each press minus the instant a thread posted it into SDL's queue, while the game "
             "played the chart live at the frame cap (achieved fps: what the machine drew).", ""]
-    out += _table(records, ("source", "fps", "achieved_fps", "presses", "mean_ms", "p99_ms", "max_ms"))
+    out += _table(records, ("source", "fps", "achieved_fps", "presses", "mean_ms", "p99_ms", "max_ms",
+                            "thread_priority"))
     check = results.get("input_replay")
     if isinstance(check, dict):
         out += ["", f"- live play at {check['live_fps']} fps ({check['source']}) against the same presses replayed "

@@ -35,6 +35,7 @@ class EventPump:
         self._thread: threading.Thread | None = None
         self._running = threading.Event()
         self._switch: float | None = None
+        self.priority = "not started"  # what the OS granted the thread ("fifo", "nice", "none")
 
     def pump(self) -> None:
         """Let SDL read the devices (main thread only) and take what it queued."""
@@ -82,7 +83,7 @@ class EventPump:
             sys.setswitchinterval(self._switch)
 
     def _run(self) -> None:
-        raise_priority()
+        self.priority = raise_priority()
         while self._running.is_set():
             try:
                 self._drain()
