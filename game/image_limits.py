@@ -31,6 +31,21 @@ def size_problem(width: int, height: int, max_side: int = MAX_SIDE, max_pixels: 
     return None
 
 
+def image_size(source: Path | str | BinaryIO) -> tuple[int, int] | None:
+    """The (width, height) an image's header gives, or None when it is not a readable image (nothing decoded)."""
+    from PIL import Image
+
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", Image.DecompressionBombWarning)
+            with Image.open(source) as image:
+                return int(image.size[0]), int(image.size[1])
+    except Image.DecompressionBombError:  # past twice PIL's own limit: far too large to be shown anyway
+        return None
+    except Exception:  # noqa: BLE001 - not an image, truncated, unreadable
+        return None
+
+
 def header_problem(source: Path | str | BinaryIO) -> str | None:
     """:func:`size_problem` of the image in ``source``, read from its header only; None when it fits or is
     not a readable image (decoding errors are for the caller's decoder to report)."""

@@ -32,11 +32,14 @@ from game.chart.song_cache import SongCache
 from game.chart.song_records import read_folder, song_from_record
 from game.chart.song_walk import Found, listing, mtime_of, names_of, relisted, still_holds, walk
 from game.messages import cut
+from game.names import printable
 
 __all__ = ["LOADER_VERSION", "LibraryScan", "ScanProgress", "find_song", "library_key", "pack_of", "read_song",
-           "scan_songs"]
+           "same_name", "scan_songs"]
 
-LOADER_VERSION = "1"  # raise it when the loader reads songs differently: every cached song is read again
+# Raise it when the loader reads songs differently: every cached song is read again. 2: the background, the
+# folder's banner and background images and StepMania's preview start are kept.
+LOADER_VERSION = "2"
 PARALLEL_FROM = 96  # songs to read at which worker processes pay for their start (~0.5 s each)
 BATCH_S = 0.25  # songs are handed over, and written to the cache, this often
 SongKey = tuple[str, str, str]
@@ -320,10 +323,31 @@ def library_key(song: Song, pack: str) -> SongKey:
 
 def find_song(songs: Sequence[Song], name: str) -> Song | None:
     """The song whose title or folder name (as stored or as shown) is ``name`` (case-insensitive), else the
-    first whose title or folder name contains it, else None."""
+    first whose title or folder name contains it, else None. ``pack/song`` (the pack: the folder holding the
+    song's folder, as the ``songs`` command lists it) looks in that pack only, for a song that a name alone
+    finds in several packs (a song autochart made beside a bundled one of the same name); a name whose part
+    before the last ``/`` is no pack is matched whole."""
     wanted = name.strip().casefold()
     if not wanted:
         return None
+    pack, _, rest = wanted.replace("\\", "/").rpartition("/")
+    if pack and rest:
+        in_pack = [song for song in songs if song.folder.parent.name.casefold() == pack
+                   or printable(song.folder.parent.name).casefold() == pack]
+        found = _match(in_pack, rest)
+        if found is not None:
+            return found
+    return _match(songs, wanted)
+
+
+def same_name(songs: Sequence[Song], song: Song) -> list[Song]:
+    """The songs whose folder name is ``song``'s (case-insensitive), ``song`` first: more than one when packs
+    hold a song of the same name."""
+    name = song.name.casefold()
+    return [song, *(other for other in songs if other is not song and other.name.casefold() == name)]
+
+
+def _match(songs: Sequence[Song], wanted: str) -> Song | None:
     names = [(song, (song.title.casefold(), song.name.casefold(), song.display_name.casefold())) for song in songs]
     for song, known in names:
         if wanted in known:

@@ -32,9 +32,11 @@ from game.chart.fields import (
 from game.chart.notedata import ROWS_PER_BEAT, read_note_data
 from game.chart.notes import PANELS, NoteKind, NoteTrack
 from game.chart.ogg import vorbis_seconds
+from game.chart.preview_window import DEFAULT_SAMPLE_LENGTH, sample_window
 from game.chart.reading import SimfileProblem, read_simfile
 from game.chart.scroll import ChartScroll
 from game.chart.song import Chart, Song
+from game.chart.song_images import song_images
 from game.chart.timing import TimingMap
 from game.chart.timing_tags import TimingTagError, chart_scroll, fake_ranges, timing_map
 from game.messages import cut, quoted
@@ -72,7 +74,9 @@ _ADJUSTED = (
 _CHART_TIMING_KEYS = ("BPMS", "STOPS", "DELAYS", "TIMESIGNATURES", "TICKCOUNTS", "COMBOS", "WARPS",
                       "SPEEDS", "SCROLLS", "FAKES", "LABELS")
 _MUSIC_MISSING = ("audio file ", "no audio file")  # how music warnings start (see music_warning)
-DEFAULT_SAMPLE_LENGTH = 12.0
+# The image tags of a song folder, by the kind song_images names them.
+_IMAGE_TAGS = {"banner": "BANNER", "background": "BACKGROUND", "jacket": "JACKET", "cdimage": "CDIMAGE",
+               "disc": "DISCIMAGE", "cdtitle": "CDTITLE"}
 # Grouping notes (simfile's Fraction-based iterators) costs ~15 us a note here: a 4 MB file holds 780,000 notes
 # and took 13 s. Real simfiles have a few thousand notes a chart, long marathons a few tens of thousands.
 MAX_NOTES = 200_000
@@ -172,16 +176,26 @@ def _build_song(listing: _Listing, path: Path, sim: Simfile, warnings: list[str]
     charts.sort(key=lambda c: (DIFFICULTIES.index(c.difficulty), c.meter, c.description))
 
     music_path = _resolve_music(listing, (sim.music or "").strip(), warnings)
-    length = max((float(c.notes.end_time.max()) for c in charts), default=0.0)
+    last_note = length = max((float(c.notes.end_time.max()) for c in charts), default=0.0)
+    music_s = None
     if music_path is not None:
         try:
-            seconds = vorbis_seconds(music_path)
-            if seconds is None:
-                seconds = float(soundfile.info(native_path(music_path)).duration)
-            length = max(length, seconds)
+            music_s = vorbis_seconds(music_path)
+            if music_s is None:
+                music_s = float(soundfile.info(native_path(music_path)).duration)
+            length = max(length, music_s)
         except (RuntimeError, OSError, ValueError) as exc:
             warnings.append(f"cannot read the length of {music_path.name} ({cut(str(exc), 120)})")
     stage = (sim.get("CAM2DANCESTAGE") or "").strip() or None
+    # The song's own timing when some chart uses it (read already), else the first chart's (split timing).
+    timing = song_timing() if song_timing.cache_info().currsize else charts[0].timing
+    sample_start, sample_length = sample_window(
+        _number(sim.samplestart, 0.0, "#SAMPLESTART", warnings),
+        _number(sim.samplelength, DEFAULT_SAMPLE_LENGTH, "#SAMPLELENGTH", warnings),
+        music_s if music_s is not None else length, timing, last_note)
+    files = listing.song_files()
+    banner, background = song_images(files, {kind: _tagged_file(listing, files, sim.get(tag))
+                                             for kind, tag in _IMAGE_TAGS.items()})
     return Song(
         title=(sim.title or "").strip() or folder.name,
         artist=(sim.artist or "").strip(),
@@ -190,12 +204,13 @@ def _build_song(listing: _Listing, path: Path, sim: Simfile, warnings: list[str]
         music_path=music_path,
         bpm_range=_bpm_range(sim.displaybpm, charts),
         length_s=length,
-        sample_start=_number(sim.samplestart, 0.0, "#SAMPLESTART", warnings),
-        sample_length=_number(sim.samplelength, DEFAULT_SAMPLE_LENGTH, "#SAMPLELENGTH", warnings),
+        sample_start=sample_start,
+        sample_length=sample_length,
         stage=stage,
         charts=tuple(charts),
         warnings=tuple(warnings),
-        banner=_banner(listing, (sim.banner or "").strip()),
+        banner=banner,
+        background=background,
     )
 
 
@@ -377,18 +392,20 @@ def _resolve_music(listing: _Listing, name: str, warnings: list[str]) -> Path | 
     return None
 
 
-def _banner(listing: _Listing, name: str) -> Path | None:
-    """#BANNER when it names a file inside the song folder (an image checked when it is drawn), else None."""
+def _tagged_file(listing: _Listing, files: list[Path], name: str | None) -> Path | None:
+    """The file an image tag (#BANNER, #BACKGROUND, ...) names when it is there inside the song folder, else None
+    (an image is checked when it is drawn)."""
+    name = (name or "").strip()
     if not name:
         return None
     try:
-        return _named_file(listing, listing.song_files(), name)
-    except PathRefused:
+        return _named_file(listing, files, name)
+    except (PathRefused, OSError):
         return None
 
 
 def _named_file(listing: _Listing, files: list[Path], name: str) -> Path | None:
-    """The file a tag names (#MUSIC, #BANNER): itself, else the folder's file of its name in any case; None when
+    """The file a tag names (#MUSIC, #BANNER, ...): itself, else the folder's file of its name in any case; None when
     neither is there; PathRefused when the name leads outside the folder."""
     if name in listing.plain:  # the common case: a plain file of the folder, inside it by being listed there
         return listing.folder / name

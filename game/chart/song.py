@@ -112,12 +112,13 @@ class Song:
     music_path: Path | None  # None when the audio file is missing
     bpm_range: tuple[float, float]  # display BPM (min, max)
     length_s: float  # last note's end (or the audio length when known)
-    sample_start: float
+    sample_start: float  # the music preview, as StepMania places it (game.chart.preview_window)
     sample_length: float
     stage: str | None  # the song's default stage (#CAM2DANCESTAGE or None)
     charts: tuple[Chart, ...] = field(default=())
     warnings: tuple[str, ...] = ()
-    banner: Path | None = None  # #BANNER when the file is there
+    banner: Path | None = None  # #BANNER when the file is there, else the folder's banner (game.chart.song_images)
+    background: Path | None = None  # #BACKGROUND, else the folder's background image, as for the banner
     display_name: str = field(init=False, repr=False, compare=False)  # the folder name, printable
 
     def __post_init__(self) -> None:

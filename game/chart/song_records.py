@@ -40,6 +40,7 @@ def song_record(song: Song) -> dict:
     folder = song.folder
     return {"title": song.title, "artist": song.artist, "simfile": _relative(folder, song.simfile_path),
             "music": _relative(folder, song.music_path), "banner": _relative(folder, song.banner),
+            "background": _relative(folder, song.background),
             "bpm": list(song.bpm_range), "length": song.length_s, "sample": [song.sample_start, song.sample_length],
             "stage": song.stage, "warnings": list(song.warnings),
             "charts": [[c.difficulty, c.meter, c.description, list(c.unsupported),
@@ -64,7 +65,7 @@ def song_from_record(folder: Path, record: dict) -> Song | BrokenSong:
             sample_start=_float(sample[0]), sample_length=_float(sample[1]),
             stage=None if record["stage"] is None else _text(record["stage"]), charts=charts,
             warnings=tuple(map(_text, record["warnings"])),
-            banner=None if record["banner"] is None else folder / _text(record["banner"]))
+            banner=_file(folder, record["banner"]), background=_file(folder, record["background"]))
     except (KeyError, TypeError, ValueError, IndexError) as exc:
         return BrokenSong(folder, f"{folder}: the song cache's record does not hold together ({cut(str(exc), 80)})")
 
@@ -76,6 +77,10 @@ def _listed_chart(entry: list, listed: _ListedSong, index: int) -> Chart:
         raise ValueError(f"chart {index + 1}: its meter or counts are not whole numbers")
     return Chart.listed(_text(difficulty), meter, _text(description),
                         tuple(map(_text, unsupported)) if unsupported else (), counts, _text(digest), listed, index)
+
+
+def _file(folder: Path, name: Any) -> Path | None:
+    return None if name is None else folder / _text(name)
 
 
 def _text(value: Any) -> str:

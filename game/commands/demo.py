@@ -85,6 +85,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
         say(f"demo: no song matches {quoted(printable(wanted), 80)}")
         return 2
     difficulty = args.difficulty or (replay.header.difficulty if replay else None)
+    song = _among_packs(services.songs, song, wanted, replay, difficulty)
     chart = pick_chart(song, difficulty)
     if chart is None:
         names = ", ".join(c.difficulty for c in song.charts)
@@ -117,6 +118,26 @@ def cmd_demo(args: argparse.Namespace) -> int:
           f"max |error| {report['timing_error_ms']['max_abs']:.3f} ms, "
           f"{report['frames']} frames in {report['wall_s']:.1f} s, {_stage_text(report['stage'])}")
     return 1 if failed else 0
+
+
+def _among_packs(songs: list[Song], song: Song, wanted: str | None, replay: Any, difficulty: str | None) -> Song:
+    """``song``, or the song of its name in another pack that a replay was recorded on; a bare name that
+    several packs hold is said in one line (``pack/song`` picks one)."""
+    from game.chart.library import same_name
+    from game.input.replay import mismatch
+
+    twins = same_name(songs, song)
+    if len(twins) < 2 or (wanted and "/" in wanted.replace("\\", "/")):
+        return song
+    if replay is not None:
+        for twin in twins:
+            chart = pick_chart(twin, difficulty)
+            if chart is not None and mismatch(replay.header, twin, chart) is None:
+                return twin
+    packs = ", ".join(printable(t.folder.parent.name) for t in twins)
+    print(f"demo: {quoted(song.display_name, 80)} is in packs {packs}; playing "
+          f"{printable(song.folder.parent.name)}/{song.display_name} (name another as pack/song)")
+    return song
 
 
 def _save_outputs(args: argparse.Namespace, recorder: Any, report: dict[str, Any]) -> bool:
@@ -232,7 +253,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
     p = sub.add_parser("demo", help="play one chart by script (autoplay or a replay)")
     songs_args(p)
-    p.add_argument("--song", default=None, help="title or folder name (default: the first song)")
+    p.add_argument("--song", default=None,
+                   help="title or folder name, or pack/song (as the songs command lists them; default: the first song)")
     p.add_argument("--difficulty", default=None, help="Beginner, Easy, Medium, Hard, Challenge, Edit")
     src = p.add_mutually_exclusive_group(required=True)
     src.add_argument("--autoplay", action="store_true", help="perfect inputs made from the chart")

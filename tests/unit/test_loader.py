@@ -150,12 +150,12 @@ def test_note_kinds_and_unsupported(tmp_path: Path) -> None:
 def test_metadata(tmp_path: Path) -> None:
     text = sm_text([ChartSpec(note_rows(stream(8)), "hard", 9), ChartSpec(note_rows(stream(4)), "Maniac", 7),
                     ChartSpec(note_rows(stream(4)), "Easy", 2, stepstype="dance-double")],
-                   TITLE="  ", ARTIST="Someone", DISPLAYBPM="100:200", SAMPLESTART="12.5", SAMPLELENGTH="8",
+                   TITLE="  ", ARTIST="Someone", DISPLAYBPM="100:200", SAMPLESTART="2.5", SAMPLELENGTH="6",
                    CAM2DANCESTAGE=" toon_club ")
     song = load_song(write_song(tmp_path, "My Folder", text, audio_seconds=9.0))
     assert song.title == "My Folder" and song.artist == "Someone" and song.name == "My Folder"
     assert song.bpm_range == (100.0, 200.0)
-    assert (song.sample_start, song.sample_length) == (12.5, 8.0)
+    assert (song.sample_start, song.sample_length) == (2.5, 6.0)  # inside the 9 s of music: kept
     assert song.stage == "toon_club"
     assert [(c.difficulty, c.meter) for c in song.charts] == [("Hard", 7), ("Hard", 9)]  # no dance-double
     assert song.length_s == pytest.approx(9.0, abs=0.01)  # the audio is longer than the notes
