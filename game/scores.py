@@ -153,6 +153,19 @@ class ScoreBook:
         """The chart's table, best first."""
         return list(self.tables.get(self.key(song, chart), []))
 
+    def last_played(self) -> dict[str, datetime]:
+        """``"<pack>/<song folder>"`` -> the time of its latest play the book keeps (any chart; a date without a
+        zone is read as UTC). A folder name holding ``|`` is cut there (the key's separator)."""
+        latest: dict[str, datetime] = {}
+        for key, table in self.tables.items():
+            song = key.split("|", 1)[0]
+            for entry in table:
+                at = datetime.fromisoformat(entry.date)  # checked when the book was read
+                at = at if at.tzinfo is not None else at.replace(tzinfo=UTC)
+                if song not in latest or at > latest[song]:
+                    latest[song] = at
+        return latest
+
     def replay_path(self, entry: ScoreEntry) -> Path:
         """Where the entry's replay file lives (for ``demo --replay``)."""
         return self.data_dir / REPLAY_DIR / entry.replay

@@ -99,7 +99,7 @@ class Services:
         pairs, broken = scan.take()
         if pairs:
             have = {song.folder for song in self.songs}
-            keyed = [*zip(self._keys(), self.songs, strict=True), *(p for p in pairs if p[1].folder not in have)]
+            keyed = [*zip(self.keys(), self.songs, strict=True), *(p for p in pairs if p[1].folder not in have)]
             keyed.sort(key=lambda item: item[0])
             self.song_keys = [key for key, _ in keyed]
             self.songs[:] = [song for _, song in keyed]
@@ -128,7 +128,7 @@ class Services:
         from game.chart.song import BrokenSong
 
         folder = found.folder.resolve()
-        keys = self._keys()
+        keys = self.keys()
         keep = [i for i, song in enumerate(self.songs) if song.folder.resolve() != folder]
         self.songs[:] = [self.songs[i] for i in keep]
         self.song_keys = [keys[i] for i in keep]
@@ -144,8 +144,8 @@ class Services:
         self.song_keys.insert(index, key)
         return index
 
-    def _keys(self) -> list[SongKey]:
-        """``song_keys``, made again when ``songs`` was set without them."""
+    def keys(self) -> list[SongKey]:
+        """Where each of ``songs`` sorts (``song_keys``), made again when ``songs`` was set without them."""
         if len(self.song_keys) != len(self.songs):
             from game.chart.library import library_key, pack_of
 

@@ -1,5 +1,11 @@
-"""Song select: songs with title, artist, BPM, length and charts, the highlighted chart's best scores;
-broken songs with their reason."""
+"""Song select: the wheel of songs (by pack, or sorted by title, artist, BPM, difficulty or the latest play; a
+search typed over it), the highlighted song's banner over its details (BPM range, length, charts, stage, best
+scores), its background dimmed behind, and its music preview; broken songs with their reason.
+
+Typing filters the wheel by title and artist (Backspace erases, Escape clears the search before it leaves), so
+the screen's other letter keys take Ctrl. Drawing is in ``game.screens.song_select_view``; the wheel's order and
+sections in ``game.screens.song_wheel``; the preview in ``game.audio.preview``.
+"""
 
 from __future__ import annotations
 
@@ -9,32 +15,39 @@ from typing import TYPE_CHECKING
 
 import pygame
 
+from game.audio.preview import MusicPreview
 from game.commands.autochart import DEFAULT_OUT
 from game.names import printable
-from game.screens import ui
 from game.screens.base import Frame
-from game.screens.score_table import draw_score_table
-from game.screens.song_scan import draw_scan
+from game.screens.song_art import SongArt
+from game.screens.song_wheel import SORTS, Wheel, build_wheel, haystacks
 
 if TYPE_CHECKING:
     from game.app import App
     from game.chart.song import Chart, Song
     from game.scores import ScoreEntry
+    from game.screens.base import Screen
     from game.screens.stage_choice import StageChoice
 
-VISIBLE_ROWS = 9
-SCORE_ROWS = 3
+MAX_QUERY = 40  # characters of a search
 # Key -> (player, whether it turns the mod to its next kind rather than stepping its speed).
 SPEED_KEYS = {pygame.K_F5: (0, False), pygame.K_F6: (1, False), pygame.K_F7: (0, True), pygame.K_F8: (1, True)}
+SORT_KEY = pygame.K_F2
+# Keys whose own TEXTINPUT (a keypad digit, a space that plays) is not typing.
+_KEYPAD = {pygame.K_KP0, pygame.K_KP1, pygame.K_KP2, pygame.K_KP3, pygame.K_KP4, pygame.K_KP5, pygame.K_KP6,
+           pygame.K_KP7, pygame.K_KP8, pygame.K_KP9, pygame.K_KP_PERIOD, pygame.K_KP_DIVIDE,
+           pygame.K_KP_MULTIPLY, pygame.K_KP_MINUS, pygame.K_KP_PLUS, pygame.K_KP_EQUALS, pygame.K_KP_ENTER}
 
 
 class SongSelectScreen:
-    """Up/Down picks a song, Left/Right a chart, Tab the stage, Enter plays; keypad Enter adds player 2.
+    """Up/Down picks a song, PageUp/PageDown jumps a pack (a section of the sort), Left/Right a chart, Tab the
+    stage, Enter plays; keypad Enter adds player 2 (keypad 4/6 pick their chart). F2 turns the sort (Shift: back).
 
-    F5/F6 make player 1's/2's speed mod faster (Shift: slower), F7/F8 turn it to the next kind (x, C, M); the
-    change is saved at once. O opens the options; R watches the replay of the highlighted chart's best score; A
-    makes charts for a music file the player names (into ``autochart_out``, the ``autochart`` command's default
-    folder).
+    Typed text searches titles and artists; Backspace erases (Ctrl: all), Escape clears the search, then leaves;
+    Space plays when nothing is typed. F5/F6 make player 1's/2's speed mod faster (Shift: slower), F7/F8 turn it
+    to the next kind (x, C, M); the change is saved at once. Ctrl+O opens the options; Ctrl+R watches the
+    replay of the highlighted chart's best score; Ctrl+A makes charts for a music file the player names (into
+    ``autochart_out``, the ``autochart`` command's default folder).
     """
 
     def __init__(self, stages: StageChoice, autochart_out: Path = DEFAULT_OUT) -> None:
@@ -42,41 +55,140 @@ class SongSelectScreen:
         self.autochart_out = autochart_out
         self.picked_stage: dict[Path, str] = {}  # song folder -> the stage the player cycled to
         self.app: App | None = None
-        self.index = 0
+        self.index = 0  # the highlighted song's place in ``songs`` (the wheel's songs)
         self.chart_index = 0
         self.chart_index_p2 = 0  # player 2's chart, when two play (keypad 4/6 choose it)
         self.two_players = False
-        self._shown: tuple[int, Song | None] = (-1, None)  # (services.generation, the song at index) last frame
+        self.sort = SORTS[0]
+        self.query = ""  # the search typed
+        self.wheel = Wheel()
+        self.preview = MusicPreview(None)
+        self.art = SongArt()
+        self.now = 0.0  # the UI time of the last update
+        self._wheel_key: tuple | None = None  # what the wheel was built from
+        self._current: Song | None = None  # the song highlighted, found again when the wheel is built anew
+        self._hay: tuple[int, list[str]] = (-1, [])  # (generation, what a search looks in)
+        self._epoch = 0  # counts the returns from screens that covered this one (a play adds to the score book)
+        self._covered = False
+        self._eat_text = False  # the next TEXTINPUT is the key's own (a keypad digit, Space that played)
 
     def on_enter(self, app: App) -> None:
         self.app = app
+        self.art = SongArt(threaded=bool(getattr(app, "live", False)))
+        pygame.key.start_text_input()
 
     def on_exit(self) -> None:
-        pass
+        self.preview.stop()
+        self.art.release()
 
     @property
     def songs(self) -> list[Song]:
+        """The songs of the wheel, in its order (the search's and the sort's)."""
+        return self.wheel.songs
+
+    @property
+    def all_songs(self) -> list[Song]:
         return self.app.services.songs if self.app else []
 
+    # -- the wheel -----------------------------------------------------------------------------------------------
+
+    def _keep_place(self) -> None:
+        """Build the wheel again when the songs, the sort or the search changed, and stay on the song that was
+        highlighted wherever it now is (a background scan adds songs, a song is read again); a song the search
+        leaves out hands the highlight to the first one shown."""
+        services = self.app.services if self.app else None
+        key = (services.generation if services else 0, len(self.all_songs), self.sort, self.query, self._epoch)
+        if key != self._wheel_key:
+            self._wheel_key = key
+            self.wheel = self._build()
+            place = self.wheel.place_of(self._current)
+            if place is None and self._current is not None:
+                folder = self._current.folder
+                place = next((i for i, song in enumerate(self.wheel.songs) if song.folder == folder), None)
+            if place is None:
+                place = 0 if self._current is not None and self.query else self.index
+            self.index = place
+        songs = self.songs
+        self.index = max(0, min(self.index, len(songs) - 1))
+        self._current = songs[self.index] if songs else None
+        if songs:
+            last = len(songs[self.index].charts) - 1
+            self.chart_index = max(0, min(self.chart_index, last))
+            self.chart_index_p2 = max(0, min(self.chart_index_p2, last))
+
+    def _build(self) -> Wheel:
+        services = self.app.services if self.app else None
+        if services is None:
+            return Wheel()
+        songs = services.songs
+        hay = None
+        if self.query.split():
+            if self._hay[0] != services.generation or len(self._hay[1]) != len(songs):
+                self._hay = (services.generation, haystacks(songs))
+            hay = self._hay[1]
+        played = self.app.scores.last_played() if self.sort == "recent" else None
+        return build_wheel(songs, services.keys(), self.sort, self.query, hay, played)
+
+    @property
+    def song(self) -> Song | None:
+        """The song highlighted."""
+        return self._current
+
     def _move(self, delta: int) -> None:
-        self._keep_place()
         if self.songs:
             self.index = (self.index + delta) % len(self.songs)
-            self.chart_index = min(self.chart_index, len(self.songs[self.index].charts) - 1)
-            self._shown = (self._shown[0], self.songs[self.index])
-            self.chart_index_p2 = min(self.chart_index_p2, len(self.songs[self.index].charts) - 1)
+            self._keep_place()
+
+    def _jump(self, step: int) -> None:
+        if self.songs:
+            self.index = self.wheel.next_section(self.index, step)
+            self._keep_place()
+
+    def set_sort(self, sort: str) -> None:
+        """Sort the wheel by ``sort`` (one of ``SORTS``), the highlight staying on its song."""
+        self.sort = sort
+        self._keep_place()
+
+    def set_query(self, query: str) -> None:
+        """Search for ``query`` (cut to ``MAX_QUERY`` characters)."""
+        self.query = query[:MAX_QUERY]
+        self._keep_place()
+
+    # -- keys ----------------------------------------------------------------------------------------------------
 
     def handle(self, event: object) -> None:
-        if getattr(event, "type", None) != pygame.KEYDOWN or self.app is None:
+        kind = getattr(event, "type", None)
+        if self.app is None:
             return
         self._keep_place()
-        key = event.key
-        if key == pygame.K_ESCAPE:
-            self.app.pop()
-        elif key == pygame.K_UP:
-            self._move(-1)
-        elif key == pygame.K_DOWN:
-            self._move(1)
+        if kind == pygame.TEXTINPUT:
+            eaten, self._eat_text = self._eat_text, False
+            if not eaten:
+                typed = "".join(ch for ch in getattr(event, "text", "") if ch.isprintable())
+                if typed.strip() or self.query:  # a space alone does not start a search
+                    self.set_query(self.query + typed)
+            return
+        if kind != pygame.KEYDOWN:
+            return
+        key, mod = event.key, getattr(event, "mod", 0)
+        self._eat_text = key in _KEYPAD or key == pygame.K_SPACE and not self.query
+        if mod & pygame.KMOD_CTRL:
+            self._ctrl_key(key)
+        elif key == pygame.K_ESCAPE:
+            if self.query:
+                self.set_query("")
+            else:
+                self.preview.stop()
+                self.app.pop()
+        elif key == pygame.K_BACKSPACE:
+            self.set_query(self.query[:-1])
+        elif key in (pygame.K_UP, pygame.K_DOWN):
+            self._move(-1 if key == pygame.K_UP else 1)
+        elif key in (pygame.K_PAGEUP, pygame.K_PAGEDOWN):
+            self._jump(-1 if key == pygame.K_PAGEUP else 1)
+        elif key == SORT_KEY:
+            step = -1 if mod & pygame.KMOD_SHIFT else 1
+            self.set_sort(SORTS[(SORTS.index(self.sort) + step) % len(SORTS)])
         elif key in (pygame.K_LEFT, pygame.K_RIGHT) and self.songs:
             charts = self.songs[self.index].charts
             step = -1 if key == pygame.K_LEFT else 1
@@ -87,26 +199,39 @@ class SongSelectScreen:
             self.chart_index_p2 = max(0, min(len(charts) - 1, self.chart_index_p2 + step))
         elif key == pygame.K_TAB and self.songs:
             song = self.songs[self.index]
-            step = -1 if event.mod & pygame.KMOD_SHIFT else 1
+            step = -1 if mod & pygame.KMOD_SHIFT else 1
             self.picked_stage[song.folder] = self.stages.cycle(self.stage_for(song), step)
         elif key == pygame.K_KP_ENTER:
             self.two_players = not self.two_players
             self.chart_index_p2 = self.chart_index
         elif key in SPEED_KEYS:
-            player, kind = SPEED_KEYS[key]
-            self._change_speed(player, kind, -1 if event.mod & pygame.KMOD_SHIFT else 1)
-        elif key in (pygame.K_RETURN, pygame.K_SPACE) and self.songs:
+            player, kind_step = SPEED_KEYS[key]
+            self._change_speed(player, kind_step, -1 if mod & pygame.KMOD_SHIFT else 1)
+        elif (key == pygame.K_RETURN or key == pygame.K_SPACE and not self.query) and self.songs:
             self._start()
+
+    def _ctrl_key(self, key: int) -> None:
+        """Ctrl+O options, Ctrl+R the best score's replay, Ctrl+A chart a music file, Ctrl+Backspace clears."""
+        if key == pygame.K_BACKSPACE:
+            self.set_query("")
         elif key == pygame.K_o:
             from game.screens.options import OptionsScreen
 
-            self.app.push(OptionsScreen(self.stages))
+            self._cover(OptionsScreen(self.stages))
         elif key == pygame.K_r and self.songs:
             self._watch_best()
         elif key == pygame.K_a:
             from game.screens.autochart_prompt import AutochartPromptScreen
 
-            self.app.push(AutochartPromptScreen(self.autochart_out, self.add_song))
+            self._cover(AutochartPromptScreen(self.autochart_out, self.add_song))
+
+    def _cover(self, screen: Screen | None = None) -> None:
+        """Another screen goes over this one (or is about to, when ``screen`` is None): the preview stops, and the
+        wheel is built anew when this one is back (a play may have added a score)."""
+        self.preview.stop()
+        self._covered = True
+        if screen is not None:
+            self.app.push(screen)
 
     def _change_speed(self, player: int, kind: bool, direction: int) -> None:
         """One step of a player's speed mod (or its next kind), saved at once (a failure is one message)."""
@@ -126,7 +251,8 @@ class SongSelectScreen:
             self.app.notify(f"{path}: cannot save the settings ({exc.strerror or exc}); they last until you quit")
 
     def add_song(self, simfile: Path) -> None:
-        """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it."""
+        """Load the song folder holding ``simfile`` (new or re-charted) into the list, in order, and select it (a
+        search that would hide it is cleared)."""
         services = self.app.services
         folder = simfile.parent
         index = services.read_song(folder)
@@ -135,25 +261,10 @@ class SongSelectScreen:
             self.app.notify(broken.reason if broken else f"{printable(folder)}: no song was written")
             self._keep_place()
             return
-        self.index, self.chart_index = index, 0
         song = services.songs[index]
-        self._shown = (services.generation, song)
+        self._current, self.chart_index, self.query = song, 0, ""
+        self._keep_place()
         self.app.notify(f"charted {song.title}: {len(song.charts)} charts in {printable(song.folder)}")
-
-    def _keep_place(self) -> None:
-        """After the song list changed (a background scan adding songs, a song read again): stay on the song that
-        was highlighted, wherever it now is."""
-        songs = self.songs
-        generation = self.app.services.generation if self.app else 0
-        if generation != self._shown[0]:
-            current = self._shown[1]
-            if current is not None:
-                self.index = next((i for i, song in enumerate(songs) if song is current), min(self.index,
-                                                                                               len(songs) - 1))
-            self.index = max(0, min(self.index, len(songs) - 1))
-            if songs:
-                self.chart_index = max(0, min(self.chart_index, len(songs[self.index].charts) - 1))
-        self._shown = (generation, songs[self.index] if songs else None)
 
     def _loaded(self, song: Song, chart: Chart) -> bool:
         """Read the chart's notes now (a listed chart's come from its simfile); a simfile that broke or changed
@@ -184,6 +295,7 @@ class SongSelectScreen:
             return
         if not self._loaded(song, chart):
             return
+        self._cover()
         watch_replay(self.app, song, chart, best[0], self.stage_for(song), self.stages.dirs)
 
     def stage_for(self, song: Song) -> str | None:
@@ -201,77 +313,35 @@ class SongSelectScreen:
         song = self.songs[self.index]
         charts = self.charts_for(song)
         if all(self._loaded(song, chart) for chart in dict.fromkeys(charts)):
+            self._cover()
             start_live_play(self.app, song, charts, self.stage_for(song), self.stages.dirs)
 
+    # -- time and drawing ----------------------------------------------------------------------------------------
+
     def update(self, now: float) -> None:
-        if self.app is not None:
-            self._keep_place()
+        if self.app is None:
+            return
+        self.now = now
+        if self._covered:  # back on top
+            self._covered = False
+            self._epoch += 1
+        self._keep_place()
+        if self.preview.player is not self.app.music:
+            self.preview.stop()
+            self.preview = MusicPreview(self.app.music)
+        self.preview.want(self._current, now)
+        line = self.preview.update(now, self.app.settings.volume)
+        if line is not None:
+            self.app.notify(line)
 
     def draw(self, frame: Frame) -> None:
-        ui.clear(frame, ui.BACKGROUND)
-        w, h = frame.width, frame.height
-        text = frame.text
-        text.draw("Select a song", w * 0.05, h * 0.05, int(h * 0.05), ui.TEXT)
-        if self.two_players:
-            text.draw("2 players", w * 0.95, h * 0.05, int(h * 0.04), ui.ACCENT, anchor="topright")
-        songs = self.songs
-        first = max(0, min(self.index - VISIBLE_ROWS // 2, len(songs) - VISIBLE_ROWS))
-        row_h = h * 0.075
-        for row, song in enumerate(songs[first:first + VISIBLE_ROWS]):
-            i = first + row
-            y = h * 0.15 + row * row_h
-            if i == self.index:
-                ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.5, row_h * 0.9, ui.HIGHLIGHT)
-            text.draw(song.title, w * 0.05, y, int(row_h * 0.42), ui.TEXT, max_width=w * 0.47)
-            text.draw(song.artist, w * 0.05, y + row_h * 0.45, int(row_h * 0.3), ui.DIM, max_width=w * 0.47)
-        scanning = draw_scan(frame, self.app.services, w * 0.05, h * 0.1, w * 0.5) if self.app else False
-        if songs:
-            self._draw_details(frame, songs[self.index])
-        elif not scanning:
-            text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
-                      w * 0.05, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
-        self._draw_broken(frame)
-        text.draw("Up/Down song  Left/Right chart (P2: keypad 4/6)  Tab stage  Enter play  Keypad Enter: 2 players  "
-                  "F5/F6 speed "
-                  "(Shift slower)  F7/F8 speed type  R replay  A chart a file  O options  Esc back",
-                  w / 2, h * 0.96, int(h * 0.028), ui.DIM, anchor="center", max_width=w * 0.98)
+        from game.screens.song_select_view import draw_song_select
 
-    def _draw_details(self, frame: Frame, song: Song) -> None:
-        w, h = frame.width, frame.height
-        text = frame.text
-        x = w * 0.58
-        lo, hi = song.bpm_range
-        bpm = f"{lo:g}" if abs(hi - lo) < 1e-6 else f"{lo:g} - {hi:g}"
-        minutes, seconds = divmod(int(song.length_s), 60)
-        column = w * 0.38  # the details column, from x to the screen's right margin
-        text.draw(f"BPM {bpm}   {minutes}:{seconds:02d}", x, h * 0.15, int(h * 0.04), ui.TEXT, max_width=column)
-        for i, chart in enumerate(song.charts):
-            y = h * 0.23 + i * h * 0.065
-            color = ui.difficulty_color(chart.difficulty)
-            if i == self.chart_index:
-                ui.rect(frame, x - w * 0.01, y - h * 0.008, w * 0.38, h * 0.058, ui.HIGHLIGHT)
-            if self.two_players and i == self.chart_index_p2:
-                text.draw("P2", x - w * 0.015, y + h * 0.005, int(h * 0.03), ui.ACCENT, anchor="topright")
-            text.draw(chart.difficulty, x, y, int(h * 0.04), color, max_width=w * 0.24)
-            text.draw(f"{chart.meter}", x + w * 0.25, y, int(h * 0.04), color, max_width=w * 0.035)
-            text.draw(f"{chart.counts.notes} notes", x + w * 0.29, y + h * 0.01, int(h * 0.025), ui.DIM,
-                      max_width=column - w * 0.29)
-        name = self.stage_for(song)
-        title = self.stages.title(name)
-        if name is None:
-            label, color = "Stage: none (plain background)", ui.DIM
-        elif title is None:
-            label, color = f"Stage: {name} (not found: plain background)", ui.WARN
-        else:
-            label, color = f"Stage: {title} ({name})", ui.TEXT
-        y = h * 0.25 + len(song.charts) * h * 0.065
-        text.draw(label, x, y, int(h * 0.035), color, max_width=column)
-        text.draw(self.speed_line(), x, y + h * 0.05, int(h * 0.03), ui.TEXT, max_width=column)
-        chart = song.charts[self.chart_index]
-        y += h * 0.05
-        text.draw(f"Best scores ({chart.difficulty})", x, y + h * 0.06, int(h * 0.035), ui.DIM, max_width=column)
-        draw_score_table(frame, self.best_scores(song, chart), x, y + h * 0.11, w * 0.38, h * 0.045, SCORE_ROWS,
-                         judgments=False)
+        if self.app is not None:
+            self._keep_place()
+            for line in self.art.poll(frame.ctx):
+                self.app.notify(line)
+        draw_song_select(self, frame)
 
     def speed_line(self) -> str:
         """The speed mods the play will use: player 1's, and player 2's when two play."""
@@ -279,19 +349,6 @@ class SongSelectScreen:
 
         mods = speed_mods(self.app.settings)
         return f"Speed P1 {mods[0]}" + (f"   P2 {mods[1]}" if self.two_players else "")
-
-    def _draw_broken(self, frame: Frame) -> None:
-        broken = self.app.services.broken if self.app else []
-        if not broken:
-            return
-        w, h = frame.width, frame.height
-        y = h * 0.84 - 0.03 * h * min(len(broken), 3)
-        frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.05, y, int(h * 0.028), ui.WARN,
-                        max_width=w * 0.9)
-        for item in broken[:3]:
-            y += h * 0.03
-            frame.text.draw(f"{item.display_name}: {item.reason}", w * 0.05, y, int(h * 0.024), ui.DIM,
-                            max_width=w * 0.9)
 
 
 def start_live_play(app: App, song: Song, charts: Sequence[Chart], stage: str | None,
