@@ -83,7 +83,9 @@ class SongSelectScreen:
 
     @property
     def songs(self) -> list[Song]:
-        """The songs of the wheel, in its order (the search's and the sort's)."""
+        """The songs of the wheel, in its order (the search's and the sort's), as the song list is now."""
+        if self.app is not None:
+            self._keep_place()
         return self.wheel.songs
 
     @property
@@ -108,7 +110,7 @@ class SongSelectScreen:
             if place is None:
                 place = 0 if self._current is not None and self.query else self.index
             self.index = place
-        songs = self.songs
+        songs = self.wheel.songs
         self.index = max(0, min(self.index, len(songs) - 1))
         self._current = songs[self.index] if songs else None
         if songs:
@@ -136,7 +138,7 @@ class SongSelectScreen:
 
     def _move(self, delta: int) -> None:
         if self.songs:
-            self.index = (self.index + delta) % len(self.songs)
+            self.index = (self.index + delta) % len(self.wheel.songs)
             self._keep_place()
 
     def _jump(self, step: int) -> None:

@@ -131,11 +131,11 @@ def _draw_wheel(screen: Any, frame: Frame) -> None:
             ui.rect(frame, w * 0.03, y - row_h * 0.1, w * 0.51, row_h * 0.9, ui.HIGHLIGHT)
         room = w * 0.47
         if screen.sort != "pack":  # the pack says which of two songs of one name this is
-            pack = text.draw(printable(song.folder.parent.name), w * 0.53, y + row_h * 0.45, int(row_h * 0.28),
+            pack = text.draw(printable(song.folder.parent.name), w * 0.53, y + row_h * 0.5, int(row_h * 0.28),
                              ui.DIM, anchor="topright", max_width=w * 0.16)
             room = w * 0.46 - pack[2]
-        text.draw(song.title, w * 0.06, y, int(row_h * 0.42), ui.TEXT, max_width=w * 0.47)
-        text.draw(song.artist, w * 0.06, y + row_h * 0.45, int(row_h * 0.3), ui.DIM, max_width=room)
+        text.draw(song.title, w * 0.06, y, int(row_h * 0.4), ui.TEXT, max_width=w * 0.47)
+        text.draw(song.artist, w * 0.06, y + row_h * 0.5, int(row_h * 0.3), ui.DIM, max_width=room)
 
 
 def _banner_rect(frame: Frame) -> tuple[float, float, float, float]:

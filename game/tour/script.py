@@ -257,12 +257,12 @@ def song_select_leg(d: Driver, args: argparse.Namespace) -> Steps:
     d.record.notes["songs_in_wheel"] = len(songs)
     yield from d.key(pygame.K_UP)
     yield from d.key(pygame.K_DOWN)
-    yield from d.key(pygame.K_r, frames=2)  # the best score's replay, or a message that there is none
+    yield from d.key(pygame.K_r, pygame.KMOD_CTRL, frames=2)  # the best score's replay, or a message: none
     if d.top_name == "GameplayScreen":
         yield from d.frames(5)
         yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S)
         yield from d.expect("SongSelectScreen")
-    yield from d.key(pygame.K_o)
+    yield from d.key(pygame.K_o, pygame.KMOD_CTRL)
     yield from d.expect("OptionsScreen")
     yield from d.key(pygame.K_ESCAPE)
     yield from d.expect("SongSelectScreen")
@@ -274,7 +274,7 @@ def song_select_leg(d: Driver, args: argparse.Namespace) -> Steps:
 
 def autochart_prompt(d: Driver, out_dir: Any) -> Steps:
     """The autochart prompt: hostile text typed and erased, a missing file and a folder tried, then back."""
-    yield from d.key(pygame.K_a)
+    yield from d.key(pygame.K_a, pygame.KMOD_CTRL)
     yield from d.expect("AutochartPromptScreen")
     prompt = d.top
     yield from d.frames(1)
@@ -391,7 +391,7 @@ def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
         yield from fast_forward(d, "ResultsScreen")
     yield from d.key(pygame.K_RETURN)
     yield from d.expect("SongSelectScreen")
-    yield from d.key(pygame.K_r, frames=2)  # the best score's replay from song select
+    yield from d.key(pygame.K_r, pygame.KMOD_CTRL, frames=2)  # the best score's replay from song select
     if d.top_name == "GameplayScreen":
         yield from d.frames(10)
         yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S)

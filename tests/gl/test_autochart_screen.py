@@ -93,8 +93,8 @@ def test_a_typed_path_is_charted_listed_in_order_and_selected(ctx, gl_window, tm
     app, select = _app(gl_window, tmp_path)
     before = len(app.services.songs)
     shots: dict[str, np.ndarray] = {}
-    # A arrives with its own TEXTINPUT "a" (as SDL sends it): that letter must not end up in the path.
-    steps: list[Step] = [[_key(pygame.K_a), _typed("a")], [_typed("~/music/Drum Loo")], [_typed("x")],
+    # Ctrl+A, then a TEXTINPUT "a" in the same frame: that letter must end up neither in the search nor the path.
+    steps: list[Step] = [[_key(pygame.K_a, pygame.KMOD_CTRL), _typed("a")], [_typed("~/music/Drum Loo")], [_typed("x")],
                          [_key(pygame.K_BACKSPACE)], [_typed("p.ogg")], [], [_key(pygame.K_RETURN)],
                          lambda a: a.top is select]
     t0 = time.perf_counter()
@@ -131,7 +131,7 @@ def test_a_file_that_is_not_audio_gives_one_line_and_no_song(ctx, gl_window, tmp
         prompts.append(app_.top)
         return app_.top.job is None and bool(app_.top.message)
 
-    steps: list[Step] = [[_key(pygame.K_a)], [_typed(str(bad))], [_key(pygame.K_RETURN)], [], failed,
+    steps: list[Step] = [[_key(pygame.K_a, pygame.KMOD_CTRL)], [_typed(str(bad))], [_key(pygame.K_RETURN)], [], failed,
                          [_key(pygame.K_ESCAPE)], lambda a: a.top is select]
     top, _ = _drive(app, steps)
     message = prompts[-1].message
@@ -150,7 +150,7 @@ def test_escape_while_charting_cancels_and_writes_nothing(ctx, gl_window, tmp_pa
         jobs.append(app_.top.job)
         return jobs[-1] is not None
 
-    steps: list[Step] = [[_key(pygame.K_a)], [_typed(str(drums))], [_key(pygame.K_RETURN)], [], running,
+    steps: list[Step] = [[_key(pygame.K_a, pygame.KMOD_CTRL)], [_typed(str(drums))], [_key(pygame.K_RETURN)], [], running,
                          [_key(pygame.K_ESCAPE)], [], lambda a: True]
     top, _ = _drive(app, steps)
     assert top is select, "Escape returned at once"

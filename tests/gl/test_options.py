@@ -146,9 +146,9 @@ def test_song_select_opens_the_options_and_has_no_replay_before_a_score(ctx, gl_
     app.services.songs = scan_songs([ROOT / "assets" / "songs"])[0][:1]
     select = SongSelectScreen(StageChoice(off=True))
     app.push(select)
-    select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_r, mod=0))
+    select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_r, mod=pygame.KMOD_CTRL))
     assert app.top is select and len(app.services.messages) == 1 and "no scores yet" in app.services.messages[0]
-    select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_o, mod=0))
+    select.handle(pygame.event.Event(pygame.KEYDOWN, key=pygame.K_o, mod=pygame.KMOD_CTRL))
     assert isinstance(app.top, OptionsScreen) and app.top.stages is select.stages
     app.pop()
     app.pop()
