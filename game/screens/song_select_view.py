@@ -232,7 +232,7 @@ def _draw_broken(screen: Any, frame: Frame, y: float) -> None:
     frame.text.draw(f"{len(broken)} song(s) could not be loaded:", w * 0.04, y, int(h * 0.026), ui.WARN,
                     max_width=w * 0.5)
     for item in broken:
-        y += h * 0.028
+        y += h * 0.031
         if y > h * 0.87:
             break
         frame.text.draw(f"{item.display_name}: {item.reason}", w * 0.04, y, int(h * 0.022), ui.DIM,
