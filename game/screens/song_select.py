@@ -112,8 +112,8 @@ class SongSelectScreen:
             self.index = place
         songs = self.wheel.songs
         self.index = max(0, min(self.index, len(songs) - 1))
-        self._current = songs[self.index] if songs else None
-        if songs:
+        if songs:  # (a search that shows none keeps the song to come back to)
+            self._current = songs[self.index]
             last = len(songs[self.index].charts) - 1
             self.chart_index = max(0, min(self.chart_index, last))
             self.chart_index_p2 = max(0, min(self.chart_index_p2, last))
@@ -133,8 +133,10 @@ class SongSelectScreen:
 
     @property
     def song(self) -> Song | None:
-        """The song highlighted."""
-        return self._current
+        """The song highlighted (None: the wheel is empty)."""
+        if self.app is not None:
+            self._keep_place()
+        return self._current if self.wheel.songs else None
 
     def _move(self, delta: int) -> None:
         if self.songs:
@@ -331,7 +333,7 @@ class SongSelectScreen:
         if self.preview.player is not self.app.music:
             self.preview.stop()
             self.preview = MusicPreview(self.app.music)
-        self.preview.want(self._current, now)
+        self.preview.want(self.song, now)
         line = self.preview.update(now, self.app.settings.volume)
         if line is not None:
             self.app.notify(line)
