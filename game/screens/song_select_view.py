@@ -47,8 +47,10 @@ def draw_song_select(screen: Any, frame: Frame) -> None:
     if song is not None:
         _draw_details(screen, frame, song)
     elif screen.query and screen.all_songs:
-        text.draw(f"No title or artist holds \"{screen.query}\". Backspace or Escape clears the search.",
-                  w * 0.04, h * 0.2, int(h * 0.032), ui.DIM, max_width=w * 0.5)
+        text.draw(f"No title or artist holds \"{screen.query}\"", w * 0.04, h * 0.16, int(h * 0.032), ui.DIM,
+                  max_width=w * 0.5)
+        text.draw("Backspace erases, Escape clears the search", w * 0.04, h * 0.21, int(h * 0.028), ui.DIM,
+                  max_width=w * 0.5)
     elif screen.app is None or screen.app.services.scan is None:
         text.draw("No songs found. Put StepMania songs in assets/songs/ or use --songs-dir.",
                   w * 0.04, h * 0.2, int(h * 0.035), ui.DIM, max_width=w * 0.9)
@@ -89,7 +91,7 @@ def _draw_search_line(screen: Any, frame: Frame) -> None:
     size = int(h * 0.03)
     y = h * 0.105
     sort = f"Sort: {SORT_NAMES[screen.sort]} (F2)"
-    shown = text.draw(sort, w * 0.04, y, size, ui.ACCENT, max_width=w * 0.2)
+    shown = text.draw(sort, w * 0.04, y, size, ui.ACCENT, max_width=w * 0.28)
     x = w * 0.04 + shown[2] + size
     room = w * 0.54 - x
     if screen.query:

@@ -230,13 +230,15 @@ def calibrate(d: Driver) -> Steps:
 # ---- song select, its prompts and the options from there -------------------------------------------------
 
 def song_select_leg(d: Driver, args: argparse.Namespace) -> Steps:
-    """Title -> song select: the whole wheel, every chart and stage choice of every song and the opening of
-    its play, the best-score replay key, the options and the autochart prompt -> title -> quit."""
+    """Title -> song select: its preview, search, sorts and pack jump, the whole wheel, every chart and stage
+    choice of every song and the opening of its play, the best-score replay key, the options and the autochart
+    prompt -> title -> quit."""
     d.fast(None)
     yield from d.expect("TitleScreen")
     yield from d.key(pygame.K_RETURN)
     yield from d.expect("SongSelectScreen")
     screen = d.top
+    yield from wheel_states(d, screen)
     songs = screen.songs
     for i, song in enumerate(songs):
         if screen.index != i:
@@ -270,6 +272,47 @@ def song_select_leg(d: Driver, args: argparse.Namespace) -> Steps:
     yield from d.key(pygame.K_ESCAPE)
     yield from d.expect("TitleScreen")
     yield from d.key(pygame.K_ESCAPE)
+
+
+def wheel_states(d: Driver, screen: Any) -> Steps:
+    """Song select's own states, each snapped: the preview playing, a search typed (and one that finds nothing,
+    cleared by Escape), every sort (F2) and a pack jump; the wheel is left as it was found (first song, by pack)."""
+    from game.audio.preview import PREVIEW_DELAY_S
+    from game.screens.song_wheel import SORTS
+
+    first = screen.song
+    yield from d.frames(int((PREVIEW_DELAY_S + 1.0) / d.clock.dt) + 1)
+    d.record.notes["preview"] = {"audible": screen.preview.audible, "playing": screen.preview.playing}
+    d.snap("preview")
+    if first is None:
+        return
+    word = next((part for part in first.title.split() if part.isalnum()), first.title.strip()[:3] or "a")[:12]
+    yield from d.text(word.lower())
+    yield from d.frames(2)
+    d.record.notes["search"] = {"query": screen.query, "shown": len(screen.songs), "of": len(screen.all_songs)}
+    if screen.query != word.lower() or first not in screen.songs:
+        raise TourError(f"song select: typing {word.lower()!r} searched {screen.query!r}, showing "
+                        f"{len(screen.songs)} songs without the one it came from")
+    d.snap("search")
+    yield from d.text(" zzqx")
+    yield from d.frames(1)
+    d.snap("search-none")
+    yield from d.key(pygame.K_ESCAPE)
+    if screen.query or d.top is not screen:
+        raise TourError(f"song select: Escape left the search {screen.query!r} (on the {d.top_name})")
+    sorts = []
+    for _ in SORTS:
+        yield from d.key(pygame.K_F2, frames=2)
+        sorts.append(screen.sort)
+        d.snap(f"sort-{screen.sort}")
+        if screen.song is not first:
+            raise TourError(f"song select: sorting by {screen.sort} lost the highlighted song")
+    d.record.notes["sorts"] = sorts
+    yield from d.key(pygame.K_PAGEDOWN, frames=2)
+    d.record.notes["packs"] = list(screen.wheel.labels)
+    d.snap("pack-jump")
+    while screen.index != 0:
+        yield from d.key(pygame.K_UP)
 
 
 def autochart_prompt(d: Driver, out_dir: Any) -> Steps:

@@ -46,6 +46,11 @@ def test_the_tour_walks_every_screen_of_the_bundled_songs(game, tmp_path: Path) 
     assert notes["players"] == 2 and len(notes["results"]) == 2 and notes["replay_watched"]
     assert all(r["judgments"]["W1"] + r["judgments"]["W2"] > 0 for r in notes["results"])  # the presses counted
     assert [leg["name"] for leg in report["legs"]] == ["options", "songs", "play"]
+    # Song select's own states: the preview playing (on the dummy audio device), a search, every sort.
+    assert notes["preview"] == {"audible": True, "playing": True}
+    assert 1 <= notes["search"]["shown"] < notes["search"]["of"] == report["songs"]
+    assert notes["sorts"] == ["title", "artist", "bpm", "level", "recent", "pack"]
+    assert any(name.endswith("-songs-search.png") for name in report["pngs"])
     assert "screens reached" in result.stdout and "report" in result.stdout
     # The tour keeps to its own user folder: its scores and replays are there.
     assert (out / "user" / "data" / "scores.json").is_file() and any((out / "user" / "data" / "replays").iterdir())
