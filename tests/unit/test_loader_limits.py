@@ -74,7 +74,9 @@ def test_a_beat_written_with_a_huge_exponent_loads_at_once(tmp_path: Path, beat:
 
 def test_soft_numbers_warn_and_fall_back(tmp_path: Path) -> None:
     song = load_song(write_song(tmp_path, "s", _sm(SAMPLESTART=HUGE, SAMPLELENGTH="1e309", DISPLAYBPM=HUGE)))
-    assert song.sample_start == 0.0 and song.sample_length == 12.0 and song.bpm_range == (120.0, 120.0)
+    plain = load_song(write_song(tmp_path, "plain", _sm()))  # no sample tags: StepMania's own preview window
+    assert (song.sample_start, song.sample_length) == (plain.sample_start, plain.sample_length)
+    assert song.sample_length == 12.0 and song.bpm_range == (120.0, 120.0)
     assert len(song.warnings) == 2 and all(len(w) < 200 for w in song.warnings), song.warnings
     assert any("#SAMPLESTART" in w for w in song.warnings) and any("#SAMPLELENGTH" in w for w in song.warnings)
 
