@@ -90,6 +90,9 @@ class SongArt:
                 return self._textures.get(key)
             if self._pool is None:
                 self._pool = ThreadPoolExecutor(1, thread_name_prefix="song-art")
+            for other, future in list(self._decoding.items()):  # scrolling on: the songs passed are not decoded
+                if other[1] == kind and future.cancel():
+                    del self._decoding[other]
             self._decoding[key] = self._pool.submit(decode_art, path, ART_SIZES[kind], kind)
         return None
 

@@ -363,3 +363,34 @@ def test_a_wheel_of_10000_songs_is_built_and_drawn_within_a_frame(ctx, gl_window
     assert timings["draw, moving (median)"] < 0.05 and max(timings.values()) < 0.5
     app.pop()
     app.release()
+
+
+def test_art_decoded_in_a_thread_comes_a_frame_later_and_songs_scrolled_past_are_skipped(ctx, tmp_path) -> None:
+    from game.screens.song_art import SongArt
+
+    paths = []
+    for i in range(12):
+        paths.append(tmp_path / f"bg{i}.png")
+        Image.new("RGB", (1600, 900), (i * 20, 80, 160)).save(paths[-1])
+    bad = tmp_path / "bad.jpg"
+    bad.write_bytes(b"\xff\xd8\xff not a jpeg")
+    art = SongArt(threaded=True)
+    for path in paths:  # one song after another, a frame each: only the latest waits to be decoded
+        assert art.texture(ctx, path, "background") is None
+    assert len(art._decoding) <= 2, "the songs scrolled past were dropped from the queue"
+    deadline = time.perf_counter() + 20
+    texture = None
+    while texture is None and time.perf_counter() < deadline:
+        art.poll(ctx)
+        texture = art.texture(ctx, paths[-1], "background")
+        time.sleep(0.01)
+    assert texture is not None and texture.size == (1600, 900)
+    assert art.texture(ctx, bad, "banner") is None
+    lines: list[str] = []
+    while not lines and time.perf_counter() < deadline:
+        lines = art.poll(ctx)
+        time.sleep(0.01)
+    assert len(lines) == 1 and "bad.jpg: the banner is not a readable image" in lines[0]
+    assert art.texture(ctx, bad, "banner") is None and art.poll(ctx) == [], "said once, not asked again"
+    art.release()
+    assert texture.released
