@@ -150,8 +150,8 @@ def test_escape_while_charting_cancels_and_writes_nothing(ctx, gl_window, tmp_pa
         jobs.append(app_.top.job)
         return jobs[-1] is not None
 
-    steps: list[Step] = [[_key(pygame.K_a, pygame.KMOD_CTRL)], [_typed(str(drums))], [_key(pygame.K_RETURN)], [], running,
-                         [_key(pygame.K_ESCAPE)], [], lambda a: True]
+    steps: list[Step] = [[_key(pygame.K_a, pygame.KMOD_CTRL)], [_typed(str(drums))], [_key(pygame.K_RETURN)], [],
+                         running, [_key(pygame.K_ESCAPE)], [], lambda a: True]
     top, _ = _drive(app, steps)
     assert top is select, "Escape returned at once"
     job = jobs[-1]
