@@ -29,6 +29,7 @@ from game.audio.decode import Audio
 from game.audio.onsets import attack_times
 from game.chart.autochart_feet import FeetRules, FootModel
 from game.chart.notes import NoteKind
+from game.messages import quoted
 
 __all__ = ["LEVELS", "MAX_METER", "AutoChart", "AutoNote", "Level", "SlotFeatures", "generate_charts",
            "measure_slots"]
@@ -220,7 +221,7 @@ def generate_charts(audio: Audio, grid: BeatGrid, difficulties: tuple[str, ...] 
     wanted = difficulties or tuple(lv.name for lv in LEVELS)
     unknown = [d for d in wanted if d not in {lv.name for lv in LEVELS}]
     if unknown:
-        raise ValueError(f"unknown difficulty {unknown[0]!r}; expected some of {[lv.name for lv in LEVELS]}")
+        raise ValueError(f"unknown difficulty {quoted(unknown[0])}; expected some of {[lv.name for lv in LEVELS]}")
     slots = measure_slots(audio, grid)
     charts = []
     rows: set[int] = set()

@@ -19,6 +19,7 @@ import numpy as np
 from game.audio.compose import Composition, MusicEvent
 from game.chart.autochart_feet import DOWN, LEFT, RIGHT, UP, pick_jump, pick_panel
 from game.chart.notes import PANELS, NoteKind
+from game.messages import quoted
 
 __all__ = ["DIFFICULTIES", "METER_RANGES", "Foot", "StepChart", "StepNote", "generate", "generate_all"]
 
@@ -185,7 +186,7 @@ def _jump_beats(composition: Composition, jumps: str) -> set[Fraction]:
 def generate(composition: Composition, difficulty: str) -> StepChart:
     """The chart of one difficulty, deterministic (seeded by the song). Steps start after the intro."""
     if difficulty not in _RULES:
-        raise ValueError(f"unknown difficulty {difficulty!r}; expected one of {DIFFICULTIES}")
+        raise ValueError(f"unknown difficulty {quoted(difficulty)}; expected one of {DIFFICULTIES}")
     rules = _RULES[difficulty]
     rng = np.random.default_rng([composition.spec.seed, DIFFICULTIES.index(difficulty)])
     first_beat = composition.section_starts[1][1] if len(composition.section_starts) > 1 else Fraction(0)

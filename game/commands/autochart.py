@@ -12,6 +12,7 @@ import sys
 from typing import TextIO
 
 from game.cli_args import Integer, output_dir, path_arg
+from game.messages import quoted
 from game.paths import AUTOCHART_SONGS
 from game.progress_text import bar_text
 
@@ -53,7 +54,7 @@ def cmd_autochart(args: argparse.Namespace, out: TextIO | None = None, err: Text
     if args.difficulties:
         bad = [d for d in args.difficulties if d.lower() not in names]
         if bad:
-            err.write(f"autochart: unknown difficulty {bad[0]!r}; choose from {', '.join(names.values())}\n")
+            err.write(f"autochart: unknown difficulty {quoted(bad[0])}; choose from {', '.join(names.values())}\n")
             return 2
         wanted = tuple(names[d.lower()] for d in args.difficulties)
     if getattr(args, "hop", 256) not in HOPS:
