@@ -149,11 +149,14 @@ class GameplayScreen:
         else:
             self.holding.pop(what, None)
 
-    def hold_progress(self) -> float:
-        """How far the longest hold-to-quit has got, 0..1 (for the HUD)."""
-        quit_s = self.now - self.holding["quit"] if "quit" in self.holding else 0.0
-        give_s = self.now - self.holding["give_up"] if "give_up" in self.holding else 0.0
-        return max(quit_s / QUIT_HOLD_S, give_s / GIVE_UP_HOLD_S, 0.0)
+    def hold_progress(self) -> tuple[str, float]:
+        """The hold under way ("quit" or "give_up", "" for none) and how far it has got, 0..1 (for the HUD)."""
+        held = {what: (self.now - since) / (QUIT_HOLD_S if what == "quit" else GIVE_UP_HOLD_S)
+                for what, since in self.holding.items()}
+        if not held:
+            return "", 0.0
+        what = max(held, key=held.get)
+        return what, max(0.0, held[what])
 
     def leave(self) -> None:
         """Leave the song now, keeping no score (Escape held)."""
@@ -198,7 +201,7 @@ class GameplayScreen:
             ui.clear(frame, ui.BACKGROUND)
         layouts = self.view.draw(frame, self.play.snapshot, shown_t)
         with frame.batch.batched():
-            self.hud.draw(frame, self.play.snapshot, self.t, self.progress(), layouts, self.hold_progress())
+            self.hud.draw(frame, self.play.snapshot, self.t, self.progress(), layouts, *self.hold_progress())
 
     def _draw_stage(self, frame: Frame, t: float) -> bool:
         """Render the stage straight into the window's framebuffer; False when there is none (any more)."""

@@ -127,7 +127,7 @@ class ResultsScreen:
             hist = histogram(report.get("offsets_ms", ()), HISTOGRAM_SPAN_MS)
             draw_histogram(frame, hist, cx - box_w / 2, y + h * 0.115, box_w, h * 0.09)
             text.draw(f"mean {hist.mean_ms:+.1f}  median {hist.median_ms:+.1f}  sd {hist.std_ms:.1f} ms",
-                      cx, y + h * 0.245, int(h * 0.026), ui.DIM, anchor="center", max_width=column)
+                      cx, y + h * 0.262, int(h * 0.026), ui.DIM, anchor="center", max_width=column)
         if self.table is not None:
             self._draw_table(frame)
         hint = "Enter continues   R watch the replay" if self.table else "Enter continues"

@@ -27,6 +27,7 @@ READY_S = 1.6  # "Ready" until this long before the first note, then "Go!" until
 GO_END_S = 0.4
 FULL_COMBO_SHOW_S = 3.0
 BPM_FLASH_S = 1.0
+HOLD_LABELS = {"quit": "keep holding Esc to quit (no score)", "give_up": "keep holding Enter to give up"}
 _FC_NAMES = {Judgment.W1: ("Marvelous Full Combo", (0.6, 0.95, 1.0, 1.0)),
              Judgment.W2: ("Perfect Full Combo", (1.0, 0.9, 0.3, 1.0)),
              Judgment.W3: ("Full Combo", (0.4, 1.0, 0.5, 1.0))}
@@ -63,20 +64,21 @@ class SongHud:
         self.stage_note = ""  # set when the stage was swapped for a faster one
 
     def draw(self, frame: Frame, snapshot: PlaySnapshot, t: float, progress: float,
-             layouts: Sequence[TrackLayout], quit_hold: float = 0.0) -> None:
-        """The HUD at song time ``t``; ``quit_hold`` in [0, 1]: how far a hold-to-quit has got."""
+             layouts: Sequence[TrackLayout], hold: str = "", hold_done: float = 0.0) -> None:
+        """The HUD at song time ``t``; ``hold`` ("quit", "give_up" or "") is a button held down, ``hold_done`` in
+        [0, 1] how far it has got."""
         self._song_block(frame, t, progress, len(self.charts))
         self._ready_go(frame, t)
         for p, (play, lay) in enumerate(zip(snapshot.players, layouts, strict=True)):
             self._full_combo(frame, p, play, lay, t)
         h = frame.height
-        if quit_hold > 0:
+        if hold:
             w = frame.width * 0.3
             x, y = (frame.width - w) / 2, h * 0.8
-            frame.text.draw("keep holding Esc to quit", frame.width / 2, y - h * 0.045, int(h * 0.035), ui.TEXT,
-                            anchor="midtop", outline=2)
+            label = HOLD_LABELS[hold]
+            frame.text.draw(label, frame.width / 2, y - h * 0.045, int(h * 0.035), ui.TEXT, anchor="midtop", outline=2)
             ui.rect(frame, x, y, w, h * 0.012, (0.1, 0.1, 0.16, 0.8), radius=0.0)
-            ui.rect(frame, x, y, w * min(1.0, quit_hold), h * 0.012, ui.WARN, radius=0.0)
+            ui.rect(frame, x, y, w * min(1.0, hold_done), h * 0.012, ui.WARN, radius=0.0)
         if self.stage_note:
             frame.text.draw(self.stage_note, frame.width - 8, h - 6, max(9, int(h * 0.024)), ui.DIM,
                             anchor="bottomright", max_width=frame.width * 0.5, outline=1)

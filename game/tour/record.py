@@ -117,6 +117,23 @@ class TourRecord:
         write_png_atomic(self.out / name, rgb)
         self.pngs.append(name)
 
+    def gallery(self) -> str:
+        """index.html: every PNG in order with its caption (leg, and the screen or state it shows)."""
+        from html import escape
+
+        items = []
+        for name in self.pngs:
+            _, leg, label = (name[:-4].split("-", 2) + ["", ""])[:3]
+            caption = f"{leg}: {label.replace('-', ' ')}"
+            items.append(f'<figure><a href="{escape(name)}"><img src="{escape(name)}" loading="lazy" '
+                         f'alt="{escape(caption)}"></a><figcaption>{escape(caption)}</figcaption></figure>')
+        style = ("body{font-family:sans-serif;background:#111;color:#ddd}figure{display:inline-block;margin:6px;"
+                 "width:32%}img{width:100%}figcaption{font-size:13px}")
+        return ("<!doctype html><html><head><meta charset='utf-8'><title>Cam2Dance screen tour</title>"
+                f"<style>{style}</style></head><body><h1>Cam2Dance screen tour</h1><p>{len(self.pngs)} frames, "
+                f"{len(set(self.visits))} screens, {self.frames} frames checked, {len(self.bad_frames)} bad.</p>"
+                + "".join(items) + "</body></html>\n")
+
     @property
     def ok(self) -> bool:
         return not self.bad_frames and all(leg["error"] is None for leg in self.legs)

@@ -151,6 +151,7 @@ def run_tour(args: argparse.Namespace) -> tuple[TourRecord, dict[str, Any]]:
     from game.atomic import write_text_atomic
 
     write_text_atomic(out / "tour.json", json.dumps(report, indent=1) + "\n")
+    write_text_atomic(out / "index.html", record.gallery())
     return record, report
 
 

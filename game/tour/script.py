@@ -445,5 +445,42 @@ def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
     yield from d.key(pygame.K_ESCAPE)
 
 
+def stages_leg(d: Driver, args: argparse.Namespace) -> Steps:
+    """Title -> song select -> the first song played on every stage, one player then two (a PNG of each, in
+    play), each quit by holding Escape -> title -> quit."""
+    d.fast(None)
+    yield from d.expect("TitleScreen")
+    yield from d.key(pygame.K_RETURN)
+    yield from d.expect("SongSelectScreen")
+    select = d.top
+    if not select.songs:
+        raise TourError("song select has no songs to play on the stages")
+    song = select.songs[select.index]
+    played = []
+    for name in select.stages.names():
+        for _ in range(len(select.stages.names()) + 2):
+            if select.stage_for(song) == name:
+                break
+            yield from d.key(pygame.K_TAB)
+        if select.stage_for(song) != name:
+            raise TourError(f"song select: Tab never reached the stage {name!r}")
+        for players in (1, 2):
+            if (players == 2) != select.two_players:
+                yield from d.key(pygame.K_KP_ENTER)
+            yield from d.key(pygame.K_RETURN)
+            yield from play(d, 1.5)
+            d.snap(f"{name}-{players}p")
+            if d.top_name == "GameplayScreen":
+                played.append({"stage": name, "players": players, "drawn": d.top.stage_info is not None})
+            yield from d.hold(pygame.K_ESCAPE, QUIT_HOLD_S)
+            yield from d.expect("SongSelectScreen")
+    if select.two_players:
+        yield from d.key(pygame.K_KP_ENTER)
+    d.record.notes["stages_played"] = played
+    yield from d.key(pygame.K_ESCAPE)
+    yield from d.expect("TitleScreen")
+    yield from d.key(pygame.K_ESCAPE)
+
+
 LEGS: tuple[tuple[str, Callable[[Driver, argparse.Namespace], Steps]], ...] = (
-    ("options", options_leg), ("songs", song_select_leg), ("play", play_leg))
+    ("options", options_leg), ("songs", song_select_leg), ("play", play_leg), ("stages", stages_leg))
