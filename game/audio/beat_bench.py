@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 
@@ -52,12 +53,11 @@ def beat_errors(truth: np.ndarray, found: np.ndarray) -> tuple[np.ndarray, float
     return err, float(mir_eval.beat.f_measure(truth, found, 0.07))
 
 
-def bundled_cases() -> list[BeatCase]:
-    """The bundled songs with their exact beats, restricted to where their music plays."""
+def bundled_songs() -> list[tuple[Path, str, np.ndarray, tuple[tuple[float, float], ...]]]:
+    """The bundled songs' (audio file, name, exact beats where their music plays, (beat, BPM) changes)."""
     from game.audio.compose import SONGS, beat_times, compose
-    from game.audio.decode import load_audio
 
-    cases = []
+    songs = []
     for spec in SONGS:
         path = SONGS_DIR / spec.folder / f"{spec.folder}.ogg"
         if not path.is_file():
@@ -66,9 +66,15 @@ def bundled_cases() -> list[BeatCase]:
         beats = beat_times(spec)
         last = max(e.time for e in comp.events)
         beats = beats[(beats >= comp.events[0].time - 1e-9) & (beats <= last + 1e-9)]
-        cases.append(BeatCase(spec.folder, load_audio(path), beats, tuple((float(b), float(v))
-                                                                           for b, v in spec.tempo.bpms)))
-    return cases
+        songs.append((path, spec.folder, beats, tuple((float(b), float(v)) for b, v in spec.tempo.bpms)))
+    return songs
+
+
+def bundled_cases() -> list[BeatCase]:
+    """The bundled songs with their exact beats, restricted to where their music plays."""
+    from game.audio.decode import load_audio
+
+    return [BeatCase(name, load_audio(path), beats, bpms) for path, name, beats, bpms in bundled_songs()]
 
 
 def bench_autochart(cases: Iterable[BeatCase] | None = None, hops: tuple[int, ...] = (128, 256, 512),

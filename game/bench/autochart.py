@@ -143,21 +143,9 @@ def _real_cases(log: Callable[[str], None]) -> tuple[list[tuple], str]:
 
 
 def _bundled_cases() -> list[tuple]:
-    from game.audio.beat_bench import SONGS_DIR
-    from game.audio.compose import SONGS, beat_times, compose
+    from game.audio.beat_bench import bundled_songs
 
-    cases = []
-    for spec in SONGS:
-        path = SONGS_DIR / spec.folder / f"{spec.folder}.ogg"
-        if not path.is_file():
-            continue
-        comp = compose(spec)
-        beats = beat_times(spec)
-        last = max(e.time for e in comp.events)
-        beats = beats[(beats >= comp.events[0].time - 1e-9) & (beats <= last + 1e-9)]
-        cases.append((path, spec.folder, "bundled", beats, tuple((float(b), float(v)) for b, v in spec.tempo.bpms),
-                      {}))
-    return cases
+    return [(path, name, "bundled", beats, bpms, {}) for path, name, beats, bpms in bundled_songs()]
 
 
 def _warm_up() -> None:

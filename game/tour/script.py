@@ -380,17 +380,22 @@ def fast_forward(d: Driver, target: str, limit: int = 2000) -> Steps:
         d.fast(None)
 
 
-def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
-    """Title -> song select -> a play quit by holding Escape -> a play given up by holding Enter, to its failed
-    results -> two players on the longest title, each on their own chart, to the results -> the replay watched
-    from the results -> the best replay from song select -> title -> quit."""
+def to_song_select(d: Driver) -> Steps:
+    """Title -> song select, at the normal rate; TourError if it has no song to play."""
     d.fast(None)
     yield from d.expect("TitleScreen")
     yield from d.key(pygame.K_RETURN)
     yield from d.expect("SongSelectScreen")
-    select = d.top
-    if not select.songs:
+    if not d.top.songs:
         raise TourError("song select has no songs to play")
+
+
+def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
+    """Title -> song select -> a play quit by holding Escape -> a play given up by holding Enter, to its failed
+    results -> two players on the longest title, each on their own chart, to the results -> the replay watched
+    from the results -> the best replay from song select -> title -> quit."""
+    yield from to_song_select(d)
+    select = d.top
     yield from d.key(pygame.K_RETURN)
     yield from d.expect("GameplayScreen")
     yield from d.frames(3)
@@ -448,13 +453,8 @@ def play_leg(d: Driver, args: argparse.Namespace) -> Steps:
 def stages_leg(d: Driver, args: argparse.Namespace) -> Steps:
     """Title -> song select -> the first song played on every stage, one player then two (a PNG of each, in
     play), each quit by holding Escape -> title -> quit."""
-    d.fast(None)
-    yield from d.expect("TitleScreen")
-    yield from d.key(pygame.K_RETURN)
-    yield from d.expect("SongSelectScreen")
+    yield from to_song_select(d)
     select = d.top
-    if not select.songs:
-        raise TourError("song select has no songs to play on the stages")
     song = select.songs[select.index]
     played = []
     for name in select.stages.names():

@@ -45,7 +45,16 @@ def test_the_tour_walks_every_screen_of_the_bundled_songs(game, tmp_path: Path) 
     assert notes["calibration"]["accepted"] and notes["calibration"]["taps"] >= 16
     assert notes["players"] == 2 and len(notes["results"]) == 2 and notes["replay_watched"]
     assert all(r["judgments"]["W1"] + r["judgments"]["W2"] > 0 for r in notes["results"])  # the presses counted
-    assert [leg["name"] for leg in report["legs"]] == ["options", "songs", "play"]
+    assert [leg["name"] for leg in report["legs"]] == ["options", "songs", "play", "stages"]
+    # Issue 18's states: the pad binding learned, a play given up (failed), two players on their own charts,
+    # every stage in one and two players, and the gallery.
+    assert notes["pad_binding"]["p1"] and notes["given_up"] == [True]
+    assert len(set(notes["two_charts"])) == 2
+    stages = {(p["stage"], p["players"]) for p in notes["stages_played"] if p["drawn"]}
+    assert {name for name, _ in stages} >= {"simple", "campus", "stonehenge", "showcase"}
+    assert all((name, n) in stages for name, _ in stages for n in (1, 2))
+    gallery = (out / "index.html").read_text()
+    assert gallery.count("<figure>") == len(report["pngs"]) and "stonehenge 2p" in gallery
     # Song select's own states: the preview playing (on the dummy audio device), a search, every sort.
     assert notes["preview"] == {"audible": True, "playing": True}
     assert 1 <= notes["search"]["shown"] < notes["search"]["of"] == report["songs"]

@@ -11,7 +11,7 @@ import pygame
 import pytest
 
 from game.app import App
-from game.bench.input_stamps import live_run, replay_judgments
+from game.bench.input_stamps import VirtualPad, live_run, replay_judgments
 from game.chart.library import scan_songs
 from game.clock import FrameSongClock, ManualClock
 from game.config import Settings, key_bindings
@@ -24,20 +24,6 @@ from game.screens.pad_binding import PadBindingScreen
 from game.services import Services, UserDirs
 
 
-class FakeJoystick:
-    def __init__(self, instance_id: int, name: str) -> None:
-        self.instance_id, self.name = instance_id, name
-
-    def get_instance_id(self) -> int:
-        return self.instance_id
-
-    def get_name(self) -> str:
-        return self.name
-
-    def quit(self) -> None:
-        pass
-
-
 @pytest.fixture(scope="module")
 def song():
     songs, _ = scan_songs([BUNDLED_SONGS])
@@ -46,7 +32,7 @@ def song():
 
 def services_with_pads(tmp_path: Path, settings: Settings) -> Services:
     names = {0: (31, "USB Dance Mat"), 1: (32, "Second Mat")}
-    pads = PadRegistry(open_pad=lambda i: (FakeJoystick(*names[i]), {}))
+    pads = PadRegistry(open_pad=lambda i: (VirtualPad(*names[i]), {}))
     return Services(settings=settings, dirs=UserDirs(tmp_path / "c", tmp_path / "d"), pads=pads)
 
 
