@@ -151,15 +151,17 @@ def _start_time(pid: int) -> float | None:
         return None
 
 
-def write_png_atomic(path: str | os.PathLike[str], rgb: object) -> None:
-    """Write an (h, w, 3) uint8 image (top row first) as a PNG to ``path`` atomically, making its folder."""
+def write_png_atomic(path: str | os.PathLike[str], rgb: object, image_format: str = "PNG") -> None:
+    """Write an (h, w, 3) uint8 image (top row first) as a PNG (or ``image_format``, e.g. JPEG at quality 80) to
+    ``path`` atomically, making its folder."""
     import io
 
     from PIL import Image
 
     Path(path).parent.mkdir(parents=True, exist_ok=True)
     buffer = io.BytesIO()
-    Image.fromarray(rgb, "RGB").save(buffer, format="PNG")
+    options = {"quality": 80} if image_format == "JPEG" else {}
+    Image.fromarray(rgb, "RGB").save(buffer, format=image_format, **options)
     write_bytes_atomic(path, buffer.getvalue())
 
 

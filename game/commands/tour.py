@@ -51,6 +51,7 @@ def register(sub: argparse._SubParsersAction) -> None:
     songs_args(p)
     p.add_argument("--out", type=output_dir, required=True, help="folder for the PNGs and tour.json")
     p.add_argument("--size", type=Size(), default=DEFAULT_SIZE, help="frame size WxH (default 640x360)")
+    p.add_argument("--jpeg", action="store_true", help="frames as JPEG, not PNG (a gallery small enough to commit)")
     p.add_argument("--user-dir", type=path_arg, default=None,
                    help="the settings and scores the tour uses: <dir>/config, <dir>/data (default <out>/user)")
     p.add_argument("--fps", type=Number(1.0, 240.0), default=30.0, help="frames per second of the manual clock")

@@ -77,6 +77,7 @@ class TourRecord:
     out: Path
     size: tuple[int, int]
     every: int = 0
+    jpeg: bool = False  # frames as JPEG (a gallery small enough to commit) instead of PNG
     frames: int = 0
     bad_frames: list[dict[str, Any]] = field(default_factory=list)
     pngs: list[str] = field(default_factory=list)
@@ -113,8 +114,8 @@ class TourRecord:
     def snap(self, rgb: Any, label: str) -> None:
         from game.atomic import write_png_atomic
 
-        name = f"{len(self.pngs):04d}-{label}.png"
-        write_png_atomic(self.out / name, rgb)
+        name = f"{len(self.pngs):04d}-{label}.{'jpg' if self.jpeg else 'png'}"
+        write_png_atomic(self.out / name, rgb, "JPEG" if self.jpeg else "PNG")
         self.pngs.append(name)
 
     def gallery(self) -> str:

@@ -118,7 +118,7 @@ def run_tour(args: argparse.Namespace) -> tuple[TourRecord, dict[str, Any]]:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     user = args.user_dir or out / "user"
-    record = TourRecord(out=out, size=args.size, every=max(0, args.every))
+    record = TourRecord(out=out, size=args.size, every=max(0, args.every), jpeg=getattr(args, "jpeg", False))
     report: dict[str, Any] = {"songs_dirs": [safe_text(str(d)) for d in args.songs_dir], "size": list(args.size),
                               "user_dir": safe_text(str(user))}
     started = time.perf_counter()
