@@ -91,7 +91,7 @@ class CalibrationScreen:
         """Set the audio offset the proposal asks for and leave."""
         settings = self.app.settings
         old = settings.audio_offset_ms
-        new = round(min(MAX_OFFSET_MS, max(-MAX_OFFSET_MS, old + self.proposal.change_ms)), 1)
+        new = round(min(MAX_OFFSET_MS, max(-MAX_OFFSET_MS, old + self.proposal.change_ms)), 1) + 0.0  # never -0.0
         settings.audio_offset_ms = new
         self.app.notify(f"audio offset {old:+.1f} ms -> {new:+.1f} ms")
         self.app.pop()

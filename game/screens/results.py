@@ -62,7 +62,7 @@ class ResultsScreen:
             return
         settings = app.settings
         old = settings.audio_offset_ms
-        settings.audio_offset_ms = round(max(-2000.0, min(2000.0, old + mean)), 1)
+        settings.audio_offset_ms = round(max(-2000.0, min(2000.0, old + mean)), 1) + 0.0  # never -0.0
         self.offset_applied = True
         self.offset_note = (f"audio offset {old:+.1f} -> {settings.audio_offset_ms:+.1f} ms "
                             f"(this play was {early_late(mean)})")
