@@ -102,7 +102,7 @@ class PadBindingScreen:
             text.draw(shown, w * 0.77, y, size, ui.ACCENT if waiting else ui.TEXT, anchor="topright",
                       max_width=w * 0.3)
         if self.message:
-            text.draw(self.message, w / 2, h * 0.84, max(9, int(h * 0.034)), ui.ACCENT, anchor="center",
+            text.draw(self.message, w / 2, h * 0.72, max(9, int(h * 0.034)), ui.ACCENT, anchor="center",
                       max_width=w * 0.92)
         text.draw("Press each panel on the pad   Enter: done after the four panels   Esc: cancel", w / 2, h * 0.95,
                   max(8, int(h * 0.026)), ui.DIM, anchor="center", max_width=w * 0.98)
