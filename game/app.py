@@ -61,7 +61,7 @@ class App:
     # (message, wall time) shown over the screen; None: not drawn yet, its time starts at the next frame
     notes: list[tuple[str, float | None]] = field(default_factory=list)
     screenshots: list[Path] = field(default_factory=list)  # every screenshot taken this run
-    live: bool = False  # real time: events on a thread, the GPU waited for while pumping, ``max_fps`` kept
+    live: bool = False  # real time: events taken on a thread, pads read, ``max_fps`` kept
     max_fps: float | None = None  # a live frame cap (None: as fast as the swap allows)
     pump: EventPump = field(default_factory=EventPump)
     _shot_wanted: bool = field(default=False, init=False)

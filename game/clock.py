@@ -32,14 +32,6 @@ class Clock(Protocol):
         ...
 
 
-class RealTimeClock(Clock, Protocol):
-    """A clock that runs with the machine's: it can say what it read at an earlier ``perf_counter`` instant."""
-
-    def at(self, stamp: float) -> float:
-        """The time this clock read at ``time.perf_counter() == stamp`` (not before its start)."""
-        ...
-
-
 class WallClock:
     """The monotonic clock of the machine: seconds since creation (or since ``start``)."""
 
@@ -53,6 +45,7 @@ class WallClock:
         return time.perf_counter() - self._t0
 
     def at(self, stamp: float) -> float:
+        """The time this clock read at ``time.perf_counter() == stamp`` (an input event's stamp)."""
         return stamp - self._t0
 
     def stop(self) -> None:

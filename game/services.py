@@ -60,13 +60,17 @@ class Services:
     song_keys: list[SongKey] = field(default_factory=list)  # where each of ``songs`` sorts (library_key)
     generation: int = 0  # counts the changes to ``songs`` and ``broken`` (a screen holding an index re-finds it)
     pads: PadRegistry = field(default_factory=lambda: _pad_registry())  # the dance pads and gamepads connected
+    _bindings: tuple[tuple[str, int], KeyBindings] | None = field(default=None, init=False, repr=False)
 
     def bindings(self) -> KeyBindings:
         """The player's key and pad bindings, plus the d-pads of connected pads SDL recognises where the player
-        bound no pad."""
+        bound no pad; made again only when the bindings or the pads change (pad input asks for every event)."""
         from game.config import key_bindings
 
-        return key_bindings(self.settings).with_pads(*self.pads.suggested_bindings())
+        key = (repr(self.settings.bindings), self.pads.generation)
+        if self._bindings is None or self._bindings[0] != key:
+            self._bindings = (key, key_bindings(self.settings).with_pads(*self.pads.suggested_bindings()))
+        return self._bindings[1]
 
     @property
     def song_cache(self) -> Path:

@@ -84,6 +84,7 @@ class PadRegistry:
         self.twin = twin  # finds a pad's evdev node (``find_twin``); None: SDL's events only
         self.on_control: Callable[[str, bool, float], None] | None = None  # where an evdev thread's changes go
         self.pads: dict[int, Pad] = {}  # SDL instance id -> pad
+        self.generation = 0  # counts connections and disconnections (what depends on the pads re-reads them)
 
     def connect(self, device_index: int) -> str:
         """Open pad ``device_index`` (a JOYDEVICEADDED); returns the line that tells the player."""
@@ -98,6 +99,7 @@ class PadRegistry:
         used = {p.slot for p in self.pads.values()}
         slot = next(n for n in range(len(used) + 1) if n not in used)
         pad = self.pads[instance] = Pad(slot, name, joystick, mapping)
+        self.generation += 1
         self._read_kernel(pad)
         how = (f"player {slot % 2 + 1} on its d-pad (SDL knows it)" if self.suggested(pad)[0]
                else "bind it in Options: Bind pad")
@@ -126,6 +128,7 @@ class PadRegistry:
         pad = self.pads.pop(instance_id, None)
         if pad is None:
             return None, []
+        self.generation += 1
         if pad.evdev is not None:
             pad.evdev.stop()
         with contextlib.suppress(pygame.error):

@@ -6,6 +6,7 @@ who hit 12 ms late on average is judged 12 ms later from the next song on; the s
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -49,7 +50,7 @@ class ResultsScreen:
         self.offset_note = ""  # what O did
         self.offset_applied = False
 
-    @property
+    @functools.cached_property
     def proposal_ms(self) -> float | None:
         """The play's mean offset over every player's timed hits (ms, + = late); None without hits."""
         offsets = [o for r in self.reports for o in r.get("offsets_ms", ())]

@@ -33,10 +33,16 @@ _FC_NAMES = {Judgment.W1: ("Marvelous Full Combo", (0.6, 0.95, 1.0, 1.0)),
              Judgment.W3: ("Full Combo", (0.4, 1.0, 0.5, 1.0))}
 
 
-def full_combo(play: PlayerSnapshot) -> Judgment | None:
-    """The full combo's level once every tap and hold head is judged (its worst judgment), else None."""
-    kinds = play.notes.kind
-    mask = (kinds != NoteKind.MINE) & (kinds != NoteKind.FAKE)
+def judged_notes(kinds: np.ndarray) -> np.ndarray:
+    """Which notes a full combo counts: every tap, hold and roll head and lift (not mines, not fakes)."""
+    return (kinds != NoteKind.MINE) & (kinds != NoteKind.FAKE)
+
+
+def full_combo(play: PlayerSnapshot, mask: np.ndarray | None = None) -> Judgment | None:
+    """The full combo's level once every tap and hold head is judged (its worst judgment), else None;
+    ``mask``: ``judged_notes`` of the chart, when the caller keeps it."""
+    if mask is None:
+        mask = judged_notes(play.notes.kind)
     judged = play.judgment[mask]
     if not judged.size or (judged == 0).any():
         return None
@@ -60,7 +66,8 @@ class SongHud:
         self.first_note = min(firsts) if firsts else None
         self._bpm_shown: str | None = None
         self._bpm_changed = -np.inf
-        self._full_combo_at: list[float | None] = [None] * len(self.charts)
+        self._combo_seen: list[tuple[float, Judgment] | None] = [None] * len(self.charts)  # (when, level)
+        self._counted = [judged_notes(c.notes.kind) for c in self.charts]  # made once, read every frame
         self.stage_note = ""  # set when the stage was swapped for a faster one
 
     def draw(self, frame: Frame, snapshot: PlaySnapshot, t: float, progress: float,
@@ -112,12 +119,13 @@ class SongHud:
                         anchor="center", outline=3)
 
     def _full_combo(self, frame: Frame, p: int, play: PlayerSnapshot, lay: TrackLayout, t: float) -> None:
-        level = full_combo(play)
-        if level is None:
-            return
-        if self._full_combo_at[p] is None:
-            self._full_combo_at[p] = t
-        age = t - self._full_combo_at[p]
+        if self._combo_seen[p] is None:
+            level = full_combo(play, self._counted[p])
+            if level is None:
+                return
+            self._combo_seen[p] = (t, level)
+        when, level = self._combo_seen[p]
+        age = t - when
         if not 0.0 <= age < FULL_COMBO_SHOW_S:
             return
         name, color = _FC_NAMES[level]

@@ -264,3 +264,17 @@ def test_without_evdev_access_sdl_events_are_used() -> None:
     pads.on_control = lambda c, p, s: None
     assert "kernel" not in pads.connect(0)
     assert pads.changes(ev(pygame.JOYBUTTONDOWN, instance_id=60, button=1)) == [("joy0:button1", True)]
+
+
+def test_the_bindings_are_made_again_only_when_they_or_the_pads_change(tmp_path) -> None:
+    from game.services import Services, UserDirs
+
+    services = Services(settings=Settings(), dirs=UserDirs(tmp_path / "c", tmp_path / "d"),
+                        pads=registry({0: (70, "Pad", {"dpleft": "b4"})}))
+    first = services.bindings()
+    assert services.bindings() is first  # asked for every pad event: not parsed again
+    services.pads.connect(0)
+    assert services.bindings().lookup("joy0:button4") == (0, 0)
+    services.settings.bindings = bind_pad({}, 0, {"left": "joy0:button9", "down": "joy0:button1",
+                                                  "up": "joy0:button2", "right": "joy0:button3"})
+    assert services.bindings().lookup("joy0:button9") == (0, 0)
