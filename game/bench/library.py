@@ -7,8 +7,8 @@ a fresh process, as a game start is: ``cold`` reads every song into a new cache 
 does), ``warm`` lists them all from the cache, ``change`` lists them after one simfile was edited; ``rss_mb`` is
 the warm process's resident memory with the list in hand. ``chart_load_ms`` is what a listed ~1,000-note chart reads
 for play (its simfile in full, every chart of it: the median of five reads; ``chart_first_load_ms`` the first one,
-through ``Chart.load``); ``hostile`` is a simfile of 16,000 empty tags (48,000 separators, under the parser's
-budget of 50,000) against a bundled one.
+through ``Chart.load``); ``hostile`` is the worst simfile the reader's tag budget lets through (a bundled one
+padded with empty tags up to ``MAX_SEPARATORS``) against the bundled one.
 """
 
 from __future__ import annotations
@@ -172,14 +172,16 @@ def _child(root: Path, cache: Path, mode: str) -> dict[str, Any]:
 
 
 def _hostile(tmp: Path) -> dict[str, Any]:
-    """A bundled simfile plus 16,000 empty tags (48,000 separators, under the budget) against it, read in full."""
+    """A bundled simfile padded with empty tags to just under the tag budget, against it, read in full."""
     from game.chart.loader import load_song
+    from game.chart.reading import MAX_SEPARATORS
 
     normal = sorted(p for p in GENERATED_SONGS.iterdir() if p.is_dir())[0]
     folder = tmp / "hostile"
     folder.mkdir()
     text = next(normal.glob("*.ssc")).read_text(encoding="utf-8")
-    (folder / "song.ssc").write_text(text + "#A:;\n" * 16_000, encoding="utf-8")
+    room = MAX_SEPARATORS - sum(text.count(c) for c in "#:;")
+    (folder / "song.ssc").write_text(text + "#A:;\n" * (room // 3), encoding="utf-8")
     _link(next(normal.glob("*.ogg")), folder / next(normal.glob("*.ogg")).name)
     times = {}
     for name, where in (("normal_ms", normal), ("hostile_ms", folder)):
